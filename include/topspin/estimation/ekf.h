@@ -1,0 +1,68 @@
+/// @file Extended Kalman filter of the ball's flight (001 eq 18-19, done properly): RK4-discretised
+/// model and its Jacobian, process noise, per-observation covariance, Mahalanobis gating, bounce
+/// detection with a state reset through the rebound model, and re-filtering of the current flight
+/// when the spin estimate changes (001 section V.A). Spin is an input (measured) or state.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "topspin/physics/model.h"
+#include "topspin/physics/types.h"
+
+namespace topspin {
+namespace estimation {
+
+/// Named indices of the 9-D state [p, v, ω] (ω used only when spin is estimated as state).
+enum StateIndex : int { kPx = 0, kPy, kPz, kVx, kVy, kVz, kWx, kWy, kWz, kStateSize };
+
+using StateVector = Eigen::Matrix<double, kStateSize, 1>;
+using StateCovariance = Eigen::Matrix<double, kStateSize, kStateSize>;
+
+struct EkfConfig {
+  double accel_noise = 2.0;        ///< white acceleration noise density q [m/s^2/sqrt(Hz)]
+  double spin_noise = 5.0;         ///< random-walk spin noise [rad/s/sqrt(s)] (spin as state)
+  double gate_chi2 = 16.27;        ///< Mahalanobis gate on the innovation (3 dof, 99.9 %)
+  bool spin_as_state = false;      ///< estimate ω in the state (else it is an input)
+  double init_velocity_sigma = 5.0;  ///< prior σ of v at initialisation [m/s]
+  double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
+  double max_gap = 0.1;            ///< restart the track after this long without data [s]
+  int max_consecutive_rejections = 5;  ///< restart after this many gated observations in a row
+};
+
+/// Result of one observation update.
+enum class UpdateResult { kInitialized, kAccepted, kGated, kBounce, kRestarted, kInvalid };
+const char* toString(UpdateResult r);
+
+class BallEkf {
+ public:
+  BallEkf(const physics::Model& model, const EkfConfig& config);
+
+  /// Feeds a position observation at time t [s] with covariance R [m^2] (table frame).
+  /// Non-finite input or t not after the last update gives kInvalid and changes nothing.
+  UpdateResult addObservation(double t, const Eigen::Vector3d& z, const Eigen::Matrix3d& R);
+  /// Sets the spin input (measured spin) and re-filters the current flight with it.
+  void setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov);
+
+  bool initialized() const;
+  /// Filtered state and its 9x9 covariance at the last update time.
+  physics::BallState state() const;
+  StateCovariance covariance() const;
+  /// Id of the current flight (incremented at each restart, not at bounces).
+  int trajectoryId() const;
+  /// Number of bounces seen in the current flight.
+  int bounces() const;
+  /// Normalised innovation squared of the last accepted update (NIS).
+  double lastNis() const;
+  void reset();
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace estimation
+}  // namespace topspin

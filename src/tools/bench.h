@@ -1,0 +1,22 @@
+/// @file `topspin bench NAME`: each benchmark suite registers itself here.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cli.h"
+
+namespace topspin {
+namespace cli {
+
+struct BenchRegistrar {
+  /// `run` receives the arguments after the suite name (Google Benchmark flags included).
+  BenchRegistrar(const std::string& name, const std::string& summary, RunFn run);
+};
+
+/// Runs the registered Google Benchmarks whose names match `filter` (a regex), forwarding
+/// the --benchmark_* flags in args; returns 0 on success.
+int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string>& args);
+
+}  // namespace cli
+}  // namespace topspin
