@@ -1,5 +1,6 @@
 #include "topspin/physics/model.h"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -261,59 +262,67 @@ Model loadModel(const std::string& name_or_path) {
   return modelFromYaml(ss.str(), name_or_path);
 }
 
+namespace {
+/// Shortest decimal text that reads back to exactly the same double.
+std::string num(double x) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), x);
+  return std::string(buf, res.ptr);
+}
+}  // namespace
+
 std::string modelToYaml(const Model& m) {
   YAML::Emitter e;
-  e.SetDoublePrecision(17);
   const FlightParams& f = m.flight;
   const rebound::ReboundParams& r = m.rebound;
   auto v2 = [&](const Eigen::Vector2d& v) {
-    e << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << YAML::EndSeq;
+    e << YAML::Flow << YAML::BeginSeq << num(v[0]) << num(v[1]) << YAML::EndSeq;
   };
   e << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << m.name;
   e << YAML::Key << "ball" << YAML::Value << YAML::BeginMap << YAML::Key << "mass"
-    << YAML::Value << f.ball.mass << YAML::Key << "radius" << YAML::Value << f.ball.radius
+    << YAML::Value << num(f.ball.mass) << YAML::Key << "radius" << YAML::Value << num(f.ball.radius)
     << YAML::EndMap;
   e << YAML::Key << "flight" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "gravity" << YAML::Value << f.gravity;
+  e << YAML::Key << "gravity" << YAML::Value << num(f.gravity);
   e << YAML::Key << "drag" << YAML::Value << f.drag;
   e << YAML::Key << "magnus" << YAML::Value << f.magnus;
   e << YAML::Key << "aero" << YAML::Value << aeroName(f.aero);
-  e << YAML::Key << "k_d" << YAML::Value << f.k_d << YAML::Key << "k_m" << YAML::Value << f.k_m;
-  e << YAML::Key << "rho" << YAML::Value << f.rho;
-  e << YAML::Key << "a_D" << YAML::Value << f.a_D << YAML::Key << "b_D" << YAML::Value << f.b_D;
-  e << YAML::Key << "a_M" << YAML::Value << f.a_M << YAML::Key << "b_M" << YAML::Value << f.b_M;
-  e << YAML::Key << "spin_decay" << YAML::Value << f.spin_decay;
-  e << YAML::Key << "wind" << YAML::Value << YAML::Flow << YAML::BeginSeq << f.wind.x()
-    << f.wind.y() << f.wind.z() << YAML::EndSeq;
+  e << YAML::Key << "k_d" << YAML::Value << num(f.k_d) << YAML::Key << "k_m" << YAML::Value << num(f.k_m);
+  e << YAML::Key << "rho" << YAML::Value << num(f.rho);
+  e << YAML::Key << "a_D" << YAML::Value << num(f.a_D) << YAML::Key << "b_D" << YAML::Value << num(f.b_D);
+  e << YAML::Key << "a_M" << YAML::Value << num(f.a_M) << YAML::Key << "b_M" << YAML::Value << num(f.b_M);
+  e << YAML::Key << "spin_decay" << YAML::Value << num(f.spin_decay);
+  e << YAML::Key << "wind" << YAML::Value << YAML::Flow << YAML::BeginSeq << num(f.wind.x())
+    << num(f.wind.y()) << num(f.wind.z()) << YAML::EndSeq;
   e << YAML::Key << "buoyancy" << YAML::Value << f.buoyancy;
   e << YAML::EndMap;
   e << YAML::Key << "rebound" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "kind" << YAML::Value << rebound::toString(r.kind);
-  e << YAML::Key << "restitution" << YAML::Value << r.restitution;
-  e << YAML::Key << "restitution_slope" << YAML::Value << r.restitution_slope;
-  e << YAML::Key << "friction" << YAML::Value << r.friction;
-  e << YAML::Key << "inertia_factor" << YAML::Value << r.inertia_factor;
+  e << YAML::Key << "restitution" << YAML::Value << num(r.restitution);
+  e << YAML::Key << "restitution_slope" << YAML::Value << num(r.restitution_slope);
+  e << YAML::Key << "friction" << YAML::Value << num(r.friction);
+  e << YAML::Key << "inertia_factor" << YAML::Value << num(r.inertia_factor);
   e << YAML::Key << "b1" << YAML::Value;
   v2(r.b1);
   e << YAML::Key << "b2" << YAML::Value;
   v2(r.b2);
-  e << YAML::Key << "b3" << YAML::Value << r.b3;
+  e << YAML::Key << "b3" << YAML::Value << num(r.b3);
   e << YAML::Key << "b4" << YAML::Value;
   v2(r.b4);
   e << YAML::Key << "b5" << YAML::Value;
   v2(r.b5);
-  e << YAML::Key << "b6" << YAML::Value << r.b6;
-  e << YAML::Key << "kx" << YAML::Value << r.kx << YAML::Key << "cx" << YAML::Value << r.cx;
-  e << YAML::Key << "ky" << YAML::Value << r.ky << YAML::Key << "cy" << YAML::Value << r.cy;
-  e << YAML::Key << "kz" << YAML::Value << r.kz << YAML::Key << "cz" << YAML::Value << r.cz;
+  e << YAML::Key << "b6" << YAML::Value << num(r.b6);
+  e << YAML::Key << "kx" << YAML::Value << num(r.kx) << YAML::Key << "cx" << YAML::Value << num(r.cx);
+  e << YAML::Key << "ky" << YAML::Value << num(r.ky) << YAML::Key << "cy" << YAML::Value << num(r.cy);
+  e << YAML::Key << "kz" << YAML::Value << num(r.kz) << YAML::Key << "cz" << YAML::Value << num(r.cz);
   e << YAML::EndMap;
   const TableGeometry& t = m.table;
   e << YAML::Key << "table" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "length" << YAML::Value << t.length << YAML::Key << "width" << YAML::Value
-    << t.width << YAML::Key << "net_height" << YAML::Value << t.net_height << YAML::Key
-    << "net_overhang" << YAML::Value << t.net_overhang << YAML::Key << "surface_z"
-    << YAML::Value << t.surface_z << YAML::Key << "floor_z" << YAML::Value << t.floor_z;
+  e << YAML::Key << "length" << YAML::Value << num(t.length) << YAML::Key << "width" << YAML::Value
+    << num(t.width) << YAML::Key << "net_height" << YAML::Value << num(t.net_height) << YAML::Key
+    << "net_overhang" << YAML::Value << num(t.net_overhang) << YAML::Key << "surface_z"
+    << YAML::Value << num(t.surface_z) << YAML::Key << "floor_z" << YAML::Value << num(t.floor_z);
   e << YAML::EndMap;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
