@@ -36,7 +36,7 @@ struct FlyOptions {
   HitPlane hit_plane;
   bool stop_at_hit = true;
   bool record = true;         ///< record the state at every step (the arc)
-  double event_tol = 1e-9;    ///< event time tolerance [s]
+  double event_tol = 1e-7;    ///< event time tolerance [s] (0.5 µm at 5 m/s)
 };
 
 struct FlightResult {
