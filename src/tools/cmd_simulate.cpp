@@ -1,9 +1,11 @@
 // `topspin simulate`: random shots flown by a model, measured like a camera system would.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <random>
 
 #include "cli.h"
+#include "topspin/io/numeric_table.h"
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
 #include "topspin/sim/effects.h"
@@ -22,6 +24,8 @@ const char* kUsage =
     "  --model MODEL           preset name or YAML (default topspin)\n"
     "  --effects SPEC          audit effects on top of the model, e.g. magnus=0.2,wind=1.5\n"
     "  --model-out FILE.yaml   write the model actually flown (with effects)\n"
+    "  --initial FILE.csv      explicit initial states instead of random shots: columns\n"
+    "                          x,y,z,vx,vy,vz[,spin_x,spin_y,spin_z][,t] (table frame, SI)\n"
     "  --shots N               number of shots (default 20)\n"
     "  --seed S                random seed (default 1)\n"
     "  --speed-min/--speed-max launch speed range [m/s] (default 3..15)\n"
@@ -64,7 +68,10 @@ int run(const std::vector<std::string>& argv) {
   meas.jitter_sigma = a.num("jitter", meas.jitter_sigma, 0, 0.01);
   const std::string effects = a.str("effects");
   const std::string model_out = a.str("model-out");
+  const std::string initial_path = a.str("initial");
   a.finish();
+  if (!initial_path.empty() && (initial_path == out || initial_path == truth_path))
+    throw UsageError("refusing to overwrite the input " + initial_path);
   for (const std::string& e : {sim::validate(shots), sim::validate(meas)})
     if (!e.empty()) throw UsageError(e);
   try {
@@ -80,7 +87,32 @@ int run(const std::vector<std::string>& argv) {
   const std::string err = physics::validate(model);
   if (!err.empty()) throw UsageError("the model with effects is invalid: " + err);
 
-  const auto shots_out = sim::simulate(shots, meas, model);
+  std::vector<sim::SimulatedShot> shots_out;
+  if (initial_path.empty()) {
+    shots_out = sim::simulate(shots, meas, model);
+  } else {
+    const io::NumericTable tab =
+        io::readNumericTable(initial_path, {"x", "y", "z", "vx", "vy", "vz"});
+    std::mt19937_64 rng(shots.seed * 7919 + 17);
+    for (size_t i = 0; i < tab.rows.size(); ++i) {
+      physics::BallState s;
+      auto get = [&](const char* c) {
+        const int k = tab.column(c);
+        return k < 0 || !std::isfinite(tab.rows[i][k]) ? 0.0 : tab.rows[i][k];
+      };
+      s.t = get("t");
+      s.p = Eigen::Vector3d(get("x"), get("y"), get("z"));
+      s.v = Eigen::Vector3d(get("vx"), get("vy"), get("vz"));
+      s.w = Eigen::Vector3d(get("spin_x"), get("spin_y"), get("spin_z"));
+      char id[32];
+      std::snprintf(id, sizeof(id), "shot-%03zu", i);
+      sim::SimulatedShot shot;
+      shot.truth = sim::flyShot(id, s, model);
+      shot.measured = sim::measure(shot.truth, model, meas, rng);
+      shots_out.push_back(std::move(shot));
+    }
+    if (shots_out.empty()) throw UsageError(initial_path + " has no initial states");
+  }
   std::vector<io::Trajectory> measured;
   std::vector<sim::ShotTruth> truths;
   size_t samples = 0, bounces = 0;

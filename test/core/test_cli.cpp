@@ -74,3 +74,31 @@ TEST(Cli, SimulateWritesReadableFiles) {
   while (std::getline(tin, line)) ++rows;
   EXPECT_EQ(rows, 3);
 }
+
+TEST(Cli, SimulateFromExplicitInitialStates) {
+  const std::string init = testing::TempDir() + "/cli_init.csv";
+  const std::string out = testing::TempDir() + "/cli_init_out.csv";
+  {
+    std::ofstream f(init);
+    f << "x,y,z,vx,vy,vz,spin_x,spin_y,spin_z\n1.6,0.1,0.3,-6,0.2,1.3,0,-150,20\n"
+      << "1.5,0,0.3,-6,0,1.0,0,0,0\n";
+  }
+  Result r = run("simulate --initial " + init + " --out " + out + " --noise 0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("simulated 2 shots"), std::string::npos) << r.out;
+  std::ifstream in(out);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(first.rfind("shot-000,0,1.6,0.1,0.3,0,-150,20", 0), 0u) << first;
+  {
+    std::ofstream f(init);
+    f << "x,y,z,vx,vy\n1,2,3,4,5\n";
+  }
+  r = run("simulate --initial " + init + " --out " + out);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("'vz'"), std::string::npos) << r.out;
+  r = run("simulate --initial " + init + " --out " + init);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("overwrite"), std::string::npos) << r.out;
+}
