@@ -23,7 +23,7 @@ using StateVector = Eigen::Matrix<double, kStateSize, 1>;
 using StateCovariance = Eigen::Matrix<double, kStateSize, kStateSize>;
 
 struct EkfConfig {
-  double accel_noise = 2.0;        ///< white acceleration noise density q [m/s^2/sqrt(Hz)]
+  double accel_noise = 0.5;        ///< white acceleration noise density q [m/s^2/sqrt(Hz)]
   double spin_noise = 5.0;         ///< random-walk spin noise [rad/s/sqrt(s)] (spin as state)
   double gate_chi2 = 16.27;        ///< Mahalanobis gate on the innovation (3 dof, 99.9 %)
   bool spin_as_state = false;      ///< estimate ω in the state (else it is an input)
@@ -31,6 +31,8 @@ struct EkfConfig {
   double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
   double max_gap = 0.1;            ///< restart the track after this long without data [s]
   int max_consecutive_rejections = 5;  ///< restart after this many gated observations in a row
+  double bounce_velocity_sigma = 0.3;  ///< rebound-model uncertainty added to v at a bounce [m/s]
+  double bounce_spin_sigma = 30.0;     ///< same for ω when spin is state [rad/s]
 };
 
 /// Result of one observation update.

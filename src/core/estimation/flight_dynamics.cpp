@@ -1,0 +1,124 @@
+#include "topspin/estimation/flight_dynamics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/jet.h>
+
+#include "topspin/rebound/rebound_model.h"
+
+namespace topspin {
+namespace estimation {
+
+DynamicsConstants dynamicsConstants(const physics::FlightParams& f) {
+  DynamicsConstants c;
+  const double pi = 3.14159265358979323846, r = f.ball.radius, mass = f.ball.mass;
+  double g = f.gravity;
+  if (f.buoyancy) g -= f.rho * (4.0 / 3.0 * pi * r * r * r) * f.gravity / mass;  // 000 eq (2)
+  c.gravity = g;
+  c.drag = f.drag;
+  c.magnus = f.magnus;
+  c.spin_axis_dependent = f.aero == physics::AeroKind::kSpinAxisDependent;
+  c.k_d = f.k_d;
+  c.k_m = f.k_m;
+  c.drag_scale = 0.5 * f.rho * pi * r * r / mass;            // ρ S / 2m (002 eq 1)
+  c.lift_scale = f.rho * (4.0 / 3.0 * pi * r * r * r) / mass;  // ρ V / m (002 eq 1)
+  c.a_D = f.a_D;
+  c.b_D = f.b_D;
+  c.a_M = f.a_M;
+  c.b_M = f.b_M;
+  c.spin_decay = f.spin_decay;
+  c.wind = f.wind;
+  return c;
+}
+
+State9 toState9(const physics::BallState& s) {
+  State9 x;
+  x << s.p, s.v, s.w;
+  return x;
+}
+
+physics::BallState fromState9(const State9& x, double t) {
+  physics::BallState s;
+  s.t = t;
+  s.p = x.segment<3>(0);
+  s.v = x.segment<3>(3);
+  s.w = x.segment<3>(6);
+  return s;
+}
+
+State9 stateDerivative(const DynamicsConstants& c, const State9& x) {
+  State9 d;
+  const Eigen::Vector3d v = x.segment<3>(3), w = x.segment<3>(6);
+  d << v, accelT<double>(c, v, w), -c.spin_decay * w;
+  return d;
+}
+
+State9 flow(const DynamicsConstants& c, const State9& x, double duration, double max_step,
+            Matrix9* F) {
+  const int steps = std::max(1, static_cast<int>(std::ceil(duration / max_step - 1e-9)));
+  const double h = duration / steps;
+  if (duration <= 0.0) {
+    if (F) F->setIdentity();
+    return x;
+  }
+  if (!F) {
+    Vec3<double> p = x.segment<3>(0), v = x.segment<3>(3), w = x.segment<3>(6);
+    for (int i = 0; i < steps; ++i) rk4StepT<double>(c, &p, &v, &w, h);
+    State9 out;
+    out << p, v, w;
+    return out;
+  }
+  // Forward-mode differentiation: each state component carries its 9 partial derivatives.
+  using J = ceres::Jet<double, 9>;
+  Vec3<J> p, v, w;
+  for (int i = 0; i < 3; ++i) {
+    p[i] = J(x[i], i);
+    v[i] = J(x[3 + i], 3 + i);
+    w[i] = J(x[6 + i], 6 + i);
+  }
+  for (int i = 0; i < steps; ++i) rk4StepT<J>(c, &p, &v, &w, h);
+  State9 out;
+  for (int i = 0; i < 3; ++i) {
+    out[i] = p[i].a;
+    out[3 + i] = v[i].a;
+    out[6 + i] = w[i].a;
+    F->row(i) = p[i].v.transpose();
+    F->row(3 + i) = v[i].v.transpose();
+    F->row(6 + i) = w[i].v.transpose();
+  }
+  return out;
+}
+
+Matrix9 bounceSaltation(const physics::Model& model, const DynamicsConstants& c,
+                        const State9& incident, State9* emergent) {
+  auto reset = [&](const State9& x) {
+    const rebound::ReboundResult rr =
+        rebound::applyRebound(model.rebound, x.segment<3>(3), x.segment<3>(6));
+    State9 y = x;
+    y.segment<3>(3) = rr.v;
+    y.segment<3>(6) = rr.w;
+    return y;
+  };
+  const State9 plus = reset(incident);
+  *emergent = plus;
+  // J = ∂(reset)/∂x by central differences over v and ω (p passes through).
+  Matrix9 Jr = Matrix9::Identity();
+  for (int k = 3; k < 9; ++k) {
+    const double step = 1e-6 * std::max(1.0, std::abs(incident[k]));
+    State9 a = incident, b = incident;
+    a[k] += step;
+    b[k] -= step;
+    Jr.col(k) = (reset(a) - reset(b)) / (2.0 * step);
+  }
+  // Saltation for the event surface g(x) = p_z - (surface + r): n = e_z (p_z component).
+  const State9 f_minus = stateDerivative(c, incident);
+  const State9 f_plus = stateDerivative(c, plus);
+  const double nf = f_minus[2];  // nᵀ f⁻ = v_z⁻ (< 0 at a bounce)
+  Matrix9 S = Jr;
+  if (std::abs(nf) > 1e-9) S.col(2) += (f_plus - Jr * f_minus) / nf;
+  return S;
+}
+
+}  // namespace estimation
+}  // namespace topspin
