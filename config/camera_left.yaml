@@ -2,7 +2,7 @@
 # 640x480, plumb_bob distortion D = [k1, k2, t1, t2, k3]; monocular: R = I, P = [K | 0].
 image_width: 640
 image_height: 480
-camera_name: left
+camera_name: stereo_left
 camera_matrix:
   rows: 3
   cols: 3

@@ -91,7 +91,9 @@ struct Rig {
   std::vector<Camera> cameras;
 };
 
-/// Parses a rig YAML (config/cameras.yaml layout); calibration paths are relative to `base_dir`.
+/// Parses a rig YAML (config/cameras.yaml: the tf layout `frame`, `parent`, `translation`,
+/// `rotation` of the ROS layer plus `calibration` and optional `name`); entries without a
+/// calibration are skipped. Calibration paths are relative to `base_dir`.
 Rig rigFromYaml(const std::string& text, const std::string& base_dir,
                 const std::string& source = "<yaml>");
 /// Reads a rig file (calibration files relative to its directory). Throws CalibrationError.

@@ -187,31 +187,43 @@ Rig rigFromYaml(const std::string& text, const std::string& base_dir, const std:
                            std::to_string(e.mark.line + 1));
   }
   const YAML::Node cams = root["cameras"];
-  if (!cams || !cams.IsSequence() || cams.size() < 2)
-    throw CalibrationError(source + ": 'cameras' must list at least two cameras");
+  if (!cams || !cams.IsSequence()) throw CalibrationError(source + ": no 'cameras' list");
   Rig rig;
   for (std::size_t i = 0; i < cams.size(); ++i) {
     const YAML::Node c = cams[i];
+    // Entries without a calibration (e.g. pan-tilt bases) are tf frames only.
+    if (!c["calibration"]) continue;
     const std::string where = source + ": cameras[" + std::to_string(i) + "]";
-    std::string name, frame, calib;
+    std::string name, frame, parent, calib;
     std::vector<double> pos, q;
     try {
-      name = c["name"].as<std::string>();
-      frame = c["frame_id"].as<std::string>();
+      frame = c["frame"].as<std::string>();
+      parent = c["parent"].as<std::string>();
       calib = c["calibration"].as<std::string>();
-      pos = c["position"].as<std::vector<double>>();
-      q = c["orientation"].as<std::vector<double>>();
+      pos = c["translation"].as<std::vector<double>>();
+      q = c["rotation"].as<std::vector<double>>();
+      name = c["name"] ? c["name"].as<std::string>() : "";
     } catch (const YAML::Exception&) {
-      throw CalibrationError(where + " needs name, frame_id, calibration, position [x, y, z] and "
-                             "orientation [qx, qy, qz, qw]");
+      throw CalibrationError(where + " needs frame, parent, calibration, translation [x, y, z] "
+                             "and rotation [qx, qy, qz, qw]");
     }
+    if (name.empty()) {
+      const std::string suffix = "_optical";
+      name = frame.size() > suffix.size() &&
+                     frame.compare(frame.size() - suffix.size(), suffix.size(), suffix) == 0
+                 ? frame.substr(0, frame.size() - suffix.size())
+                 : frame;
+    }
+    if (parent != "table")
+      throw CalibrationError(where + ": a position camera's parent must be 'table' (got '" +
+                             parent + "')");
     if (pos.size() != 3 || q.size() != 4)
-      throw CalibrationError(where + ": position needs 3 values and orientation 4");
+      throw CalibrationError(where + ": translation needs 3 values and rotation 4");
     const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
     if (!std::isfinite(quat.norm()) || std::abs(quat.norm() - 1.0) > 1e-3)
-      throw CalibrationError(where + ": orientation is not a unit quaternion");
+      throw CalibrationError(where + ": rotation is not a unit quaternion");
     for (double v : pos)
-      if (!std::isfinite(v)) throw CalibrationError(where + ": position is not finite");
+      if (!std::isfinite(v)) throw CalibrationError(where + ": translation is not finite");
     for (const Camera& other : rig.cameras)
       if (other.name() == name) throw CalibrationError(where + ": duplicate camera name " + name);
     const std::string path =
@@ -221,6 +233,9 @@ Rig rigFromYaml(const std::string& text, const std::string& base_dir, const std:
     T.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
     rig.cameras.emplace_back(name, frame, loadCameraInfo(path), T);
   }
+  if (rig.cameras.size() < 2)
+    throw CalibrationError(source + ": need at least two cameras with a calibration, got " +
+                           std::to_string(rig.cameras.size()));
   return rig;
 }
 
