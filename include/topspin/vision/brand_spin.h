@@ -1,0 +1,107 @@
+/// @file Spin from the brand track (001 section IV): per frame, the brand directions seen by
+/// the cameras are fused by confidence; the spin axis is the normal of a RANSAC plane fit to
+/// the directions (the brand runs on a circle of latitude about the axis); the rate is the
+/// slope of the unwrapped angle about the axis (001 eq 17 is its two-point form). Re-estimated
+/// every frame; restart() after a bounce. Refuses (valid = false, with the reason) when the
+/// track cannot give a trustworthy spin: too few frames, the brand near the axis, an
+/// inconsistent track.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace topspin {
+namespace vision {
+
+/// One camera's brand observation in one frame.
+struct BrandSample {
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();  ///< brand direction, ball frame (unit) [-]
+  double confidence = 0.0;                         ///< recognition confidence [0..1]
+};
+
+/// One fused frame of the track.
+struct BrandTrackPoint {
+  double t = 0.0;            ///< exposure time [s]
+  Eigen::Vector3d dir;       ///< fused unit direction, ball frame [-]
+  double confidence = 0.0;   ///< summed confidence of the fused samples [-]
+};
+
+struct BrandSpinConfig {
+  int min_frames = 3;                ///< frames with a brand before any estimate
+  double min_confidence = 0.25;      ///< samples below this are ignored [-]
+  double inlier_distance = 0.06;     ///< RANSAC plane distance threshold (unit sphere) [-]
+  int ransac_iterations = 100;       ///< RANSAC hypotheses
+  double min_inlier_fraction = 0.6;  ///< refuse below this share of inliers [-]
+  double min_circle_radius = 0.3;    ///< refuse when the brand runs this close to the axis [-]
+  double max_angle_residual = 0.2;   ///< refuse when the angle fit's RMS exceeds this [rad]
+  double max_gap = 0.1;              ///< restart when frames are further apart [s]
+  std::uint64_t seed = 7;            ///< RANSAC sampling seed
+  /// "" when usable, else a sentence naming the bad field.
+  std::string validate() const;
+};
+
+/// The estimate after the frames seen so far.
+struct BrandSpinEstimate {
+  bool valid = false;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();      ///< spin, table frame [rad/s]
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 1e6;  ///< covariance [(rad/s)^2]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis (sign: along w) [-]
+  double rate = 0.0;          ///< |w| [rad/s]
+  double rate_eq17 = 0.0;     ///< 001 eq (17): first-to-last unwrapped angle over time [rad/s]
+  double circle_radius = 0.0; ///< radius of the brand's circle about the axis (unit sphere) [-]
+  int frames = 0;             ///< fused frames in the track
+  int inliers = 0;            ///< frames on the fitted plane
+  double confidence = 0.0;    ///< [0..1]
+  std::string reason;         ///< why not valid ("" when valid)
+};
+
+/// Fuses one frame's samples by confidence (001 Fig. 6b): the weighted mean direction.
+/// Returns nullopt when no sample reaches `min_confidence` or one is not finite.
+std::optional<BrandTrackPoint> fuseSamples(double t, const std::vector<BrandSample>& samples,
+                                           double min_confidence);
+
+/// Least-squares plane n.x = d through weighted points; n is the unit normal, d >= 0.
+void fitPlane(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& weights,
+              Eigen::Vector3d* n, double* d);
+
+class BrandSpinEstimator {
+ public:
+  explicit BrandSpinEstimator(const BrandSpinConfig& config = {});
+  /// Adds one frame (any number of camera samples; an empty list is a frame without brand).
+  /// Returns false (and changes nothing) for a non-finite or non-increasing time.
+  bool addFrame(double t, const std::vector<BrandSample>& samples);
+  /// Spin from the track so far. `prior` (e.g. the trajectory estimate) resolves the rate's
+  /// 2π/T ambiguity; without it, |w·axis| T < π per frame interval is assumed.
+  BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt) const;
+  /// Forgets the track (after a bounce: the spin changes).
+  void restart();
+  const std::vector<BrandTrackPoint>& track() const { return track_; }
+
+ private:
+  BrandSpinConfig config_;
+  std::vector<BrandTrackPoint> track_;
+  double last_t_ = -1e300;
+};
+
+/// Which spin the system reports (BallSpin.method).
+enum class SpinMethod { kBrand, kTrajectory, kNone };
+const char* toString(SpinMethod m);
+
+struct SpinChoice {
+  SpinMethod method = SpinMethod::kNone;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();  ///< [rad/s]
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 1e6;  ///< [(rad/s)^2]
+  std::string note;  ///< e.g. the brand's refusal reason when falling back
+};
+
+/// The brand estimate when valid, else the trajectory estimate (when given), else none.
+SpinChoice chooseSpin(const BrandSpinEstimate& brand,
+                      const std::optional<Eigen::Vector3d>& trajectory_w,
+                      const Eigen::Matrix3d& trajectory_cov);
+
+}  // namespace vision
+}  // namespace topspin

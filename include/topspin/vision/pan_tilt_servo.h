@@ -1,0 +1,63 @@
+/// @file The pan-tilt tracking law: ViSP image-based visual servoing (vpServo, eye-in-hand
+/// with the head's Jacobian, on a vpFeaturePoint of the ball's image point toward the image
+/// centre) plus feed-forward from the predicted trajectory: the joint rates that follow the
+/// predicted ball, and the measured image point moved forward over the command latency.
+/// Before the ball is in view the head points at the predicted position.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "topspin/vision/long_lens.h"
+#include "topspin/vision/pan_tilt.h"
+
+namespace topspin {
+namespace vision {
+
+struct PanTiltServoConfig {
+  double lambda = 25.0;         ///< servo gain [1/s]
+  double pointing_gain = 25.0;  ///< gain toward the predicted position without an image [1/s]
+  double lost_after = 0.1;      ///< no image point for this long: "ball lost" [s]
+  /// "" when usable, else a sentence naming the bad field.
+  std::string validate() const;
+};
+
+/// The predicted ball position at a time [s] -> table frame [m]; empty when no prediction.
+using BallPredictor = std::function<std::optional<Eigen::Vector3d>(double t)>;
+
+enum class TrackingMode { kServo, kPointing, kLost };
+const char* toString(TrackingMode m);
+
+/// One control cycle's result (for diagnostics).
+struct ServoOutput {
+  Eigen::Vector2d qdot = Eigen::Vector2d::Zero();  ///< joint velocity command [rad/s]
+  TrackingMode mode = TrackingMode::kLost;
+  double error_px = -1.0;      ///< measured image distance ball-centre to image centre [px]
+  bool at_joint_limit = false; ///< a joint is at its limit: the ball may leave the view
+  std::string message;
+};
+
+class PanTiltServo {
+ public:
+  PanTiltServo(const LongLensIntrinsics& camera, const PanTiltServoConfig& config);
+  ~PanTiltServo();
+  PanTiltServo(const PanTiltServo&) = delete;
+  PanTiltServo& operator=(const PanTiltServo&) = delete;
+
+  /// One cycle at time t [s]: `ball_px` the ball's measured image point [px] in the frame
+  /// exposed at t (nullopt: not seen), `head` the head as known now, `predict` the trajectory
+  /// prediction. Returns the command to send now.
+  ServoOutput update(double t, const std::optional<Eigen::Vector2d>& ball_px,
+                     const PanTiltHead& head, const BallPredictor& predict);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vision
+}  // namespace topspin

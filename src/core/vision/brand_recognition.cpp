@@ -1,0 +1,182 @@
+#include "topspin/vision/brand_recognition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/imgproc.hpp>
+
+namespace topspin {
+namespace vision {
+
+std::string BrandRecognitionConfig::validate() const {
+  if (crop_size < 21 || crop_size > 401) return "crop_size must be in [21, 401] px";
+  if (!(alpha >= 0.0 && alpha <= 1.0)) return "alpha must be in [0, 1]";
+  if (!(threshold > 0.0)) return "threshold must be positive [grey levels]";
+  if (!(disc_fraction > 0.3 && disc_fraction <= 1.0)) return "disc_fraction must be in (0.3, 1]";
+  if (!(min_area > 0.0)) return "min_area must be positive [px^2]";
+  if (!(max_area_fraction > 0.0 && max_area_fraction < 1.0))
+    return "max_area_fraction must be in (0, 1)";
+  if (!(min_solidity >= 0.0 && min_solidity <= 1.0)) return "min_solidity must be in [0, 1]";
+  if (!(max_blur_ratio >= 1.0)) return "max_blur_ratio must be >= 1";
+  if (!(min_confidence >= 0.0 && min_confidence < 1.0)) return "min_confidence must be in [0, 1)";
+  return "";
+}
+
+bool locateBall(const cv::Mat& gray, const BallImage& guess, double search, BallImage* found) {
+  if (gray.empty() || gray.type() != CV_8UC1 || !std::isfinite(guess.u) ||
+      !std::isfinite(guess.v) || !(search > 0))
+    return false;
+  const cv::Rect full(0, 0, gray.cols, gray.rows);
+  const cv::Rect roi = cv::Rect(static_cast<int>(guess.u - search), static_cast<int>(guess.v - search),
+                                static_cast<int>(2 * search), static_cast<int>(2 * search)) &
+                       full;
+  if (roi.area() < 16) return false;
+  cv::Mat bin;
+  const double t = cv::threshold(gray(roi), bin, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(gray(roi), mean, sd);
+  if (sd[0] < 8.0 || t < 5.0) return false;  // a flat region: no ball
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  double best = 0;
+  int idx = -1;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double a = cv::contourArea(contours[i]);
+    if (a > best) best = a, idx = static_cast<int>(i);
+  }
+  if (idx < 0 || best < 20.0) return false;
+  cv::Point2f c;
+  float r;
+  cv::minEnclosingCircle(contours[idx], c, r);
+  if (best < 0.5 * M_PI * r * r) return false;  // not round
+  found->u = c.x + roi.x;  // contour points are pixel centres
+  found->v = c.y + roi.y;
+  found->radius = r + 0.5;  // to the outer edge of the boundary pixels
+  return true;
+}
+
+BrandRecognizer::BrandRecognizer(const BrandRecognitionConfig& config) : config_(config) {}
+
+void BrandRecognizer::reset() { background_.release(); }
+
+BrandDetection BrandRecognizer::process(const cv::Mat& image, const BallImage& ball) {
+  BrandDetection out;
+  if (image.empty() || image.type() != CV_8UC1) {
+    out.reason = "image is empty or not 8-bit grey";
+    return out;
+  }
+  if (!std::isfinite(ball.u) || !std::isfinite(ball.v) || !(ball.radius > 2.0)) {
+    out.reason = "ball centre or radius invalid";
+    return out;
+  }
+  if (ball.u + ball.radius < 0 || ball.v + ball.radius < 0 || ball.u - ball.radius > image.cols ||
+      ball.v - ball.radius > image.rows) {
+    out.reason = "ball out of view";
+    return out;
+  }
+  const int n = config_.crop_size;
+  const double half = n / 2.0;
+  // Normalise the ball to n x n (the ball radius maps to `half`): an affine warp around it.
+  const double scale = half / ball.radius;
+  const double c0 = (n - 1) / 2.0;  // crop centre (pixel centres at integers)
+  cv::Mat A = (cv::Mat_<double>(2, 3) << scale, 0, c0 - scale * ball.u, 0, scale,
+               c0 - scale * ball.v);
+  cv::Mat crop;
+  cv::warpAffine(image, crop, A, cv::Size(n, n), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  crop.convertTo(crop, CV_32F);
+  cv::Mat mask = cv::Mat::zeros(n, n, CV_8U);
+  const double rin = config_.disc_fraction * half;
+  cv::circle(mask, cv::Point(n / 2, n / 2), static_cast<int>(rin), cv::Scalar(255), cv::FILLED);
+  if (background_.empty()) {
+    // Initial background of the plain ball: grey closing removes the dark brand (001 learns it
+    // off-line per table area; closing needs no prior data).
+    const int k = (n / 2) | 1;
+    cv::morphologyEx(crop, background_, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  }
+  // 001 eq (5): I_bd = 1 where I_bk - I_bl > T_r.
+  cv::Mat diff = background_ - crop;
+  cv::Mat bd = diff > config_.threshold;
+  bd &= mask;
+  // 001 eq (6): I_bk <- (1 - α) I_bk + α I_bl where I_bd = 0.
+  cv::Mat updated = (1.0 - config_.alpha) * background_ + config_.alpha * crop;
+  updated.copyTo(background_, ~bd);
+  cv::morphologyEx(bd, bd, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(bd, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  int idx = -1;
+  double best = 0.0;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double a = cv::contourArea(contours[i]);
+    if (a > best) best = a, idx = static_cast<int>(i);
+  }
+  if (idx < 0 || best < config_.min_area) {
+    out.reason = "no brand blob";
+    return out;
+  }
+  out.area = best;
+  if (best > config_.max_area_fraction * M_PI * half * half) {
+    out.reason = "dark blob too large for the brand (shadow or occlusion)";
+    return out;
+  }
+  std::vector<cv::Point> hull;
+  cv::convexHull(contours[idx], hull);
+  const double solidity = best / std::max(1.0, cv::contourArea(hull));
+  if (solidity < config_.min_solidity) {
+    out.reason = "brand contour not compact";
+    return out;
+  }
+  const cv::Moments m = cv::moments(contours[idx]);
+  // Brand centre: the area-weighted mean surface normal of the blob's pixels on the sphere
+  // (each pixel covers 1/cos(view) of surface; orthographic within the long lens's narrow
+  // view). By symmetry it points at the printed disc's centre, unlike the 2-D centroid that
+  // foreshortening pulls toward the limb's opposite side.
+  cv::Mat blob = cv::Mat::zeros(n, n, CV_8U);
+  cv::drawContours(blob, contours, idx, cv::Scalar(255), cv::FILLED);
+  blob &= bd;
+  Eigen::Vector3d nsum = Eigen::Vector3d::Zero();
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      if (!blob.at<unsigned char>(y, x)) continue;
+      const double px = (x - c0) / half, py = (y - c0) / half;
+      const double rho2 = px * px + py * py;
+      if (rho2 >= 0.999) continue;
+      const double cz = std::sqrt(1.0 - rho2);
+      nsum += Eigen::Vector3d(px, py, cz) / cz;
+    }
+  if (!(nsum.z() > 0.0)) {
+    out.reason = "no brand blob";
+    return out;
+  }
+  nsum.normalize();
+  const double dx = nsum.x() * half, dy = nsum.y() * half;
+  const double d = std::hypot(dx, dy) / half;  // distance from the ball centre / R
+  out.confidence = d < 1.0 ? std::sqrt(1.0 - d * d) : 0.0;
+  // Elongation: minor/major axis ratio of the blob against the foreshortening cos(view) that
+  // a disc at that distance from the centre shows.
+  const double mu20 = m.mu20 / m.m00, mu02 = m.mu02 / m.m00, mu11 = m.mu11 / m.m00;
+  const double tr = mu20 + mu02, det = mu20 * mu02 - mu11 * mu11;
+  const double l1 = tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double l2 = tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double ratio = std::sqrt(std::max(l2, 1e-9) / std::max(l1, 1e-9));
+  const double expected = std::max(0.2, out.confidence);
+  if (ratio * config_.max_blur_ratio < expected) {
+    out.reason = "brand smeared (motion blur)";
+    out.confidence = 0.0;
+    return out;
+  }
+  if (out.confidence < config_.min_confidence) {
+    out.reason = "brand too close to the limb";
+    return out;
+  }
+  out.found = true;
+  out.u = dx / scale + ball.u;
+  out.v = dy / scale + ball.v;
+  return out;
+}
+
+}  // namespace vision
+}  // namespace topspin

@@ -1,0 +1,273 @@
+#include "topspin/vision/brand_spin.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+
+namespace topspin {
+namespace vision {
+
+namespace {
+
+double wrapPi(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+/// Weighted least-squares slope and intercept of y(t); returns the weighted RMS residual.
+double fitLine(const std::vector<double>& t, const std::vector<double>& y,
+               const std::vector<double>& w, double* slope, double* sxx_out) {
+  double sw = 0, st = 0, sy = 0;
+  for (size_t i = 0; i < t.size(); ++i) sw += w[i], st += w[i] * t[i], sy += w[i] * y[i];
+  const double tm = st / sw, ym = sy / sw;
+  double sxx = 0, sxy = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    sxx += w[i] * (t[i] - tm) * (t[i] - tm);
+    sxy += w[i] * (t[i] - tm) * (y[i] - ym);
+  }
+  *slope = sxx > 0 ? sxy / sxx : 0.0;
+  double ss = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double r = y[i] - (ym + *slope * (t[i] - tm));
+    ss += w[i] * r * r;
+  }
+  if (sxx_out) *sxx_out = sxx / sw * static_cast<double>(t.size());
+  return std::sqrt(ss / sw);
+}
+
+}  // namespace
+
+std::string BrandSpinConfig::validate() const {
+  if (min_frames < 3) return "min_frames must be at least 3 (a plane needs three points)";
+  if (!(min_confidence >= 0 && min_confidence < 1)) return "min_confidence must be in [0, 1)";
+  if (!(inlier_distance > 0 && inlier_distance < 0.5)) return "inlier_distance must be in (0, 0.5)";
+  if (ransac_iterations < 1) return "ransac_iterations must be positive";
+  if (!(min_inlier_fraction > 0 && min_inlier_fraction <= 1))
+    return "min_inlier_fraction must be in (0, 1]";
+  if (!(min_circle_radius >= 0 && min_circle_radius < 1)) return "min_circle_radius must be in [0, 1)";
+  if (!(max_angle_residual > 0)) return "max_angle_residual must be positive [rad]";
+  if (!(max_gap > 0)) return "max_gap must be positive [s]";
+  return "";
+}
+
+std::optional<BrandTrackPoint> fuseSamples(double t, const std::vector<BrandSample>& samples,
+                                           double min_confidence) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double conf = 0.0;
+  for (const BrandSample& s : samples) {
+    if (!s.dir.allFinite() || !std::isfinite(s.confidence)) return std::nullopt;
+    if (s.confidence < min_confidence || s.dir.norm() < 1e-9) continue;
+    sum += s.confidence * s.dir.normalized();  // 001 Fig. 6b: weighted by confidence
+    conf += s.confidence;
+  }
+  if (conf <= 0.0 || sum.norm() < 1e-9) return std::nullopt;
+  BrandTrackPoint p;
+  p.t = t;
+  p.dir = sum.normalized();
+  p.confidence = std::min(1.0, conf);
+  return p;
+}
+
+void fitPlane(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& weights,
+              Eigen::Vector3d* n, double* d) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double sw = 0;
+  for (size_t i = 0; i < pts.size(); ++i) c += weights[i] * pts[i], sw += weights[i];
+  c /= sw;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < pts.size(); ++i) S += weights[i] * (pts[i] - c) * (pts[i] - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+  *n = es.eigenvectors().col(0);  // smallest eigenvalue: the plane normal
+  *d = n->dot(c);
+  if (*d < 0) *n = -*n, *d = -*d;
+}
+
+BrandSpinEstimator::BrandSpinEstimator(const BrandSpinConfig& config) : config_(config) {}
+
+void BrandSpinEstimator::restart() {
+  track_.clear();
+}
+
+bool BrandSpinEstimator::addFrame(double t, const std::vector<BrandSample>& samples) {
+  if (!std::isfinite(t) || t <= last_t_) return false;
+  for (const BrandSample& s : samples)
+    if (!s.dir.allFinite() || !std::isfinite(s.confidence)) return false;
+  last_t_ = t;
+  const auto p = fuseSamples(t, samples, config_.min_confidence);
+  if (!p) return true;
+  if (!track_.empty() && t - track_.back().t > config_.max_gap) track_.clear();
+  track_.push_back(*p);
+  return true;
+}
+
+BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector3d>& prior) const {
+  BrandSpinEstimate out;
+  const int n = static_cast<int>(track_.size());
+  out.frames = n;
+  if (n == 0) {
+    out.reason = "brand not seen";
+    return out;
+  }
+  if (n < config_.min_frames) {
+    out.reason = "too few brand frames (" + std::to_string(n) + " of " +
+                 std::to_string(config_.min_frames) + ")";
+    return out;
+  }
+  std::vector<Eigen::Vector3d> pts(n);
+  std::vector<double> wts(n);
+  for (int i = 0; i < n; ++i) pts[i] = track_[i].dir, wts[i] = track_[i].confidence;
+
+  // RANSAC plane fit (001 section IV): hypotheses from three frames, scored by inliers.
+  std::mt19937_64 rng(config_.seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+  double best_d = 0;
+  int best_count = -1;
+  double best_cost = 1e300;
+  const int iters = n == 3 ? 1 : config_.ransac_iterations;
+  for (int it = 0; it < iters; ++it) {
+    int a = 0, b = 1, c = 2;
+    if (n > 3) {
+      a = pick(rng), b = pick(rng), c = pick(rng);
+      if (a == b || b == c || a == c) continue;
+    }
+    Eigen::Vector3d nn = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
+    if (nn.norm() < 1e-9) continue;
+    nn.normalize();
+    double dd = nn.dot(pts[a]);
+    int count = 0;
+    double cost = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r = std::abs(nn.dot(pts[i]) - dd);
+      if (r < config_.inlier_distance) ++count, cost += r * r;
+    }
+    if (count > best_count || (count == best_count && cost < best_cost))
+      best_count = count, best_cost = cost, best_n = nn, best_d = dd;
+  }
+  if (best_count < 3) {
+    out.reason = "brand track does not span a plane";
+    return out;
+  }
+  // Refine by weighted least squares on the inliers, then re-select them.
+  std::vector<int> inl;
+  Eigen::Vector3d nrm = best_n;
+  double d = best_d;
+  for (int pass = 0; pass < 2; ++pass) {
+    inl.clear();
+    for (int i = 0; i < n; ++i)
+      if (std::abs(nrm.dot(pts[i]) - d) < config_.inlier_distance) inl.push_back(i);
+    if (inl.size() < 3) break;
+    std::vector<Eigen::Vector3d> ip;
+    std::vector<double> iw;
+    for (int i : inl) ip.push_back(pts[i]), iw.push_back(wts[i]);
+    fitPlane(ip, iw, &nrm, &d);
+  }
+  out.inliers = static_cast<int>(inl.size());
+  if (out.inliers < config_.min_frames ||
+      out.inliers < config_.min_inlier_fraction * static_cast<double>(n)) {
+    out.reason = "brand track inconsistent (" + std::to_string(out.inliers) + " of " +
+                 std::to_string(n) + " frames on one plane)";
+    return out;
+  }
+  // The spread within the plane must exceed the noise, or the normal is arbitrary.
+  {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int i : inl) c += pts[i];
+    c /= static_cast<double>(inl.size());
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    for (int i : inl) S += (pts[i] - c) * (pts[i] - c).transpose();
+    S /= static_cast<double>(inl.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+    if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) < 0.5 * config_.inlier_distance) {
+      out.reason = "brand hardly moves (on the spin axis, or no spin)";
+      return out;
+    }
+  }
+  out.circle_radius = std::sqrt(std::max(0.0, 1.0 - d * d));
+  if (out.circle_radius < config_.min_circle_radius) {
+    out.reason = "brand near the spin axis";
+    return out;
+  }
+  // Angles about the axis in the plane, unwrapped in time order.
+  const Eigen::Vector3d e1 = (pts[inl[0]] - d * nrm).normalized();
+  const Eigen::Vector3d e2 = nrm.cross(e1);
+  std::vector<double> ts, th, ws;
+  double rate = 0.0;
+  bool have_rate = false;
+  if (prior && prior->allFinite()) rate = prior->dot(nrm), have_rate = true;
+  double prev = 0.0;
+  for (size_t k = 0; k < inl.size(); ++k) {
+    const Eigen::Vector3d q = pts[inl[k]] - d * nrm;
+    const double a = std::atan2(q.dot(e2), q.dot(e1));
+    double u;
+    if (k == 0) {
+      u = a;
+    } else {
+      const double dt = track_[inl[k]].t - ts.back();
+      const double expected = have_rate ? rate * dt : 0.0;
+      u = prev + expected + wrapPi(a - prev - expected);
+    }
+    ts.push_back(track_[inl[k]].t);
+    th.push_back(u);
+    ws.push_back(wts[inl[k]]);
+    prev = u;
+    if (ts.size() >= 2) {
+      fitLine(ts, th, ws, &rate, nullptr);
+      have_rate = true;
+    }
+  }
+  double sxx = 0;
+  const double rms = fitLine(ts, th, ws, &rate, &sxx);
+  // 001 eq (17): φ = (m 2π + θ_{n-1}) / ((n-1) T), the unwrapped angle from the first point.
+  out.rate_eq17 = (th.back() - th.front()) / (ts.back() - ts.front());
+  if (rms > config_.max_angle_residual) {
+    out.reason = "brand angles inconsistent with a constant rate";
+    return out;
+  }
+  out.valid = true;
+  out.w = rate * nrm;
+  out.rate = std::abs(rate);
+  out.axis = rate >= 0 ? nrm : Eigen::Vector3d(-nrm);
+  const double sig_theta = std::max(rms, 0.01);
+  const double var_rate = sig_theta * sig_theta / std::max(sxx, 1e-12);
+  double plane_ss = 0;
+  for (int i : inl) plane_ss += std::pow(nrm.dot(pts[i]) - d, 2);
+  const double sig_plane2 = std::max(plane_ss / inl.size(), 1e-4);
+  const double var_axis = 2.0 * sig_plane2 / (inl.size() * out.circle_radius * out.circle_radius);
+  const Eigen::Matrix3d P = nrm * nrm.transpose();
+  out.cov = var_rate * P + rate * rate * var_axis * (Eigen::Matrix3d::Identity() - P);
+  out.confidence = std::clamp(static_cast<double>(out.inliers) / n * std::min(1.0, out.circle_radius / 0.6) *
+                                  (1.0 - rms / config_.max_angle_residual),
+                              0.0, 1.0);
+  return out;
+}
+
+const char* toString(SpinMethod m) {
+  switch (m) {
+    case SpinMethod::kBrand: return "BRAND";
+    case SpinMethod::kTrajectory: return "TRAJECTORY";
+    case SpinMethod::kNone: return "NONE";
+  }
+  return "NONE";
+}
+
+SpinChoice chooseSpin(const BrandSpinEstimate& brand,
+                      const std::optional<Eigen::Vector3d>& trajectory_w,
+                      const Eigen::Matrix3d& trajectory_cov) {
+  SpinChoice c;
+  if (brand.valid) {
+    c.method = SpinMethod::kBrand;
+    c.w = brand.w;
+    c.cov = brand.cov;
+    return c;
+  }
+  c.note = "brand: " + brand.reason;
+  if (trajectory_w && trajectory_w->allFinite()) {
+    c.method = SpinMethod::kTrajectory;
+    c.w = *trajectory_w;
+    c.cov = trajectory_cov;
+  }
+  return c;
+}
+
+}  // namespace vision
+}  // namespace topspin
