@@ -1,0 +1,21 @@
+# topspin/TrajectoryPrediction: EKF + predictor (DESIGN.md section 4). Every parameter with its
+# default (test/ros/test_config_defaults.cpp checks these against the code and cfg/Prediction.cfg).
+model: topspin                # flight and rebound model: preset name or YAML file
+frame: table                  # frame the filter runs in; observations in another frame are dropped
+accel_noise: 2.0              # EKF white acceleration noise density q [m/s^2/sqrt(Hz)] (live)
+spin_noise: 5.0               # EKF spin random walk [rad/s/sqrt(s)] (live)
+gate_chi2: 16.27              # Mahalanobis gate on the innovation, chi-square 3 dof [-] (live)
+spin_as_state: true           # estimate spin in the state (spin from the trajectory); false = input
+init_velocity_sigma: 5.0      # prior sigma of the velocity at initialisation [m/s]
+init_spin_sigma: 300.0        # prior sigma of the spin at initialisation [rad/s]
+max_gap: 0.1                  # restart the track after this long without data [s]
+max_consecutive_rejections: 5 # restart after this many gated observations in a row [-]
+hit_plane_axis: x             # hitting plane: x (x = value, crossed toward the robot) | z (height) (live)
+hit_plane_value: -1.37        # hitting plane coordinate [m] (live)
+horizon: 1.5                  # longest prediction [s] (live)
+arc_dt: 0.01                  # spacing of the published arc samples [s]
+integration_dt: 0.005         # RK4 step of the prediction [s]
+min_track_length: 5           # observations in a flight before predicting [-]
+spin_timeout: 0.3             # a /topspin/spin message older than this is not used [s]
+silent_timeout: 1.0           # warn (throttled) when no observation arrives for this long [s]
+use_rebound_parameters: true  # apply the latched /topspin/rebound/parameters to the model

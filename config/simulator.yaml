@@ -1,0 +1,22 @@
+# topspin/BallSimulator: the embedded default scene (DESIGN.md section 4). Every parameter with
+# its default (test/ros/test_config_defaults.cpp checks these against the code).
+model: topspin          # world model: preset (topspin|chen2010|zhang2014|nakashima2014) or YAML file
+frame: table            # frame of the published observations and ground truth
+shots: 0                # shots to fly; 0 = forever [-]
+seed: 1                 # random seed of shots and measurement faults [-]
+speed_min: 4.0          # launch speed range [m/s]
+speed_max: 9.0          # [m/s]
+spin_min: 0.0           # spin magnitude range [rad/s]
+spin_max: 300.0         # [rad/s]
+spin_axes: any          # spin axis: any (uniform) | topback (+-y) | none
+serve_fraction: 0.0     # share of serves (bounce on the opponent's half first) [-]
+rate_hz: 150.0          # camera rate [Hz]
+noise_sigma: 0.002      # Gaussian position noise per axis [m]
+drop_prob: 0.0          # probability a frame is lost [-]
+outlier_prob: 0.0       # probability a frame is a gross outlier [-]
+outlier_sigma: 0.15     # outlier displacement per axis [m]
+tail_s: 0.05            # keep observing this long after the hitting plane [s]
+gap_s: 0.4              # pause between shots (the filter restarts) [s]
+start_delay: 1.0        # wait this long before the first shot (subscribers connect) [s]
+publish_spin: false     # also publish the true spin on `spin` (METHOD_GIVEN); false = spin from the trajectory
+cameras_file: ""        # YAML of static camera frames (config/cameras.yaml) broadcast on tf2; "" = none

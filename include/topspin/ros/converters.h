@@ -1,0 +1,79 @@
+/// @file Pure converters between topspin messages and core types (no node handle, no master),
+/// with the validation every incoming message goes through (DESIGN.md section 10).
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+#include <ros/time.h>
+
+#include <topspin/BallObservation.h>
+#include <topspin/BallSpin.h>
+#include <topspin/BallState.h>
+#include <topspin/PredictedTrajectory.h>
+#include <topspin/ReboundParameters.h>
+
+#include "topspin/estimation/ekf.h"
+#include "topspin/estimation/predictor.h"
+#include "topspin/physics/types.h"
+#include "topspin/rebound/rebound_model.h"
+
+namespace topspin {
+namespace bridge {
+
+/// A position measurement in core form.
+struct Observation {
+  double t = 0.0;                               ///< exposure time [s]
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< ball centre [m]
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< covariance [m^2]
+  std::string frame = "table";
+};
+
+/// Metadata of a filtered state beyond the core BallState.
+struct StateInfo {
+  int trajectory_id = 0;
+  int bounces = 0;
+  uint8_t phase = topspin::BallState::PHASE_UNKNOWN;
+  bool spin_valid = false;
+  double nis = 0.0;  ///< [-]
+};
+
+/// Spin in core form.
+struct Spin {
+  double t = 0.0;                               ///< [s]
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();  ///< [rad/s]
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();  ///< [(rad/s)^2]
+  uint8_t method = topspin::BallSpin::METHOD_TRAJECTORY;
+  double confidence = 1.0;
+  int trajectory_id = -1;
+};
+
+ros::Time toRosTime(double t);
+double toSec(const ros::Time& t);
+
+topspin::BallObservation toMsg(const Observation& o, const std::string& source = "sim");
+/// Converts and validates: finite stamp and position, symmetric positive-definite covariance.
+/// Returns "" or a sentence naming the bad field (nothing is written to *o then).
+std::string fromMsg(const topspin::BallObservation& m, Observation* o);
+
+topspin::BallState toMsg(const physics::BallState& s, const estimation::StateCovariance& cov,
+                         const StateInfo& info, const std::string& frame = "table");
+std::string fromMsg(const topspin::BallState& m, physics::BallState* s,
+                    estimation::StateCovariance* cov, StateInfo* info);
+
+topspin::BallSpin toMsg(const Spin& s, const std::string& frame = "table");
+std::string fromMsg(const topspin::BallSpin& m, Spin* s);
+
+/// The predictor's output; `start` is the state it started from.
+topspin::PredictedTrajectory toMsg(const estimation::Prediction& p,
+                                   const topspin::BallState& start,
+                                   const physics::HitPlane& plane,
+                                   const std::string& frame = "table");
+
+topspin::ReboundParameters toMsg(const rebound::ReboundParams& p, int samples, double rms,
+                                 bool learnt, double stamp);
+/// Applies the message onto *p (its radius and inertia factor are kept); validates.
+std::string fromMsg(const topspin::ReboundParameters& m, rebound::ReboundParams* p);
+
+}  // namespace bridge
+}  // namespace topspin

@@ -1,0 +1,77 @@
+/// @file The parameters of each nodelet: one struct whose member initialisers are the defaults
+/// (the one place they live; config/*.yaml documents them and a test checks they agree) and one
+/// declare() that binds them into a ParamSet with ranges and units.
+#pragma once
+
+#include <string>
+
+#include "topspin/ros/param_set.h"
+
+namespace topspin {
+namespace bridge {
+
+/// topspin/BallSimulator (config/simulator.yaml).
+struct SimulatorParams {
+  std::string model = "topspin";  ///< world model: preset name or YAML file
+  std::string frame = "table";    ///< frame of the published observations
+  int shots = 0;                  ///< shots to fly, 0 = forever [-]
+  int seed = 1;                   ///< random seed [-]
+  double speed_min = 4.0;         ///< launch speed range [m/s]
+  double speed_max = 9.0;
+  double spin_min = 0.0;          ///< spin magnitude range [rad/s]
+  double spin_max = 300.0;
+  std::string spin_axes = "any";  ///< any | topback | none
+  double serve_fraction = 0.0;    ///< share of serves [-]
+  double rate_hz = 150.0;         ///< camera rate [Hz]
+  double noise_sigma = 0.002;     ///< position noise per axis [m]
+  double drop_prob = 0.0;         ///< probability a frame is lost [-]
+  double outlier_prob = 0.0;      ///< probability of a gross outlier [-]
+  double outlier_sigma = 0.15;    ///< outlier displacement per axis [m]
+  double tail_s = 0.05;           ///< keep observing after the hitting plane [s]
+  double gap_s = 0.4;             ///< pause between shots [s]
+  double start_delay = 1.0;       ///< wait before the first shot [s]
+  bool publish_spin = false;      ///< also publish the true spin on `spin` (METHOD_GIVEN)
+  std::string cameras_file = "";  ///< config/cameras.yaml: static camera frames for tf2
+};
+void declare(SimulatorParams* p, ParamSet* set);
+
+/// topspin/TrajectoryPrediction (config/prediction.yaml).
+struct PredictionParams {
+  std::string model = "topspin";  ///< flight/rebound model: preset name or YAML file
+  std::string frame = "table";    ///< frame the filter runs in; observations must be in it
+  double accel_noise = 2.0;       ///< EKF acceleration noise density [m/s^2/sqrt(Hz)]
+  double spin_noise = 5.0;        ///< EKF spin random walk [rad/s/sqrt(s)]
+  double gate_chi2 = 16.27;       ///< innovation gate (chi-square, 3 dof) [-]
+  bool spin_as_state = true;      ///< estimate spin from the trajectory in the state
+  double init_velocity_sigma = 5.0;  ///< prior σ of v at initialisation [m/s]
+  double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
+  double max_gap = 0.1;           ///< restart the track after this long without data [s]
+  int max_consecutive_rejections = 5;  ///< restart after this many gated observations [-]
+  std::string hit_plane_axis = "x";    ///< x | z
+  double hit_plane_value = -1.37;      ///< hitting plane coordinate [m]
+  double horizon = 1.5;           ///< longest prediction [s]
+  double arc_dt = 0.01;           ///< arc sample spacing [s]
+  double integration_dt = 0.005;  ///< RK4 step of the prediction [s]
+  int min_track_length = 5;       ///< observations in a flight before predicting [-]
+  double spin_timeout = 0.3;      ///< a spin older than this is not used [s]
+  double silent_timeout = 1.0;    ///< warn when no observation arrives for this long [s]
+  bool use_rebound_parameters = true;  ///< apply /topspin/rebound/parameters to the model
+};
+void declare(PredictionParams* p, ParamSet* set);
+
+/// topspin/ReboundModel (config/rebound.yaml).
+struct ReboundNodeParams {
+  std::string model = "topspin";  ///< flight model (for the contact) and rebound prior
+  std::string rebound_kind = "sliding_rolling";  ///< sliding_rolling|chen_friction|zhang_linear|chen_linear
+  int min_samples = 3;            ///< bounces before the fit replaces the prior [-]
+  int max_samples = 200;          ///< sliding window of bounces [-]
+  bool fit_spin_rows = false;     ///< fit b4..b6 of 001 eq (20) (needs measured spin)
+  double prior_weight = 0.001;    ///< ridge weight toward the prior [-]
+  double max_contact_height = 0.10;  ///< detector: last descending state height limit [m]
+  int settle_states = 8;          ///< detector: ascending states before measuring [-]
+  double max_gap = 0.05;          ///< detector: reset after this gap [s]
+};
+void declare(ReboundNodeParams* p, ParamSet* set);
+
+}  // namespace bridge
+}  // namespace topspin

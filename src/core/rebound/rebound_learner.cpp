@@ -1,0 +1,192 @@
+#include "topspin/rebound/rebound_learner.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+
+namespace topspin {
+namespace rebound {
+
+std::string validate(const LearnerConfig& c) {
+  if (c.min_samples < 1) return "min_samples must be >= 1";
+  if (c.max_samples < c.min_samples) return "max_samples must be >= min_samples";
+  if (!(c.prior_weight >= 0 && std::isfinite(c.prior_weight))) return "prior_weight must be >= 0";
+  return "";
+}
+
+ReboundLearner::ReboundLearner(const ReboundParams& prior, const LearnerConfig& config)
+    : prior_(prior), config_(config) {}
+
+bool ReboundLearner::add(const BounceSample& s) {
+  if (!(std::isfinite(s.t) && s.v_in.allFinite() && s.w_in.allFinite() && s.v_out.allFinite() &&
+        s.w_out.allFinite()))
+    return false;
+  if (s.v_in.z() >= 0.0 || s.v_out.z() <= 0.0) return false;
+  samples_.push_back(s);
+  while (static_cast<int>(samples_.size()) > config_.max_samples) samples_.pop_front();
+  return true;
+}
+
+double reboundRms(const ReboundParams& params, const std::deque<BounceSample>& samples) {
+  if (samples.empty()) return 0.0;
+  double sum = 0.0;
+  for (const auto& s : samples)
+    sum += (applyRebound(params, s.v_in, s.w_in).v - s.v_out).squaredNorm();
+  return std::sqrt(sum / (3.0 * samples.size()));
+}
+
+namespace {
+
+/// Ridge least squares: min |A b - y|^2 + λ |b - b0|^2 (λ scaled by the data), so a direction
+/// the data do not excite (e.g. no spin) keeps the prior value b0.
+Eigen::VectorXd ridge(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                      const Eigen::VectorXd& b0, double weight) {
+  const double scale = std::max(1e-12, A.squaredNorm() / std::max<Eigen::Index>(1, A.cols()));
+  const double lambda = weight * scale;
+  const Eigen::MatrixXd N =
+      A.transpose() * A + lambda * Eigen::MatrixXd::Identity(A.cols(), A.cols());
+  return N.ldlt().solve(A.transpose() * y + lambda * b0);
+}
+
+/// Residual of the friction model for one sample, parameters [e, μ].
+struct FrictionResidual {
+  FrictionResidual(const ReboundParams& base, const BounceSample& s) : base_(base), s_(s) {}
+  bool operator()(const double* const x, double* residual) const {
+    ReboundParams p = base_;
+    p.restitution = x[0];
+    p.friction = x[1];
+    const Eigen::Vector3d d = applyRebound(p, s_.v_in, s_.w_in).v - s_.v_out;
+    residual[0] = d.x();
+    residual[1] = d.y();
+    residual[2] = d.z();
+    return true;
+  }
+  ReboundParams base_;
+  BounceSample s_;
+};
+
+}  // namespace
+
+ReboundParams ReboundLearner::fitLinearZhang() const {
+  // 001 eq (20): v_xout = [v_xin ω_yin] b1, v_yout = [v_yin ω_xin] b2, v_zout = v_zin b3,
+  // ω_xout = [v_yin ω_xin] b4, ω_yout = [v_xin ω_yin] b5, ω_zout = ω_zin b6.
+  ReboundParams p = prior_;
+  const int n = static_cast<int>(samples_.size());
+  Eigen::MatrixXd Ax(n, 2), Ay(n, 2), Az(n, 1), Awz(n, 1);
+  Eigen::VectorXd vx(n), vy(n), vz(n), wx(n), wy(n), wz(n);
+  for (int i = 0; i < n; ++i) {
+    const BounceSample& s = samples_[i];
+    Ax.row(i) << s.v_in.x(), s.w_in.y();
+    Ay.row(i) << s.v_in.y(), s.w_in.x();
+    Az(i, 0) = s.v_in.z();
+    Awz(i, 0) = s.w_in.z();
+    vx(i) = s.v_out.x();
+    vy(i) = s.v_out.y();
+    vz(i) = s.v_out.z();
+    wx(i) = s.w_out.x();
+    wy(i) = s.w_out.y();
+    wz(i) = s.w_out.z();
+  }
+  const double lw = config_.prior_weight;
+  p.b1 = ridge(Ax, vx, prior_.b1, lw);
+  p.b2 = ridge(Ay, vy, prior_.b2, lw);
+  p.b3 = ridge(Az, vz, Eigen::VectorXd::Constant(1, prior_.b3), lw)(0);
+  if (config_.fit_spin_rows) {
+    // Only the samples whose emergent spin was measured constrain b4, b5, b6.
+    std::vector<int> rows;
+    for (int i = 0; i < n; ++i)
+      if (samples_[i].spin_out_valid) rows.push_back(i);
+    if (static_cast<int>(rows.size()) >= config_.min_samples) {
+      const int m = static_cast<int>(rows.size());
+      Eigen::MatrixXd By(m, 2), Bx(m, 2), Bz(m, 1);
+      Eigen::VectorXd ox(m), oy(m), oz(m);
+      for (int k = 0; k < m; ++k) {
+        By.row(k) = Ay.row(rows[k]);
+        Bx.row(k) = Ax.row(rows[k]);
+        Bz.row(k) = Awz.row(rows[k]);
+        ox(k) = wx(rows[k]);
+        oy(k) = wy(rows[k]);
+        oz(k) = wz(rows[k]);
+      }
+      p.b4 = ridge(By, ox, prior_.b4, lw);
+      p.b5 = ridge(Bx, oy, prior_.b5, lw);
+      p.b6 = ridge(Bz, oz, Eigen::VectorXd::Constant(1, prior_.b6), lw)(0);
+    }
+  }
+  return p;
+}
+
+ReboundParams ReboundLearner::fitLinearChen() const {
+  // 000 eq (36)-(37): v_out = k v_in + c per axis.
+  ReboundParams p = prior_;
+  const int n = static_cast<int>(samples_.size());
+  double* k[3] = {&p.kx, &p.ky, &p.kz};
+  double* c[3] = {&p.cx, &p.cy, &p.cz};
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::MatrixXd A(n, 2);
+    Eigen::VectorXd y(n);
+    for (int i = 0; i < n; ++i) {
+      A.row(i) << samples_[i].v_in(axis), 1.0;
+      y(i) = samples_[i].v_out(axis);
+    }
+    const Eigen::VectorXd b = ridge(A, y, Eigen::Vector2d(*k[axis], *c[axis]), config_.prior_weight);
+    *k[axis] = b(0);
+    *c[axis] = b(1);
+  }
+  return p;
+}
+
+ReboundParams ReboundLearner::fitFriction() const {
+  // e and μ of the friction model (000 eq (13), (22)-(28) / sliding-rolling), robust least
+  // squares on the emergent velocity. μ is unobservable when every bounce rolls: it stays put.
+  double x[2] = {prior_.restitution, prior_.friction};
+  ceres::Problem problem;
+  for (const auto& s : samples_) {
+    auto* cost = new ceres::NumericDiffCostFunction<FrictionResidual, ceres::CENTRAL, 3, 2>(
+        new FrictionResidual(prior_, s));
+    problem.AddResidualBlock(cost, new ceres::HuberLoss(0.3), x);
+  }
+  problem.SetParameterLowerBound(x, 0, 0.05);
+  problem.SetParameterUpperBound(x, 0, 1.2);
+  problem.SetParameterLowerBound(x, 1, 0.0);
+  problem.SetParameterUpperBound(x, 1, 2.0);
+  ceres::Solver::Options options;
+  options.max_num_iterations = 50;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  ReboundParams p = prior_;
+  if (summary.IsSolutionUsable()) {
+    p.restitution = x[0];
+    p.friction = x[1];
+  }
+  return p;
+}
+
+ReboundFit ReboundLearner::fit() const {
+  ReboundFit out;
+  out.params = prior_;
+  out.samples = static_cast<int>(samples_.size());
+  if (out.samples >= config_.min_samples) {
+    switch (prior_.kind) {
+      case ReboundKind::kZhangLinear:
+        out.params = fitLinearZhang();
+        break;
+      case ReboundKind::kChenLinear:
+        out.params = fitLinearChen();
+        break;
+      case ReboundKind::kChenFriction:
+      case ReboundKind::kSlidingRolling:
+        out.params = fitFriction();
+        break;
+    }
+    out.learnt = true;
+  }
+  out.rms_residual = reboundRms(out.params, samples_);
+  return out;
+}
+
+}  // namespace rebound
+}  // namespace topspin

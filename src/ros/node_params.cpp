@@ -1,0 +1,66 @@
+#include "topspin/ros/node_params.h"
+
+namespace topspin {
+namespace bridge {
+
+void declare(SimulatorParams* p, ParamSet* s) {
+  s->add("model", &p->model);
+  s->add("frame", &p->frame);
+  s->add("shots", &p->shots, 0, 1000000);
+  s->add("seed", &p->seed, 0, 2147483647);
+  s->add("speed_min", &p->speed_min, 0.5, 40.0, "m/s");
+  s->add("speed_max", &p->speed_max, 0.5, 40.0, "m/s");
+  s->add("spin_min", &p->spin_min, 0.0, 2000.0, "rad/s");
+  s->add("spin_max", &p->spin_max, 0.0, 2000.0, "rad/s");
+  s->add("spin_axes", &p->spin_axes, {"any", "topback", "none"});
+  s->add("serve_fraction", &p->serve_fraction, 0.0, 1.0, "-");
+  s->add("rate_hz", &p->rate_hz, 1.0, 10000.0, "Hz");
+  s->add("noise_sigma", &p->noise_sigma, 0.0, 0.5, "m");
+  s->add("drop_prob", &p->drop_prob, 0.0, 0.99, "-");
+  s->add("outlier_prob", &p->outlier_prob, 0.0, 0.99, "-");
+  s->add("outlier_sigma", &p->outlier_sigma, 0.0, 5.0, "m");
+  s->add("tail_s", &p->tail_s, 0.0, 1.0, "s");
+  s->add("gap_s", &p->gap_s, 0.0, 60.0, "s");
+  s->add("start_delay", &p->start_delay, 0.0, 60.0, "s");
+  s->add("publish_spin", &p->publish_spin);
+  // May be empty (no camera frames); a non-empty path is checked when it is opened.
+  s->add("cameras_file", &p->cameras_file, {}, true);
+}
+
+void declare(PredictionParams* p, ParamSet* s) {
+  s->add("model", &p->model);
+  s->add("frame", &p->frame);
+  s->add("accel_noise", &p->accel_noise, 0.01, 100.0, "m/s^2/sqrt(Hz)");
+  s->add("spin_noise", &p->spin_noise, 0.0, 1000.0, "rad/s/sqrt(s)");
+  s->add("gate_chi2", &p->gate_chi2, 1.0, 1000.0, "-");
+  s->add("spin_as_state", &p->spin_as_state);
+  s->add("init_velocity_sigma", &p->init_velocity_sigma, 0.01, 100.0, "m/s");
+  s->add("init_spin_sigma", &p->init_spin_sigma, 0.01, 5000.0, "rad/s");
+  s->add("max_gap", &p->max_gap, 0.001, 10.0, "s");
+  s->add("max_consecutive_rejections", &p->max_consecutive_rejections, 1, 1000);
+  s->add("hit_plane_axis", &p->hit_plane_axis, {"x", "z"});
+  s->add("hit_plane_value", &p->hit_plane_value, -3.0, 3.0, "m");
+  s->add("horizon", &p->horizon, 0.05, 10.0, "s");
+  s->add("arc_dt", &p->arc_dt, 0.001, 1.0, "s");
+  s->add("integration_dt", &p->integration_dt, 0.0001, 0.1, "s");
+  s->add("min_track_length", &p->min_track_length, 1, 1000);
+  s->add("spin_timeout", &p->spin_timeout, 0.0, 10.0, "s");
+  s->add("silent_timeout", &p->silent_timeout, 0.01, 60.0, "s");
+  s->add("use_rebound_parameters", &p->use_rebound_parameters);
+}
+
+void declare(ReboundNodeParams* p, ParamSet* s) {
+  s->add("model", &p->model);
+  s->add("rebound_kind", &p->rebound_kind,
+         {"sliding_rolling", "chen_friction", "zhang_linear", "chen_linear"});
+  s->add("min_samples", &p->min_samples, 1, 100000);
+  s->add("max_samples", &p->max_samples, 1, 100000);
+  s->add("fit_spin_rows", &p->fit_spin_rows);
+  s->add("prior_weight", &p->prior_weight, 0.0, 1000.0, "-");
+  s->add("max_contact_height", &p->max_contact_height, 0.001, 0.999, "m");
+  s->add("settle_states", &p->settle_states, 1, 1000);
+  s->add("max_gap", &p->max_gap, 0.001, 9.99, "s");
+}
+
+}  // namespace bridge
+}  // namespace topspin
