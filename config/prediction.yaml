@@ -2,7 +2,7 @@
 # default (test/ros/test_config_defaults.cpp checks these against the code and cfg/Prediction.cfg).
 model: topspin                # flight and rebound model: preset name or YAML file
 frame: table                  # frame the filter runs in; observations in another frame are dropped
-accel_noise: 2.0              # EKF white acceleration noise density q [m/s^2/sqrt(Hz)] (live)
+accel_noise: 0.5              # EKF white acceleration noise density q [m/s^2/sqrt(Hz)] (live)
 spin_noise: 5.0               # EKF spin random walk [rad/s/sqrt(s)] (live)
 gate_chi2: 16.27              # Mahalanobis gate on the innovation, chi-square 3 dof [-] (live)
 spin_as_state: true           # estimate spin in the state (spin from the trajectory); false = input

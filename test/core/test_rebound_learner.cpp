@@ -106,8 +106,8 @@ TEST(BounceDetector, MeasuresIncidentAndEmergentVelocityFromAStateStream) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 4; ++trial) {
     physics::BallState s0;
-    s0.p = Eigen::Vector3d(1.2, 0.2 * U(rng), 0.30);
-    s0.v = Eigen::Vector3d(-5.0 + U(rng), 0.3 * U(rng), 0.5);
+    s0.p = Eigen::Vector3d(-0.2, 0.2 * U(rng), 0.30);
+    s0.v = Eigen::Vector3d(-3.0 + 0.5 * U(rng), 0.3 * U(rng), 0.5);
     s0.w = Eigen::Vector3d(0, -150 + 100 * U(rng), 0);
     physics::FlyOptions opt;
     opt.hit_plane.enabled = false;

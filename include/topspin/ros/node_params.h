@@ -39,7 +39,7 @@ void declare(SimulatorParams* p, ParamSet* set);
 struct PredictionParams {
   std::string model = "topspin";  ///< flight/rebound model: preset name or YAML file
   std::string frame = "table";    ///< frame the filter runs in; observations must be in it
-  double accel_noise = 2.0;       ///< EKF acceleration noise density [m/s^2/sqrt(Hz)]
+  double accel_noise = 0.5;       ///< EKF acceleration noise density [m/s^2/sqrt(Hz)]
   double spin_noise = 5.0;        ///< EKF spin random walk [rad/s/sqrt(s)]
   double gate_chi2 = 16.27;       ///< innovation gate (chi-square, 3 dof) [-]
   bool spin_as_state = true;      ///< estimate spin from the trajectory in the state

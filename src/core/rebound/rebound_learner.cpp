@@ -38,15 +38,15 @@ double reboundRms(const ReboundParams& params, const std::deque<BounceSample>& s
 
 namespace {
 
-/// Ridge least squares: min |A b - y|^2 + λ |b - b0|^2 (λ scaled by the data), so a direction
-/// the data do not excite (e.g. no spin) keeps the prior value b0.
+/// Ridge least squares: min |A b - y|^2 + λ Σ_j |A_j|^2 (b_j - b0_j)^2, λ = weight, so a column
+/// the data do not excite (e.g. no spin) keeps its prior value b0 while the scaling of each
+/// column (m/s against rad/s) does not bias the others.
 Eigen::VectorXd ridge(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
                       const Eigen::VectorXd& b0, double weight) {
-  const double scale = std::max(1e-12, A.squaredNorm() / std::max<Eigen::Index>(1, A.cols()));
-  const double lambda = weight * scale;
-  const Eigen::MatrixXd N =
-      A.transpose() * A + lambda * Eigen::MatrixXd::Identity(A.cols(), A.cols());
-  return N.ldlt().solve(A.transpose() * y + lambda * b0);
+  Eigen::VectorXd d = A.colwise().squaredNorm().transpose();
+  d = d.cwiseMax(1e-12);
+  const Eigen::MatrixXd N = A.transpose() * A + Eigen::MatrixXd(weight * d.asDiagonal());
+  return N.ldlt().solve(A.transpose() * y + weight * d.cwiseProduct(b0));
 }
 
 /// Residual of the friction model for one sample, parameters [e, μ].

@@ -1,0 +1,85 @@
+/// @file Scores a live prediction stream against the simulator's ground truth: bounce-point and
+/// hit-point error at a decision time before each event, spin error, and observation ->
+/// prediction latency; the demo's summary table and JSON (DESIGN.md section 6, contract keys).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace topspin {
+namespace sim {
+
+/// Ground truth of one shot (absolute times) [SI].
+struct TruthRecord {
+  std::string id;
+  double t_launch = 0.0, t_end = 0.0;  ///< first and last observed instant [s]
+  bool has_bounce = false;
+  double t_bounce = 0.0;
+  Eigen::Vector3d bounce_p = Eigen::Vector3d::Zero();  ///< [m]
+  bool has_hit = false;
+  double t_hit = 0.0;
+  Eigen::Vector3d hit_p = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();   ///< [rad/s]
+};
+
+/// One received prediction.
+struct ScoredPrediction {
+  double t_start = 0.0;     ///< stamp of the observation it starts from [s]
+  double t_received = 0.0;  ///< when it arrived [s] (latency = t_received - t_start)
+  bool has_bounce = false;
+  Eigen::Vector3d bounce_p = Eigen::Vector3d::Zero();
+  bool has_hit = false;
+  Eigen::Vector3d hit_p = Eigen::Vector3d::Zero();
+  bool spin_valid = false;
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();  ///< spin of the start state [rad/s]
+};
+
+struct ScoringConfig {
+  double bounce_lead = 0.1;  ///< bounce error of the last prediction made this long before it [s]
+  double hit_lead = 0.1;     ///< hit error of the last prediction made this long before it [s]
+  double min_spin_for_axis = 50.0;  ///< spin axis error only above this true spin [rad/s]
+};
+
+struct ScoreSummary {
+  int shots = 0;            ///< shots with ground truth
+  int shots_predicted = 0;  ///< shots with at least one prediction
+  int shots_tracked = 0;    ///< shots with both a bounce and a hit error
+  int predictions = 0;
+  std::vector<double> bounce_errors, hit_errors;  ///< [m]
+  std::vector<double> latencies;                  ///< [s]
+  std::vector<double> spin_rate_pct, spin_axis_deg;
+  ScoringConfig config;
+  /// The contract JSON (null where not measured) plus p90s and counts.
+  std::string toJson() const;
+  /// A human-readable table.
+  std::string table() const;
+};
+
+/// q-quantile (0..1) with linear interpolation; NaN for an empty sample.
+double quantile(std::vector<double> values, double q);
+
+class PredictionScorer {
+ public:
+  explicit PredictionScorer(const ScoringConfig& config = {});
+  void addTruth(const TruthRecord& truth);
+  /// Attributed to the shot whose [t_launch, t_end] holds t_start; others are ignored (false).
+  bool addPrediction(const ScoredPrediction& p);
+  ScoreSummary summary() const;
+
+ private:
+  struct Shot {
+    TruthRecord truth;
+    int predictions = 0;
+    bool bounce_set = false, hit_set = false;
+    ScoredPrediction bounce_decision, hit_decision;
+  };
+  ScoringConfig config_;
+  std::vector<Shot> shots_;
+  std::vector<double> latencies_;
+  int predictions_ = 0;
+};
+
+}  // namespace sim
+}  // namespace topspin

@@ -1,0 +1,52 @@
+<?xml version="1.0"?>
+<!-- The simulated scene through the full pipeline: BallSimulator, TrajectoryPrediction,
+     ReboundModel (and the DemoScorer when summary_json is given) in one nodelet manager.
+     rviz:=true to watch. shots:=0 flies forever. -->
+<launch>
+  <arg name="rviz" default="false"/>
+  <arg name="shots" default="0"/>
+  <arg name="seed" default="1"/>
+  <arg name="rate_hz" default="150"/>
+  <arg name="noise_sigma" default="0.002"/>
+  <arg name="drop_prob" default="0.0"/>
+  <arg name="outlier_prob" default="0.0"/>
+  <arg name="publish_spin" default="false"/>
+  <arg name="spin_as_state" default="true"/>
+  <arg name="model" default="topspin"/>
+  <arg name="start_delay" default="2.0"/>
+  <arg name="summary_json" default=""/>
+  <arg name="summary_table" default=""/>
+  <arg name="respawn" default="false"/>
+
+  <include file="$(find topspin)/launch/pipeline.launch">
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="spin_as_state" value="$(arg spin_as_state)"/>
+  </include>
+
+  <group ns="topspin">
+    <node pkg="nodelet" type="nodelet" name="ball_simulator"
+          args="load topspin/BallSimulator topspin_manager" output="screen">
+      <rosparam command="load" file="$(find topspin)/config/simulator.yaml"/>
+      <param name="cameras_file" value="$(find topspin)/config/cameras.yaml"/>
+      <param name="shots" value="$(arg shots)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="rate_hz" value="$(arg rate_hz)"/>
+      <param name="noise_sigma" value="$(arg noise_sigma)"/>
+      <param name="drop_prob" value="$(arg drop_prob)"/>
+      <param name="outlier_prob" value="$(arg outlier_prob)"/>
+      <param name="publish_spin" value="$(arg publish_spin)"/>
+      <param name="model" value="$(arg model)"/>
+      <param name="start_delay" value="$(arg start_delay)"/>
+    </node>
+
+    <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"
+          args="load topspin/DemoScorer topspin_manager" output="screen">
+      <param name="summary_json" value="$(arg summary_json)"/>
+      <param name="summary_table" value="$(arg summary_table)"/>
+    </node>
+  </group>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find topspin)/rviz/topspin.rviz"/>
+</launch>

@@ -1,0 +1,39 @@
+<?xml version="1.0"?>
+<!-- The processing pipeline (TrajectoryPrediction + ReboundModel) in one nodelet manager, in
+     namespace `topspin`. Included by robot.launch, demo.launch and playback.launch. -->
+<launch>
+  <arg name="manager" default="topspin_manager"/>
+  <arg name="start_manager" default="true"/>
+  <arg name="respawn" default="false"/>
+  <arg name="model" default="topspin"/>
+  <arg name="prediction_params" default="$(find topspin)/config/prediction.yaml"/>
+  <arg name="rebound_params" default="$(find topspin)/config/rebound.yaml"/>
+  <arg name="observation_topic" default="observation"/>
+  <arg name="spin_topic" default="spin"/>
+  <arg name="spin_as_state" default="true"/>
+  <arg name="manager_threads" default="4"/>
+
+  <group ns="topspin">
+    <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
+          args="manager" output="screen" respawn="$(arg respawn)">
+      <param name="num_worker_threads" value="$(arg manager_threads)"/>
+    </node>
+
+    <node pkg="nodelet" type="nodelet" name="trajectory_prediction"
+          args="load topspin/TrajectoryPrediction $(arg manager)" output="screen"
+          respawn="$(arg respawn)">
+      <rosparam command="load" file="$(arg prediction_params)"/>
+      <param name="model" value="$(arg model)"/>
+      <param name="spin_as_state" value="$(arg spin_as_state)"/>
+      <remap from="observation" to="$(arg observation_topic)"/>
+      <remap from="spin" to="$(arg spin_topic)"/>
+    </node>
+
+    <node pkg="nodelet" type="nodelet" name="rebound_model"
+          args="load topspin/ReboundModel $(arg manager)" output="screen"
+          respawn="$(arg respawn)">
+      <rosparam command="load" file="$(arg rebound_params)"/>
+      <param name="model" value="$(arg model)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<!-- Plays a recorded bag (record.launch) through the pipeline with simulated time: the bag's
+     /topspin/observation and /topspin/spin drive a fresh TrajectoryPrediction and ReboundModel;
+     the recorded outputs are remapped away (to /recorded/...) so they do not mix with the new.
+     bag:=FILE (required), rate:=1.0, rviz:=false. -->
+<launch>
+  <arg name="bag"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="rviz" default="false"/>
+  <arg name="model" default="topspin"/>
+  <arg name="start_delay" default="1.0"/>
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find topspin)/launch/pipeline.launch">
+    <arg name="model" value="$(arg model)"/>
+  </include>
+
+  <node pkg="rosbag" type="play" name="topspin_play" output="screen" required="true"
+        args="--clock -r $(arg rate) -d $(arg start_delay) $(arg bag)">
+    <remap from="/topspin/state" to="/recorded/state"/>
+    <remap from="/topspin/prediction" to="/recorded/prediction"/>
+    <remap from="/topspin/rebound/parameters" to="/recorded/rebound/parameters"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find topspin)/rviz/topspin.rviz"/>
+</launch>

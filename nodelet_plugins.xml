@@ -1,0 +1,23 @@
+<library path="lib/libtopspin_nodelets">
+  <class name="topspin/BallSimulator" type="topspin::nodelets::BallSimulator"
+         base_class_type="nodelet::Nodelet">
+    <description>The simulated scene: shots flown by the core simulator, BallObservation at the
+      camera rate with noise, drops and outliers, ground truth, static camera frames.</description>
+  </class>
+  <class name="topspin/ReboundModel" type="topspin::nodelets::ReboundModel"
+         base_class_type="nodelet::Nodelet">
+    <description>Detects bounces in /topspin/state, learns the rebound coefficients online,
+      publishes them latched and serves /topspin/compute_rebound.</description>
+  </class>
+  <class name="topspin/TrajectoryPrediction" type="topspin::nodelets::TrajectoryPrediction"
+         base_class_type="nodelet::Nodelet">
+    <description>EKF on /topspin/observation (spin from /topspin/spin or from the trajectory),
+      publishes the state, the prediction and rviz markers; serves
+      /topspin/predict_trajectory.</description>
+  </class>
+  <class name="topspin/DemoScorer" type="topspin::nodelets::DemoScorer"
+         base_class_type="nodelet::Nodelet">
+    <description>Scores predictions against the simulator's ground truth (bounce and hit point
+      errors, latency) and writes the demo summary.</description>
+  </class>
+</library>

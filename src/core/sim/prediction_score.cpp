@@ -1,0 +1,137 @@
+#include "topspin/sim/prediction_score.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace topspin {
+namespace sim {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  const size_t j = std::min(v.size() - 1, i + 1);
+  return v[i] + (pos - i) * (v[j] - v[i]);
+}
+
+PredictionScorer::PredictionScorer(const ScoringConfig& config) : config_(config) {}
+
+void PredictionScorer::addTruth(const TruthRecord& truth) {
+  Shot s;
+  s.truth = truth;
+  shots_.push_back(s);
+}
+
+bool PredictionScorer::addPrediction(const ScoredPrediction& p) {
+  for (auto it = shots_.rbegin(); it != shots_.rend(); ++it) {
+    Shot& s = *it;
+    if (p.t_start < s.truth.t_launch || p.t_start > s.truth.t_end) continue;
+    ++s.predictions;
+    ++predictions_;
+    latencies_.push_back(p.t_received - p.t_start);
+    // The decision prediction is the last one made at least `lead` before the true event.
+    if (s.truth.has_bounce && p.has_bounce && p.t_start <= s.truth.t_bounce - config_.bounce_lead) {
+      s.bounce_decision = p;
+      s.bounce_set = true;
+    }
+    if (s.truth.has_hit && p.has_hit && p.t_start <= s.truth.t_hit - config_.hit_lead) {
+      s.hit_decision = p;
+      s.hit_set = true;
+    }
+    return true;
+  }
+  return false;
+}
+
+ScoreSummary PredictionScorer::summary() const {
+  ScoreSummary out;
+  out.config = config_;
+  out.shots = static_cast<int>(shots_.size());
+  out.predictions = predictions_;
+  out.latencies = latencies_;
+  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  for (const Shot& s : shots_) {
+    if (s.predictions > 0) ++out.shots_predicted;
+    if (s.bounce_set) {
+      // Bounce point on the table: horizontal error (x, y), as 001 Table I.
+      out.bounce_errors.push_back((s.bounce_decision.bounce_p - s.truth.bounce_p).head<2>().norm());
+      const ScoredPrediction& d = s.bounce_decision;
+      const double true_rate = s.truth.spin.norm();
+      if (d.spin_valid && true_rate > 1e-6) {
+        out.spin_rate_pct.push_back(100.0 * std::abs(d.spin.norm() - true_rate) / true_rate);
+        if (true_rate >= config_.min_spin_for_axis && d.spin.norm() > 1e-6) {
+          const double c = std::clamp(d.spin.normalized().dot(s.truth.spin.normalized()), -1.0, 1.0);
+          out.spin_axis_deg.push_back(std::acos(c) * kRadToDeg);
+        }
+      }
+    }
+    if (s.hit_set) out.hit_errors.push_back((s.hit_decision.hit_p - s.truth.hit_p).norm());
+    if (s.bounce_set && s.hit_set) ++out.shots_tracked;
+  }
+  return out;
+}
+
+namespace {
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+}  // namespace
+
+std::string ScoreSummary::toJson() const {
+  std::ostringstream os;
+  os << "{\n"
+     << "  \"shots\": " << shots << ",\n"
+     << "  \"triangulation_rmse_m\": null,\n"
+     << "  \"bounce_error_median_m\": " << num(quantile(bounce_errors, 0.5)) << ",\n"
+     << "  \"bounce_error_p90_m\": " << num(quantile(bounce_errors, 0.9)) << ",\n"
+     << "  \"hit_error_median_m\": " << num(quantile(hit_errors, 0.5)) << ",\n"
+     << "  \"hit_error_p90_m\": " << num(quantile(hit_errors, 0.9)) << ",\n"
+     << "  \"latency_p50_s\": " << num(quantile(latencies, 0.5)) << ",\n"
+     << "  \"latency_p99_s\": " << num(quantile(latencies, 0.99)) << ",\n"
+     << "  \"spin_rate_error_median_pct\": " << num(quantile(spin_rate_pct, 0.5)) << ",\n"
+     << "  \"spin_axis_error_median_deg\": " << num(quantile(spin_axis_deg, 0.5)) << ",\n"
+     << "  \"shots_predicted\": " << shots_predicted << ",\n"
+     << "  \"shots_tracked\": " << shots_tracked << ",\n"
+     << "  \"predictions\": " << predictions << ",\n"
+     << "  \"bounce_lead_s\": " << num(config.bounce_lead) << ",\n"
+     << "  \"hit_lead_s\": " << num(config.hit_lead) << "\n"
+     << "}\n";
+  return os.str();
+}
+
+std::string ScoreSummary::table() const {
+  auto mm = [](double v) { return std::isfinite(v) ? num(1e3 * v) : std::string("n/a"); };
+  std::ostringstream os;
+  os << "topspin demo: " << shots << " shots, " << shots_tracked << " tracked (bounce and hit "
+     << "predicted), " << shots_predicted << " with predictions, " << predictions
+     << " predictions\n";
+  os << "  metric                                   median      p90\n";
+  char line[160];
+  std::snprintf(line, sizeof(line), "  bounce point error (x,y) [mm], %3.0f ms ahead %8s %8s\n",
+                1e3 * config.bounce_lead, mm(quantile(bounce_errors, 0.5)).c_str(),
+                mm(quantile(bounce_errors, 0.9)).c_str());
+  os << line;
+  std::snprintf(line, sizeof(line), "  hit point error [mm], %3.0f ms ahead        %8s %8s\n",
+                1e3 * config.hit_lead, mm(quantile(hit_errors, 0.5)).c_str(),
+                mm(quantile(hit_errors, 0.9)).c_str());
+  os << line;
+  os << "  metric                                   p50         p99\n";
+  std::snprintf(line, sizeof(line), "  latency observation -> prediction [ms]  %8s %8s\n",
+                mm(quantile(latencies, 0.5)).c_str(), mm(quantile(latencies, 0.99)).c_str());
+  os << line;
+  std::snprintf(line, sizeof(line), "  spin rate error [%%] / axis error [deg] (median) %s / %s\n",
+                num(quantile(spin_rate_pct, 0.5)).c_str(),
+                num(quantile(spin_axis_deg, 0.5)).c_str());
+  os << line;
+  return os.str();
+}
+
+}  // namespace sim
+}  // namespace topspin

@@ -1,0 +1,120 @@
+/// @file topspin/DemoScorer: scores /topspin/prediction against /topspin/sim/truth in the same
+/// nodelet manager (sim::PredictionScorer), so the latency observation -> prediction is measured
+/// without an extra process hop. When the simulator reports it has finished (sim/finished), it
+/// writes ~summary_json and ~summary_table (the demo's output) and logs the table.
+#include <memory>
+#include <mutex>
+
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <std_msgs/Int32.h>
+
+#include <topspin/PredictedTrajectory.h>
+#include <topspin/ShotTruth.h>
+
+#include "topspin/io/trajectory_csv.h"
+#include "topspin/sim/prediction_score.h"
+
+namespace topspin {
+namespace nodelets {
+
+class DemoScorer : public nodelet::Nodelet {
+ private:
+  void onInit() override;
+  void onTruth(const topspin::ShotTruth::ConstPtr& msg);
+  void onPrediction(const topspin::PredictedTrajectory::ConstPtr& msg);
+  void onFinished(const std_msgs::Int32::ConstPtr& msg);
+  void onTimer(const ros::WallTimerEvent&);
+  void write();
+
+  std::unique_ptr<sim::PredictionScorer> scorer_;
+  std::mutex mutex_;
+  std::string json_path_, table_path_;
+  double settle_ = 0.5;
+  bool finishing_ = false, written_ = false;
+  ros::WallTime finish_at_;
+  ros::Subscriber truth_sub_, pred_sub_, finished_sub_;
+  ros::WallTimer timer_;
+};
+
+void DemoScorer::onInit() {
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  sim::ScoringConfig c;
+  pnh.param("bounce_lead", c.bounce_lead, c.bounce_lead);
+  pnh.param("hit_lead", c.hit_lead, c.hit_lead);
+  pnh.param("summary_json", json_path_, std::string());
+  pnh.param("summary_table", table_path_, std::string());
+  if (!(c.bounce_lead >= 0 && c.hit_lead >= 0)) {
+    NODELET_FATAL("DemoScorer: parameters ~bounce_lead and ~hit_lead must be >= 0 s");
+    throw std::runtime_error("bad lead");
+  }
+  scorer_ = std::make_unique<sim::PredictionScorer>(c);
+  ros::NodeHandle& nh = getNodeHandle();
+  truth_sub_ = nh.subscribe("sim/truth", 50, &DemoScorer::onTruth, this);
+  pred_sub_ = nh.subscribe("prediction", 500, &DemoScorer::onPrediction, this,
+                           ros::TransportHints().tcpNoDelay());
+  finished_sub_ = nh.subscribe("sim/finished", 1, &DemoScorer::onFinished, this);
+  timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
+}
+
+void DemoScorer::onTruth(const topspin::ShotTruth::ConstPtr& m) {
+  sim::TruthRecord t;
+  t.id = m->shot_id;
+  t.t_launch = m->header.stamp.toSec();
+  t.t_end = m->end.toSec();
+  t.has_bounce = m->has_bounce;
+  t.t_bounce = m->bounce.header.stamp.toSec();
+  t.bounce_p = Eigen::Vector3d(m->bounce.position.x, m->bounce.position.y, m->bounce.position.z);
+  t.has_hit = m->has_hit;
+  t.t_hit = m->hit.header.stamp.toSec();
+  t.hit_p = Eigen::Vector3d(m->hit.position.x, m->hit.position.y, m->hit.position.z);
+  t.spin = Eigen::Vector3d(m->initial.spin.x, m->initial.spin.y, m->initial.spin.z);
+  std::lock_guard<std::mutex> lock(mutex_);
+  scorer_->addTruth(t);
+}
+
+void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
+  sim::ScoredPrediction p;
+  p.t_received = ros::Time::now().toSec();
+  p.t_start = m->header.stamp.toSec();
+  p.has_bounce = m->has_bounce && m->bounce_on_table;
+  p.bounce_p = Eigen::Vector3d(m->bounce.position.x, m->bounce.position.y, m->bounce.position.z);
+  p.has_hit = m->has_hit;
+  p.hit_p = Eigen::Vector3d(m->hit.position.x, m->hit.position.y, m->hit.position.z);
+  p.spin_valid = m->start.spin_valid;
+  p.spin = Eigen::Vector3d(m->start.spin.x, m->start.spin.y, m->start.spin.z);
+  std::lock_guard<std::mutex> lock(mutex_);
+  scorer_->addPrediction(p);
+}
+
+void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (finishing_) return;
+  finishing_ = true;
+  finish_at_ = ros::WallTime::now() + ros::WallDuration(settle_);
+}
+
+void DemoScorer::onTimer(const ros::WallTimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!finishing_ || written_ || ros::WallTime::now() < finish_at_) return;
+  write();
+}
+
+void DemoScorer::write() {
+  written_ = true;
+  const sim::ScoreSummary s = scorer_->summary();
+  const std::string table = s.table();
+  NODELET_INFO("DemoScorer:\n%s", table.c_str());
+  try {
+    if (!json_path_.empty()) io::writeFileAtomic(json_path_, s.toJson());
+    if (!table_path_.empty()) io::writeFileAtomic(table_path_, table);
+  } catch (const std::exception& e) {
+    NODELET_ERROR("DemoScorer: cannot write the summary: %s", e.what());
+  }
+}
+
+}  // namespace nodelets
+}  // namespace topspin
+
+PLUGINLIB_EXPORT_CLASS(topspin::nodelets::DemoScorer, nodelet::Nodelet)

@@ -1,0 +1,390 @@
+/// @file topspin/TrajectoryPrediction: the EKF (estimation::BallEkf) on /topspin/observation with
+/// spin from /topspin/spin when available (or from the trajectory, spin as state); publishes
+/// /topspin/state, /topspin/prediction and /topspin/markers; serves /topspin/predict_trajectory.
+/// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::.
+#include <atomic>
+#include <memory>
+#include <mutex>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <topspin/PredictTrajectory.h>
+#include <topspin/PredictionConfig.h>
+
+#include "topspin/estimation/ekf.h"
+#include "topspin/estimation/predictor.h"
+#include "topspin/ros/converters.h"
+#include "topspin/ros/markers.h"
+#include "topspin/ros/node_params.h"
+
+namespace topspin {
+namespace nodelets {
+
+class TrajectoryPrediction : public nodelet::Nodelet {
+ private:
+  void onInit() override;
+  bool readParameters(std::string* error);
+  void rebuildFilter();
+  void onObservation(const topspin::BallObservation::ConstPtr& msg);
+  void onSpin(const topspin::BallSpin::ConstPtr& msg);
+  void onRebound(const topspin::ReboundParameters::ConstPtr& msg);
+  void onReconfigure(topspin::PredictionConfig& config, uint32_t level);
+  bool onPredict(topspin::PredictTrajectory::Request& req,
+                 topspin::PredictTrajectory::Response& res);
+  void onWatchdog(const ros::TimerEvent&);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  /// Transforms an observation into params_.frame; false (with *error) when tf cannot.
+  bool toFilterFrame(bridge::Observation* o, std::string* error);
+  estimation::PredictionRequest request() const;
+  topspin::BallState stateMessage() const;
+
+  bridge::PredictionParams params_;
+  physics::Model model_;
+  std::unique_ptr<estimation::BallEkf> ekf_;
+  std::mutex mutex_;
+  bool filter_dirty_ = false;
+  int id_base_ = 0;          ///< trajectory ids stay unique across filter rebuilds
+  int last_id_ = -1;
+  int track_length_ = 0;     ///< observations in the current flight
+  double last_t_ = -1.0;     ///< stamp of the last accepted-for-processing observation [s]
+  ros::WallTime last_rx_;    ///< when the last observation arrived
+  bool have_spin_ = false;
+  bridge::Spin spin_;
+  // Statistics for diagnostics (since the last diagnostic update).
+  int n_obs_ = 0, n_gated_ = 0, n_invalid_ = 0, n_pred_ = 0;
+  double max_compute_ = 0.0, sum_compute_ = 0.0;
+  ros::WallTime stats_since_;
+
+  ros::Subscriber obs_sub_, spin_sub_, rebound_sub_;
+  ros::Publisher state_pub_, pred_pub_, markers_pub_, table_pub_;
+  ros::ServiceServer predict_srv_;
+  ros::Timer watchdog_;
+  std::unique_ptr<dynamic_reconfigure::Server<topspin::PredictionConfig>> reconfigure_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+};
+
+bool TrajectoryPrediction::readParameters(std::string* error) {
+  bridge::ParamSet set;
+  bridge::declare(&params_, &set);
+  *error = set.read(getPrivateNodeHandle());
+  if (!error->empty()) return false;
+  try {
+    model_ = physics::loadModel(params_.model);
+  } catch (const std::exception& e) {
+    *error = std::string("parameter ~model: ") + e.what();
+    return false;
+  }
+  return true;
+}
+
+void TrajectoryPrediction::rebuildFilter() {
+  estimation::EkfConfig c;
+  c.accel_noise = params_.accel_noise;
+  c.spin_noise = params_.spin_noise;
+  c.gate_chi2 = params_.gate_chi2;
+  c.spin_as_state = params_.spin_as_state;
+  c.init_velocity_sigma = params_.init_velocity_sigma;
+  c.init_spin_sigma = params_.init_spin_sigma;
+  c.max_gap = params_.max_gap;
+  c.max_consecutive_rejections = params_.max_consecutive_rejections;
+  if (ekf_) id_base_ += ekf_->trajectoryId() + 1;
+  ekf_ = std::make_unique<estimation::BallEkf>(model_, c);
+  filter_dirty_ = false;
+  track_length_ = 0;
+  last_id_ = -1;
+}
+
+void TrajectoryPrediction::onInit() {
+  std::string error;
+  if (!readParameters(&error)) {
+    NODELET_FATAL("TrajectoryPrediction: %s", error.c_str());
+    throw std::runtime_error(error);
+  }
+  rebuildFilter();
+  ros::NodeHandle& nh = getNodeHandle();
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  state_pub_ = nh.advertise<topspin::BallState>("state", 100);
+  pred_pub_ = nh.advertise<topspin::PredictedTrajectory>("prediction", 100);
+  markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers", 10);
+  table_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers/table", 1, true);
+  table_pub_.publish(bridge::tableMarkers(model_.table, params_.frame));
+  obs_sub_ = nh.subscribe("observation", 200, &TrajectoryPrediction::onObservation, this,
+                          ros::TransportHints().tcpNoDelay());
+  spin_sub_ = nh.subscribe("spin", 20, &TrajectoryPrediction::onSpin, this);
+  if (params_.use_rebound_parameters)
+    rebound_sub_ = nh.subscribe("rebound/parameters", 1, &TrajectoryPrediction::onRebound, this);
+  predict_srv_ = nh.advertiseService("predict_trajectory", &TrajectoryPrediction::onPredict, this);
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<topspin::PredictionConfig>>(
+      getPrivateNodeHandle());
+  reconfigure_->setCallback(
+      boost::bind(&TrajectoryPrediction::onReconfigure, this, boost::placeholders::_1,
+                  boost::placeholders::_2));
+  updater_ = std::make_unique<diagnostic_updater::Updater>(nh, getPrivateNodeHandle(), getName());
+  updater_->setHardwareID("topspin");
+  updater_->add("trajectory prediction", this, &TrajectoryPrediction::diagnose);
+  last_rx_ = stats_since_ = ros::WallTime::now();
+  watchdog_ = nh.createTimer(ros::Duration(0.25), &TrajectoryPrediction::onWatchdog, this);
+  NODELET_INFO("TrajectoryPrediction: model %s, spin %s, hitting plane %s = %.3f m",
+               model_.name.c_str(), params_.spin_as_state ? "from the trajectory" : "as input",
+               params_.hit_plane_axis.c_str(), params_.hit_plane_value);
+}
+
+void TrajectoryPrediction::onReconfigure(topspin::PredictionConfig& config, uint32_t) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool filter_changed = config.gate_chi2 != params_.gate_chi2 ||
+                              config.accel_noise != params_.accel_noise ||
+                              config.spin_noise != params_.spin_noise;
+  params_.gate_chi2 = config.gate_chi2;
+  params_.accel_noise = config.accel_noise;
+  params_.spin_noise = config.spin_noise;
+  params_.hit_plane_axis = config.hit_plane_axis == "z" ? "z" : "x";
+  params_.hit_plane_value = config.hit_plane_value;
+  params_.horizon = config.horizon;
+  // The filter restarts with new noise or gate values (a flight in progress is re-acquired).
+  if (filter_changed) rebuildFilter();
+}
+
+estimation::PredictionRequest TrajectoryPrediction::request() const {
+  estimation::PredictionRequest r;
+  r.plane.axis = params_.hit_plane_axis == "z" ? physics::HitPlane::Axis::kZ
+                                               : physics::HitPlane::Axis::kX;
+  r.plane.value = params_.hit_plane_value;
+  r.horizon = params_.horizon;
+  r.arc_dt = params_.arc_dt;
+  r.integration_dt = params_.integration_dt;
+  return r;
+}
+
+topspin::BallState TrajectoryPrediction::stateMessage() const {
+  bridge::StateInfo info;
+  info.trajectory_id = id_base_ + ekf_->trajectoryId();
+  info.bounces = ekf_->bounces();
+  info.phase = info.bounces > 0 ? topspin::BallState::PHASE_AFTER_BOUNCE
+                                : topspin::BallState::PHASE_INCOMING;
+  info.spin_valid = params_.spin_as_state || have_spin_;
+  info.nis = ekf_->lastNis();
+  return bridge::toMsg(ekf_->state(), ekf_->covariance(), info, params_.frame);
+}
+
+bool TrajectoryPrediction::toFilterFrame(bridge::Observation* o, std::string* error) {
+  if (o->frame == params_.frame) return true;
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_->lookupTransform(params_.frame, o->frame, bridge::toRosTime(o->t));
+  } catch (const tf2::TransformException& e) {
+    *error = "no transform from '" + o->frame + "' to '" + params_.frame + "': " + e.what();
+    return false;
+  }
+  const Eigen::Isometry3d T = tf2::transformToEigen(tf);
+  o->p = T * o->p;
+  o->R = T.linear() * o->R * T.linear().transpose();
+  o->frame = params_.frame;
+  return true;
+}
+
+void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPtr& msg) {
+  const ros::WallTime t0 = ros::WallTime::now();
+  bridge::Observation o;
+  std::string error = bridge::fromMsg(*msg, &o);
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_rx_ = t0;
+  ++n_obs_;
+  if (error.empty() && !toFilterFrame(&o, &error)) {
+    ++n_invalid_;
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping observation: %s", error.c_str());
+    return;
+  }
+  if (!error.empty()) {
+    ++n_invalid_;
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping observation: %s", error.c_str());
+    return;
+  }
+  if (o.t <= last_t_) {
+    ++n_invalid_;
+    NODELET_WARN_THROTTLE(2.0,
+                          "TrajectoryPrediction: dropping observation: header.stamp %.6f is not "
+                          "after the last one (%.6f): stamps out of order or duplicated",
+                          o.t, last_t_);
+    return;
+  }
+  if (filter_dirty_ && (o.t - last_t_ > params_.max_gap || !ekf_->initialized())) rebuildFilter();
+  last_t_ = o.t;
+  if (have_spin_ && !params_.spin_as_state && std::abs(o.t - spin_.t) > params_.spin_timeout)
+    have_spin_ = false;
+  const estimation::UpdateResult r = ekf_->addObservation(o.t, o.p, o.R);
+  if (r == estimation::UpdateResult::kInvalid) {
+    ++n_invalid_;
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: the filter refused the observation at %.6f",
+                          o.t);
+    return;
+  }
+  if (r == estimation::UpdateResult::kGated) ++n_gated_;
+  if (!ekf_->initialized()) return;
+  const int id = id_base_ + ekf_->trajectoryId();
+  if (id != last_id_) {
+    last_id_ = id;
+    track_length_ = 0;
+  }
+  if (r != estimation::UpdateResult::kGated) ++track_length_;
+  topspin::BallStatePtr state(new topspin::BallState(stateMessage()));
+  state->header.stamp = msg->header.stamp;
+  state_pub_.publish(state);
+  if (track_length_ < params_.min_track_length || r == estimation::UpdateResult::kGated) return;
+  const estimation::Prediction p =
+      estimation::predict(model_, ekf_->state(), ekf_->covariance(), request());
+  if (!p.ok) {
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: no prediction: %s", p.message.c_str());
+    return;
+  }
+  const estimation::PredictionRequest req = request();
+  topspin::PredictedTrajectoryPtr out(
+      new topspin::PredictedTrajectory(bridge::toMsg(p, *state, req.plane, params_.frame)));
+  out->header.stamp = msg->header.stamp;
+  const double compute = (ros::WallTime::now() - t0).toSec();
+  out->compute_time = compute;
+  pred_pub_.publish(out);
+  ++n_pred_;
+  sum_compute_ += compute;
+  max_compute_ = std::max(max_compute_, compute);
+  if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(bridge::predictionMarkers(*out));
+}
+
+void TrajectoryPrediction::onSpin(const topspin::BallSpin::ConstPtr& msg) {
+  bridge::Spin s;
+  const std::string error = bridge::fromMsg(*msg, &s);
+  if (!error.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping spin: %s", error.c_str());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (have_spin_ && s.t < spin_.t) {
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping spin: stamp out of order");
+    return;
+  }
+  spin_ = s;
+  have_spin_ = true;
+  if (ekf_->initialized() && !params_.spin_as_state) ekf_->setSpin(s.w, s.cov);
+}
+
+void TrajectoryPrediction::onRebound(const topspin::ReboundParameters::ConstPtr& msg) {
+  rebound::ReboundParams p = model_.rebound;
+  const std::string error = bridge::fromMsg(*msg, &p);
+  if (!error.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping rebound parameters: %s",
+                          error.c_str());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  model_.rebound = p;
+  filter_dirty_ = true;  // the filter takes them at the next flight
+}
+
+bool TrajectoryPrediction::onPredict(topspin::PredictTrajectory::Request& req,
+                                     topspin::PredictTrajectory::Response& res) {
+  res.success = false;
+  if (!(req.horizon > 0.0 && req.horizon <= 10.0)) {
+    res.message = "horizon must be in (0, 10] s";
+    return true;
+  }
+  if (req.plane_enabled) {
+    if (req.plane_axis > topspin::PredictedTrajectory::PLANE_Z) {
+      res.message = "plane_axis must be PLANE_X (0) or PLANE_Z (1)";
+      return true;
+    }
+    if (!std::isfinite(req.plane_value) || std::abs(req.plane_value) > 3.0) {
+      res.message = "plane_value must be finite and within 3 m of the table centre";
+      return true;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  physics::BallState s;
+  estimation::StateCovariance P;
+  topspin::BallState start;
+  if (req.use_latest) {
+    if (!ekf_->initialized()) {
+      res.message = "no filtered state yet (no ball tracked)";
+      return true;
+    }
+    start = stateMessage();
+    s = ekf_->state();
+    P = ekf_->covariance();
+  } else {
+    bridge::StateInfo info;
+    const std::string error = bridge::fromMsg(req.state, &s, &P, &info);
+    if (!error.empty()) {
+      res.message = "state: " + error;
+      return true;
+    }
+    if (req.state.header.frame_id != params_.frame) {
+      res.message = "state.header.frame_id must be '" + params_.frame + "'";
+      return true;
+    }
+    start = req.state;
+  }
+  estimation::PredictionRequest r = request();
+  r.horizon = req.horizon;
+  r.plane.enabled = req.plane_enabled;
+  r.plane.axis = req.plane_axis == topspin::PredictedTrajectory::PLANE_Z
+                     ? physics::HitPlane::Axis::kZ
+                     : physics::HitPlane::Axis::kX;
+  r.plane.value = req.plane_value;
+  const estimation::Prediction p = estimation::predict(model_, s, P, r);
+  if (!p.ok) {
+    res.message = p.message.empty() ? "prediction failed" : p.message;
+    return true;
+  }
+  res.trajectory = bridge::toMsg(p, start, r.plane, params_.frame);
+  res.success = true;
+  return true;
+}
+
+void TrajectoryPrediction::onWatchdog(const ros::TimerEvent&) {
+  double silent;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    silent = (ros::WallTime::now() - last_rx_).toSec();
+  }
+  if (silent > params_.silent_timeout)
+    NODELET_WARN_THROTTLE(5.0, "TrajectoryPrediction: no message on %s for %.1f s (silent input)",
+                          obs_sub_.getTopic().c_str(), silent);
+  updater_->update();
+}
+
+void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = std::max(1e-6, (now - stats_since_).toSec());
+  const double gated = n_obs_ > 0 ? double(n_gated_) / n_obs_ : 0.0;
+  const double silent = (now - last_rx_).toSec();
+  stat.add("observation rate [Hz]", n_obs_ / dt);
+  stat.add("prediction rate [Hz]", n_pred_ / dt);
+  stat.add("gating ratio [-]", gated);
+  stat.add("invalid observations", n_invalid_);
+  stat.add("mean compute latency [ms]", n_pred_ > 0 ? 1e3 * sum_compute_ / n_pred_ : 0.0);
+  stat.add("max compute latency [ms]", 1e3 * max_compute_);
+  stat.add("tracking", ekf_->initialized());
+  if (silent > params_.silent_timeout)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no observations (silent input)");
+  else if (gated > 0.2)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "many observations gated");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
+  n_obs_ = n_gated_ = n_invalid_ = n_pred_ = 0;
+  sum_compute_ = max_compute_ = 0.0;
+  stats_since_ = now;
+}
+
+}  // namespace nodelets
+}  // namespace topspin
+
+PLUGINLIB_EXPORT_CLASS(topspin::nodelets::TrajectoryPrediction, nodelet::Nodelet)

@@ -1,0 +1,80 @@
+// The demo's scoring: decision-time attribution, errors, quantiles and the contract JSON keys.
+#include <gtest/gtest.h>
+
+#include "topspin/sim/prediction_score.h"
+
+using namespace topspin;
+
+TEST(PredictionScore, QuantileInterpolates) {
+  EXPECT_DOUBLE_EQ(sim::quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(sim::quantile({1, 2, 3, 4}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(sim::quantile({0, 10}, 0.9), 9.0);
+  EXPECT_TRUE(std::isnan(sim::quantile({}, 0.5)));
+}
+
+TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
+  sim::PredictionScorer scorer;
+  sim::TruthRecord t;
+  t.id = "a";
+  t.t_launch = 10.0;
+  t.t_end = 10.6;
+  t.has_bounce = true;
+  t.t_bounce = 10.3;
+  t.bounce_p = Eigen::Vector3d(-0.5, 0.1, 0.02);
+  t.has_hit = true;
+  t.t_hit = 10.5;
+  t.hit_p = Eigen::Vector3d(-1.37, 0.1, 0.2);
+  t.spin = Eigen::Vector3d(0, -100, 0);
+  scorer.addTruth(t);
+  auto pred = [&](double ts, double err) {
+    sim::ScoredPrediction p;
+    p.t_start = ts;
+    p.t_received = ts + 0.002;
+    p.has_bounce = true;
+    p.bounce_p = t.bounce_p + Eigen::Vector3d(err, 0, 0.5);  // z error does not count
+    p.has_hit = true;
+    p.hit_p = t.hit_p + Eigen::Vector3d(0, 0, err);
+    p.spin_valid = true;
+    p.spin = Eigen::Vector3d(0, -90, 0);
+    return p;
+  };
+  EXPECT_TRUE(scorer.addPrediction(pred(10.05, 0.05)));
+  EXPECT_TRUE(scorer.addPrediction(pred(10.19, 0.01)));  // last before 10.2: bounce decision
+  EXPECT_TRUE(scorer.addPrediction(pred(10.25, 0.03)));  // too late for the bounce
+  EXPECT_TRUE(scorer.addPrediction(pred(10.39, 0.02)));  // last before 10.4: hit decision
+  EXPECT_TRUE(scorer.addPrediction(pred(10.45, 0.09)));
+  EXPECT_FALSE(scorer.addPrediction(pred(11.0, 0.0))) << "outside every shot";
+  const sim::ScoreSummary s = scorer.summary();
+  EXPECT_EQ(s.shots, 1);
+  EXPECT_EQ(s.shots_tracked, 1);
+  EXPECT_EQ(s.predictions, 5);
+  ASSERT_EQ(s.bounce_errors.size(), 1u);
+  EXPECT_NEAR(s.bounce_errors[0], 0.01, 1e-12);
+  ASSERT_EQ(s.hit_errors.size(), 1u);
+  EXPECT_NEAR(s.hit_errors[0], 0.02, 1e-12);
+  EXPECT_NEAR(sim::quantile(s.latencies, 0.5), 0.002, 1e-9);
+  ASSERT_EQ(s.spin_rate_pct.size(), 1u);
+  EXPECT_NEAR(s.spin_rate_pct[0], 10.0, 1e-9);
+  EXPECT_NEAR(s.spin_axis_deg[0], 0.0, 1e-6);
+  const std::string json = s.toJson();
+  for (const char* key : {"\"shots\"", "\"triangulation_rmse_m\": null", "\"bounce_error_median_m\"",
+                          "\"hit_error_median_m\"", "\"latency_p50_s\"", "\"latency_p99_s\"",
+                          "\"spin_rate_error_median_pct\"", "\"spin_axis_error_median_deg\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  EXPECT_NE(s.table().find("bounce point error"), std::string::npos);
+}
+
+TEST(PredictionScore, UnpredictedShotsAreCountedAndNull) {
+  sim::PredictionScorer scorer;
+  sim::TruthRecord t;
+  t.t_launch = 0;
+  t.t_end = 1;
+  t.has_bounce = t.has_hit = true;
+  t.t_bounce = 0.5;
+  t.t_hit = 0.8;
+  scorer.addTruth(t);
+  const sim::ScoreSummary s = scorer.summary();
+  EXPECT_EQ(s.shots, 1);
+  EXPECT_EQ(s.shots_tracked, 0);
+  EXPECT_NE(s.toJson().find("\"bounce_error_median_m\": null"), std::string::npos);
+}

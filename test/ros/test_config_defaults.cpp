@@ -1,0 +1,106 @@
+// The documented YAML under config/ agrees with the defaults in the code (and with
+// cfg/Prediction.cfg), and the parameter tables refuse bad values with a sentence.
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <topspin/PredictionConfig.h>
+
+#include "topspin/ros/camera_frames.h"
+#include "topspin/ros/node_params.h"
+
+using namespace topspin;
+
+namespace {
+
+template <typename Params>
+void expectYamlMatchesCode(const std::string& file) {
+  Params code;
+  bridge::ParamSet code_set;
+  bridge::declare(&code, &code_set);
+  const auto defaults = code_set.values();
+  Params from_yaml;
+  bridge::ParamSet yaml_set;
+  bridge::declare(&from_yaml, &yaml_set);
+  const YAML::Node node = YAML::LoadFile(std::string(TOPSPIN_SOURCE_DIR) + "/config/" + file);
+  ASSERT_EQ(yaml_set.readYaml(node), "") << file;
+  // Every declared parameter is documented in the file, with the code's default.
+  for (const auto& name : code_set.names()) {
+    EXPECT_TRUE(node[name]) << file << " does not document " << name;
+  }
+  EXPECT_EQ(node.size(), defaults.size()) << file;
+  EXPECT_EQ(yaml_set.values(), defaults) << file << " disagrees with the code defaults";
+}
+
+}  // namespace
+
+TEST(ConfigDefaults, SimulatorYamlMatchesCode) {
+  expectYamlMatchesCode<bridge::SimulatorParams>("simulator.yaml");
+}
+TEST(ConfigDefaults, PredictionYamlMatchesCode) {
+  expectYamlMatchesCode<bridge::PredictionParams>("prediction.yaml");
+}
+TEST(ConfigDefaults, ReboundYamlMatchesCode) {
+  expectYamlMatchesCode<bridge::ReboundNodeParams>("rebound.yaml");
+}
+
+TEST(ConfigDefaults, DynamicReconfigureDefaultsMatchCode) {
+  const topspin::PredictionConfig d = topspin::PredictionConfig::__getDefault__();
+  const bridge::PredictionParams p;
+  EXPECT_DOUBLE_EQ(d.gate_chi2, p.gate_chi2);
+  EXPECT_DOUBLE_EQ(d.accel_noise, p.accel_noise);
+  EXPECT_DOUBLE_EQ(d.spin_noise, p.spin_noise);
+  EXPECT_EQ(d.hit_plane_axis, p.hit_plane_axis);
+  EXPECT_DOUBLE_EQ(d.hit_plane_value, p.hit_plane_value);
+  EXPECT_DOUBLE_EQ(d.horizon, p.horizon);
+}
+
+TEST(ConfigDefaults, BadValuesAreRefusedWithTheParameterName) {
+  bridge::PredictionParams p;
+  bridge::ParamSet set;
+  bridge::declare(&p, &set);
+  EXPECT_NE(set.readYaml(YAML::Load("gate_chi2: -3")).find("gate_chi2"), std::string::npos);
+  EXPECT_DOUBLE_EQ(p.gate_chi2, 16.27);
+  EXPECT_NE(set.readYaml(YAML::Load("hit_plane_axis: y")).find("one of x, z"), std::string::npos);
+  EXPECT_NE(set.readYaml(YAML::Load("min_track_length: 2.5")).find("integer"), std::string::npos);
+  EXPECT_NE(set.readYaml(YAML::Load("spin_as_state: maybe")).find("true or false"),
+            std::string::npos);
+  EXPECT_NE(set.readYaml(YAML::Load("gating: 3")).find("unknown"), std::string::npos);
+  EXPECT_EQ(set.readYaml(YAML::Load("horizon: 2")), "");
+  EXPECT_DOUBLE_EQ(p.horizon, 2.0);
+}
+
+TEST(CameraFrames, ShippedFileParsesAndBadOnesAreNamed) {
+  std::vector<geometry_msgs::TransformStamped> frames;
+  ASSERT_EQ(bridge::loadCameraFrames(std::string(TOPSPIN_SOURCE_DIR) + "/config/cameras.yaml",
+                                     &frames),
+            "");
+  ASSERT_GE(frames.size(), 2u);
+  EXPECT_EQ(frames[0].header.frame_id, "table");
+  EXPECT_EQ(frames[0].child_frame_id, "stereo_left_optical");
+  // The stereo camera looks along +x and down: optical z axis = R * (0,0,1).
+  const auto& q = frames[0].transform.rotation;
+  const Eigen::Quaterniond Q(q.w, q.x, q.y, q.z);
+  const Eigen::Vector3d z = Q * Eigen::Vector3d::UnitZ();
+  EXPECT_GT(z.x(), 0.8);
+  EXPECT_LT(z.z(), -0.2);
+  EXPECT_GT((Q * Eigen::Vector3d::UnitY()).z(), -1.01);
+  EXPECT_LT((Q * Eigen::Vector3d::UnitY()).z(), -0.8) << "optical y must point down";
+  std::vector<geometry_msgs::TransformStamped> none;
+  EXPECT_NE(bridge::parseCameraFrames("cameras:\n  - {frame: a, parent: table, translation: "
+                                      "[0, 0], rotation: [0, 0, 0, 1]}\n",
+                                      "x.yaml", &none)
+                .find("cameras[0].translation"),
+            std::string::npos);
+  EXPECT_NE(bridge::parseCameraFrames("cameras:\n  - {frame: a, parent: table, translation: "
+                                      "[0, 0, 0], rotation: [0, 0, 0, 2]}\n",
+                                      "x.yaml", &none)
+                .find("unit quaternion"),
+            std::string::npos);
+  EXPECT_NE(bridge::loadCameraFrames("/nonexistent.yaml", &none).find("cannot be opened"),
+            std::string::npos);
+  EXPECT_TRUE(none.empty());
+}
