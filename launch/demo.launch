@@ -17,11 +17,13 @@
   <arg name="summary_json" default=""/>
   <arg name="summary_table" default=""/>
   <arg name="respawn" default="false"/>
+  <arg name="use_rebound_parameters" default="true"/>
 
   <include file="$(find topspin)/launch/pipeline.launch">
     <arg name="respawn" value="$(arg respawn)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
+    <arg name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
   </include>
 
   <group ns="topspin">

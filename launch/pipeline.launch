@@ -12,8 +12,10 @@
   <arg name="spin_topic" default="spin"/>
   <arg name="spin_as_state" default="true"/>
   <arg name="manager_threads" default="4"/>
+  <arg name="ns" default="topspin"/>
+  <arg name="use_rebound_parameters" default="true"/>
 
-  <group ns="topspin">
+  <group ns="$(arg ns)">
     <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
           args="manager" output="screen" respawn="$(arg respawn)">
       <param name="num_worker_threads" value="$(arg manager_threads)"/>
@@ -25,6 +27,7 @@
       <rosparam command="load" file="$(arg prediction_params)"/>
       <param name="model" value="$(arg model)"/>
       <param name="spin_as_state" value="$(arg spin_as_state)"/>
+      <param name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
       <remap from="observation" to="$(arg observation_topic)"/>
       <remap from="spin" to="$(arg spin_topic)"/>
     </node>

@@ -2,6 +2,7 @@
 /// nodelet manager (sim::PredictionScorer), so the latency observation -> prediction is measured
 /// without an extra process hop. When the simulator reports it has finished (sim/finished), it
 /// writes ~summary_json and ~summary_table (the demo's output) and logs the table.
+#include <cstdio>
 #include <memory>
 #include <mutex>
 
@@ -50,6 +51,9 @@ void DemoScorer::onInit() {
     throw std::runtime_error("bad lead");
   }
   scorer_ = std::make_unique<sim::PredictionScorer>(c);
+  // A summary left by an earlier run must not be mistaken for this one's.
+  if (!json_path_.empty()) std::remove(json_path_.c_str());
+  if (!table_path_.empty()) std::remove(table_path_.c_str());
   ros::NodeHandle& nh = getNodeHandle();
   truth_sub_ = nh.subscribe("sim/truth", 50, &DemoScorer::onTruth, this);
   pred_sub_ = nh.subscribe("prediction", 500, &DemoScorer::onPrediction, this,

@@ -2,7 +2,7 @@
 /// spin from /topspin/spin when available (or from the trajectory, spin as state); publishes
 /// /topspin/state, /topspin/prediction and /topspin/markers; serves /topspin/predict_trajectory.
 /// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::.
-#include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -43,6 +43,9 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   /// Transforms an observation into params_.frame; false (with *error) when tf cannot.
   bool toFilterFrame(bridge::Observation* o, std::string* error);
   estimation::PredictionRequest request() const;
+  /// A warning throttled per problem (`key`), so distinct problems are each reported [2 s].
+  void warnThrottled(const std::string& key, const std::string& text);
+  std::map<std::string, ros::WallTime> last_warn_;
   topspin::BallState stateMessage() const;
 
   bridge::PredictionParams params_;
@@ -55,6 +58,7 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   int track_length_ = 0;     ///< observations in the current flight
   double last_t_ = -1.0;     ///< stamp of the last accepted-for-processing observation [s]
   ros::WallTime last_rx_;    ///< when the last observation arrived
+  std::vector<geometry_msgs::Point> recent_;  ///< observations of this flight (rviz)
   bool have_spin_ = false;
   bridge::Spin spin_;
   // Statistics for diagnostics (since the last diagnostic update).
@@ -192,6 +196,15 @@ bool TrajectoryPrediction::toFilterFrame(bridge::Observation* o, std::string* er
   return true;
 }
 
+void TrajectoryPrediction::warnThrottled(const std::string& key, const std::string& text) {
+  const ros::WallTime now = ros::WallTime::now();
+  auto it = last_warn_.find(key);
+  if (it != last_warn_.end() && (now - it->second).toSec() < 2.0) return;
+  if (last_warn_.size() > 100) last_warn_.clear();  // bounded, whatever the input
+  last_warn_[key] = now;
+  NODELET_WARN("%s", text.c_str());
+}
+
 void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPtr& msg) {
   const ros::WallTime t0 = ros::WallTime::now();
   bridge::Observation o;
@@ -199,22 +212,24 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   std::lock_guard<std::mutex> lock(mutex_);
   last_rx_ = t0;
   ++n_obs_;
-  if (error.empty() && !toFilterFrame(&o, &error)) {
-    ++n_invalid_;
-    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping observation: %s", error.c_str());
-    return;
-  }
   if (!error.empty()) {
     ++n_invalid_;
-    NODELET_WARN_THROTTLE(2.0, "TrajectoryPrediction: dropping observation: %s", error.c_str());
+    warnThrottled(error, "TrajectoryPrediction: dropping observation: " + error);
+    return;
+  }
+  if (!toFilterFrame(&o, &error)) {
+    ++n_invalid_;
+    warnThrottled("tf " + o.frame, "TrajectoryPrediction: dropping observation: " + error);
     return;
   }
   if (o.t <= last_t_) {
     ++n_invalid_;
-    NODELET_WARN_THROTTLE(2.0,
-                          "TrajectoryPrediction: dropping observation: header.stamp %.6f is not "
-                          "after the last one (%.6f): stamps out of order or duplicated",
-                          o.t, last_t_);
+    char text[200];
+    std::snprintf(text, sizeof(text),
+                  "TrajectoryPrediction: dropping observation: header.stamp %.6f is not after the "
+                  "last one (%.6f): stamps out of order or duplicated",
+                  o.t, last_t_);
+    warnThrottled("stamp", text);
     return;
   }
   if (filter_dirty_ && (o.t - last_t_ > params_.max_gap || !ekf_->initialized())) rebuildFilter();
@@ -234,6 +249,14 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   if (id != last_id_) {
     last_id_ = id;
     track_length_ = 0;
+    recent_.clear();
+  }
+  if (recent_.size() < 2000) {
+    geometry_msgs::Point q;
+    q.x = o.p.x();
+    q.y = o.p.y();
+    q.z = o.p.z();
+    recent_.push_back(q);
   }
   if (r != estimation::UpdateResult::kGated) ++track_length_;
   topspin::BallStatePtr state(new topspin::BallState(stateMessage()));
@@ -256,7 +279,11 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   ++n_pred_;
   sum_compute_ += compute;
   max_compute_ = std::max(max_compute_, compute);
-  if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(bridge::predictionMarkers(*out));
+  if (markers_pub_.getNumSubscribers() > 0) {
+    visualization_msgs::MarkerArray markers = bridge::predictionMarkers(*out);
+    markers.markers.push_back(bridge::observationMarker(recent_, params_.frame));
+    markers_pub_.publish(markers);
+  }
 }
 
 void TrajectoryPrediction::onSpin(const topspin::BallSpin::ConstPtr& msg) {
@@ -349,14 +376,17 @@ bool TrajectoryPrediction::onPredict(topspin::PredictTrajectory::Request& req,
 }
 
 void TrajectoryPrediction::onWatchdog(const ros::TimerEvent&) {
-  double silent;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    silent = (ros::WallTime::now() - last_rx_).toSec();
+    const double silent = (ros::WallTime::now() - last_rx_).toSec();
+    if (silent > params_.silent_timeout) {
+      char text[200];
+      std::snprintf(text, sizeof(text),
+                    "TrajectoryPrediction: no message on %s for %.1f s (silent input)",
+                    obs_sub_.getTopic().c_str(), silent);
+      warnThrottled("silent", text);
+    }
   }
-  if (silent > params_.silent_timeout)
-    NODELET_WARN_THROTTLE(5.0, "TrajectoryPrediction: no message on %s for %.1f s (silent input)",
-                          obs_sub_.getTopic().c_str(), silent);
   updater_->update();
 }
 

@@ -112,5 +112,15 @@ visualization_msgs::MarkerArray predictionMarkers(const topspin::PredictedTrajec
   return a;
 }
 
+visualization_msgs::Marker observationMarker(const std::vector<geometry_msgs::Point>& points,
+                                             const std::string& frame) {
+  visualization_msgs::Marker m =
+      base(frame, "observations", 0, visualization_msgs::Marker::POINTS, 1.0f, 0.9f, 0.1f, 1.0f);
+  m.scale.x = m.scale.y = 0.015;  // point size [m]
+  m.points = points;
+  if (points.empty()) m.action = visualization_msgs::Marker::DELETE;
+  return m;
+}
+
 }  // namespace bridge
 }  // namespace topspin

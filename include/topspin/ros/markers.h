@@ -22,5 +22,9 @@ visualization_msgs::MarkerArray tableMarkers(const physics::TableGeometry& table
 /// (translucent ellipsoid of 2 σ from hit_covariance) and the filtered state (blue sphere).
 visualization_msgs::MarkerArray predictionMarkers(const topspin::PredictedTrajectory& p);
 
+/// The observations of the current flight as yellow points (ns "observations").
+visualization_msgs::Marker observationMarker(const std::vector<geometry_msgs::Point>& points,
+                                             const std::string& frame);
+
 }  // namespace bridge
 }  // namespace topspin

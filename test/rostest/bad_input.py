@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""rostest node: bad input to the TrajectoryPrediction nodelet. NaN fields, stamps out of
+order, a frame without tf, a bad covariance and a silent input topic each give a throttled
+warning naming the problem, publish nothing wrong, and the pipeline recovers when good input
+returns."""
+import math
+import random
+import sys
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from rosgraph_msgs.msg import Log
+from topspin.msg import BallObservation, BallState, PredictedTrajectory
+
+
+class BadInput(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("bad_input_test")
+        cls.lock = threading.Lock()
+        cls.logs, cls.states, cls.preds = [], [], []
+        rospy.Subscriber("/rosout", Log, cls.on_log, queue_size=1000)
+        rospy.Subscriber("/topspin/state", BallState, cls.on_state, queue_size=1000)
+        rospy.Subscriber("/topspin/prediction", PredictedTrajectory, cls.on_pred, queue_size=1000)
+        cls.pub = rospy.Publisher("/topspin/observation", BallObservation, queue_size=1000)
+        deadline = time.time() + 20
+        while cls.pub.get_num_connections() == 0 and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.5)
+        cls.rng = random.Random(7)
+        cls.t0 = rospy.Time.now().to_sec() + 1.0
+
+    @classmethod
+    def on_log(cls, m):
+        with cls.lock:
+            cls.logs.append(m.msg)
+
+    @classmethod
+    def on_state(cls, m):
+        with cls.lock:
+            cls.states.append(m)
+
+    @classmethod
+    def on_pred(cls, m):
+        with cls.lock:
+            cls.preds.append(m)
+
+    def obs(self, t, frame="table"):
+        """A ball flying toward the robot, at time t after t0, with 2 mm noise."""
+        m = BallObservation()
+        m.header.stamp = rospy.Time.from_sec(self.t0 + t)
+        m.header.frame_id = frame
+        n = lambda: self.rng.gauss(0.0, 0.002)
+        m.position.x = 1.2 - 5.0 * t + n()
+        m.position.y = 0.05 + n()
+        m.position.z = 0.3 + 0.8 * t - 4.9 * t * t + n()
+        m.position_covariance = [4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 4e-6]
+        m.source = "test"
+        return m
+
+    def publish_flight(self, t_from, n, dt=1.0 / 150):
+        for k in range(n):
+            self.pub.publish(self.obs(t_from + k * dt))
+            time.sleep(0.003)
+        return t_from + n * dt
+
+    def mark(self):
+        with self.lock:
+            return len(self.logs)
+
+    def wait_log(self, text, since, timeout=5.0):
+        """True when a log line newer than index `since` contains `text`."""
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            with self.lock:
+                if any(text in l for l in self.logs[since:]):
+                    return True
+            time.sleep(0.05)
+        return False
+
+    def count(self):
+        time.sleep(0.3)
+        with self.lock:
+            return len(self.states), len(self.preds)
+
+    def assert_all_finite(self):
+        with self.lock:
+            for s in self.states:
+                for v in (s.position.x, s.position.y, s.position.z, s.velocity.x, s.velocity.y,
+                          s.velocity.z):
+                    self.assertTrue(math.isfinite(v), "a non-finite state was published")
+
+    def test_bad_input_is_dropped_with_a_warning_and_the_pipeline_recovers(self):
+        t = self.publish_flight(0.0, 20)
+        s0, p0 = self.count()
+        self.assertGreater(s0, 10, "good input gives states")
+        self.assertGreater(p0, 5, "good input gives predictions")
+
+        # NaN field: dropped, warned, nothing published for it.
+        m = self.mark()
+        bad = self.obs(t)
+        bad.position.y = float("nan")
+        self.pub.publish(bad)
+        self.assertTrue(self.wait_log("position has a non-finite", m), "no warning naming the NaN")
+        # Bad covariance.
+        m = self.mark()
+        bad = self.obs(t)
+        bad.position_covariance = [1, 2, 3, 4, 5, 6, 7, 8, 9]
+        self.pub.publish(bad)
+        self.assertTrue(self.wait_log("position_covariance", m),
+                        "no warning naming the covariance")
+        # Stamp out of order (before the last good one).
+        m = self.mark()
+        self.pub.publish(self.obs(t - 0.05))
+        self.assertTrue(self.wait_log("out of order", m), "no warning naming the stamp order")
+        # A frame with no transform to `table` (missing tf).
+        m = self.mark()
+        self.pub.publish(self.obs(t, frame="nowhere_optical"))
+        self.assertTrue(self.wait_log("no transform from 'nowhere_optical'", m),
+                        "no warning naming the missing tf")
+        s1, p1 = self.count()
+        self.assertEqual(s1, s0, "a bad observation produced a state")
+        self.assertEqual(p1, p0, "a bad observation produced a prediction")
+        self.assert_all_finite()
+
+        # Silent input: a warning naming the topic.
+        m = self.mark()
+        self.assertTrue(self.wait_log("silent input", m, timeout=5.0), "no silent-input warning")
+
+        # Recovery: a new flight of good input gives states and predictions again.
+        self.t0 = rospy.Time.now().to_sec() + 5.0
+        self.publish_flight(0.0, 25)
+        s2, p2 = self.count()
+        self.assertGreater(s2, s1 + 10, "no recovery of the state stream")
+        self.assertGreater(p2, p1 + 5, "no recovery of the predictions")
+        self.assert_all_finite()
+
+
+if __name__ == "__main__":
+    rostest.rosrun("topspin", "bad_input", BadInput, sys.argv)

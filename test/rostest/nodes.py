@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""rostest node: the standalone node variants (each a nodelet::Loader of its nodelet) run the
+same pipeline: the simulator's observations give states, predictions with a bounce and a hit,
+and the latched rebound parameters."""
+import sys
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from topspin.msg import BallState, PredictedTrajectory, ReboundParameters
+
+
+class Nodes(unittest.TestCase):
+    def test_standalone_nodes_predict(self):
+        rospy.init_node("nodes_test")
+        preds = []
+        lock = threading.Lock()
+
+        def on_pred(m):
+            with lock:
+                preds.append(m)
+
+        rospy.Subscriber("/topspin/prediction", PredictedTrajectory, on_pred, queue_size=500)
+        params = rospy.wait_for_message("/topspin/rebound/parameters", ReboundParameters,
+                                        timeout=20)
+        self.assertEqual(params.model, "sliding_rolling")
+        rospy.wait_for_message("/topspin/state", BallState, timeout=20)
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            with lock:
+                if sum(1 for p in preds if p.has_bounce and p.has_hit) >= 20:
+                    break
+            time.sleep(0.1)
+        with lock:
+            good = [p for p in preds if p.has_bounce and p.has_hit]
+        self.assertGreaterEqual(len(good), 20, "the node variants gave too few predictions")
+        for p in good:
+            self.assertEqual(p.header.frame_id, "table")
+            self.assertAlmostEqual(p.hit.position.x, -1.37, places=2)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("topspin", "nodes", Nodes, sys.argv)
