@@ -99,5 +99,13 @@ State9 stateDerivative(const DynamicsConstants& c, const State9& x);
 Matrix9 bounceSaltation(const physics::Model& model, const DynamicsConstants& c,
                         const State9& incident, State9* emergent);
 
+/// Flow over `duration` [s] with table bounces: when the ball reaches the contact height
+/// (surface + r) descending over the table, the contact time is located (Newton), the rebound is
+/// applied and the flow continues. F (optional) is the state transition matrix including the
+/// saltation at each bounce. Returns the number of bounces through *bounces (optional).
+State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, const State9& x,
+                       double duration, double max_step, Matrix9* F = nullptr,
+                       int* bounces = nullptr);
+
 }  // namespace estimation
 }  // namespace topspin

@@ -103,29 +103,9 @@ struct BallEkf::Impl {
     const double dt = t1 - t;
     const double max_step = 0.01;
     Matrix9 F;
-    StateVector xn = flow(c, x, dt, max_step, &F);
-    const double contact_z = model.table.surface_z + model.flight.ball.radius;
-    bool bounced = false;
-    if (xn[kPz] < contact_z && x[kPz] >= contact_z - 1e-9 && x[kVz] < 0.0) {
-      // Locate the contact time by Newton on z(τ) - contact_z (secant start).
-      double tau = dt * (x[kPz] - contact_z) / std::max(x[kPz] - xn[kPz], 1e-12);
-      StateVector xc = x;
-      for (int it = 0; it < 8; ++it) {
-        xc = flow(c, x, tau, max_step);
-        const double g = xc[kPz] - contact_z;
-        if (std::abs(g) < 1e-10 || std::abs(xc[kVz]) < 1e-9) break;
-        tau = std::min(std::max(tau - g / xc[kVz], 0.0), dt);
-      }
-      if (model.table.onSurface(xc[kPx], xc[kPy])) {
-        Matrix9 F1, F2;
-        xc = flow(c, x, tau, max_step, &F1);
-        StateVector plus;
-        const Matrix9 S = bounceSaltation(model, c, xc, &plus);
-        xn = flow(c, plus, dt - tau, max_step, &F2);
-        F = F2 * S * F1;
-        bounced = true;
-      }
-    }
+    int nb = 0;
+    StateVector xn = flowWithBounces(model, c, x, dt, max_step, &F, &nb);
+    const bool bounced = nb > 0;
     if (!config.spin_as_state) {
       // Spin is an input: its row/column carry the input covariance, not filter correlations.
       F.block<3, 3>(kWx, kWx).setIdentity();

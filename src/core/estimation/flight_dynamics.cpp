@@ -120,5 +120,46 @@ Matrix9 bounceSaltation(const physics::Model& model, const DynamicsConstants& c,
   return S;
 }
 
+State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, const State9& x0,
+                       double duration, double max_step, Matrix9* F, int* bounces) {
+  const double contact_z = model.table.surface_z + model.flight.ball.radius;
+  State9 x = x0;
+  double left = duration;
+  if (F) F->setIdentity();
+  if (bounces) *bounces = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    Matrix9 Fs;
+    State9 xn = flow(c, x, left, max_step, F ? &Fs : nullptr);
+    if (!(xn[2] < contact_z && x[2] >= contact_z - 1e-9 && x[5] < 0.0)) {
+      if (F) *F = Fs * *F;
+      return xn;
+    }
+    // Contact time by Newton on z(τ) - contact_z from the secant estimate.
+    double tau = left * (x[2] - contact_z) / std::max(x[2] - xn[2], 1e-12);
+    State9 xc = x;
+    for (int it = 0; it < 8; ++it) {
+      xc = flow(c, x, tau, max_step);
+      const double g = xc[2] - contact_z;
+      if (std::abs(g) < 1e-10 || std::abs(xc[5]) < 1e-9) break;
+      tau = std::min(std::max(tau - g / xc[5], 0.0), left);
+    }
+    if (!model.table.onSurface(xc[0], xc[1])) {
+      if (F) *F = Fs * *F;
+      return xn;  // passes the table's height outside the outline: no bounce
+    }
+    Matrix9 F1;
+    xc = flow(c, x, tau, max_step, F ? &F1 : nullptr);
+    State9 plus;
+    const Matrix9 S = bounceSaltation(model, c, xc, &plus);
+    plus[2] = contact_z;
+    if (F) *F = S * F1 * *F;
+    if (bounces) ++*bounces;
+    x = plus;
+    left -= tau;
+    if (left <= 1e-12) return x;
+  }
+  return x;
+}
+
 }  // namespace estimation
 }  // namespace topspin

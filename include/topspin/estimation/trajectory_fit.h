@@ -1,0 +1,56 @@
+/// @file Our estimator: the trajectory mismatch of 002 eq (14) minimised with Ceres
+/// (Levenberg-Marquardt, Huber loss per observation) jointly over the initial position,
+/// velocity and full 3-D spin, with Jacobians by forward-mode differentiation through every RK4
+/// stage and the saltation matrix at table bounces, so a window may contain a bounce. A weak
+/// prior on ω keeps the unobservable spin component (along the velocity) at the prior.
+/// Warm-started from the previous fit when fitted frame after frame.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "topspin/estimation/estimate.h"
+#include "topspin/physics/model.h"
+
+namespace topspin {
+namespace estimation {
+
+struct TrajectoryFitConfig {
+  double noise_sigma = 0.002;     ///< position noise σ per axis [m] (residual scale)
+  double huber_sigmas = 3.0;      ///< Huber threshold in units of σ [-]
+  bool estimate_spin = true;      ///< false: ω fixed at spin_prior (the `none`/`given` cases)
+  Eigen::Vector3d spin_prior = Eigen::Vector3d::Zero();  ///< prior mean of ω [rad/s]
+  double spin_prior_sigma = 300.0;  ///< prior σ of ω [rad/s]
+  /// Prior σ of the spin component along the velocity when the window has no bounce (the
+  /// flight alone barely sees it) [rad/s].
+  double spin_parallel_sigma = 30.0;
+  int max_iterations = 30;        ///< LM iterations per fit
+  double max_step = 0.01;         ///< RK4 step [s]
+  size_t max_window = 0;          ///< fit only the newest samples (0: all)
+  bool warm_start = true;         ///< start from the previous fit when there is one
+};
+
+class TrajectoryFitter {
+ public:
+  TrajectoryFitter(const physics::Model& model, const TrajectoryFitConfig& config = {});
+  /// Fits the observations; the state is reported at the last observed time with its
+  /// covariance (Gauss-Newton, scaled by the residual σ).
+  TrajectoryEstimate fit(const Observations& obs);
+  /// Forgets the warm start.
+  void reset() { has_prev_ = false; }
+  const TrajectoryFitConfig& config() const { return config_; }
+  TrajectoryFitConfig& config() { return config_; }
+
+ private:
+  physics::Model model_;
+  TrajectoryFitConfig config_;
+  bool has_prev_ = false;
+  double prev_t0_ = 0.0;
+  Eigen::Matrix<double, 9, 1> prev_x0_ = Eigen::Matrix<double, 9, 1>::Zero();
+};
+
+/// One-shot convenience: a fresh fitter on the observations.
+TrajectoryEstimate fitTrajectory(const Observations& obs, const physics::Model& model,
+                                 const TrajectoryFitConfig& config = {});
+
+}  // namespace estimation
+}  // namespace topspin

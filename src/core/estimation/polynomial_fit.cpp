@@ -1,0 +1,113 @@
+#include "topspin/estimation/polynomial_fit.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "topspin/estimation/flight_dynamics.h"
+
+namespace topspin {
+namespace estimation {
+
+bool fitPolynomial(const Observations& obs, int degree, double t_eval, PolynomialFit* out) {
+  const int m = static_cast<int>(obs.size());
+  if (degree < 0 || m < degree + 1) return false;
+  // Centre and scale time: τ = (t - t_c) / s keeps the Vandermonde matrix well conditioned.
+  const double tc = 0.5 * (obs.t.front() + obs.t.back());
+  const double s = std::max(0.5 * (obs.t.back() - obs.t.front()), 1e-6);
+  Eigen::MatrixXd A(m, degree + 1);
+  Eigen::MatrixXd B(m, 3);
+  for (int i = 0; i < m; ++i) {
+    const double tau = (obs.t[i] - tc) / s;
+    double pw = 1.0;
+    for (int k = 0; k <= degree; ++k, pw *= tau) A(i, k) = pw;  // 000 eq (29)
+    B.row(i) = obs.p[i].transpose();
+  }
+  // 000 eq (30)-(31): the normal equations' solution, by QR for stability.
+  const Eigen::MatrixXd alpha = A.colPivHouseholderQr().solve(B);  // (degree+1) x 3
+  const double tau = (t_eval - tc) / s;
+  Eigen::Vector3d d[4] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                          Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  for (int k = 0; k <= degree; ++k) {
+    // d^r/dτ^r τ^k = k!/(k-r)! τ^(k-r)
+    for (int r = 0; r < 4 && r <= k; ++r) {
+      double c = 1.0;
+      for (int q = 0; q < r; ++q) c *= (k - q);
+      d[r] += c * std::pow(tau, k - r) * alpha.row(k).transpose();
+    }
+  }
+  out->t = t_eval;
+  out->p = d[0];
+  out->v = d[1] / s;
+  out->a = d[2] / (s * s);
+  out->j = d[3] / (s * s * s);
+  out->rms = std::sqrt((A * alpha - B).squaredNorm() / m);
+  return true;
+}
+
+Eigen::Vector3d chenSpin(const Eigen::Vector3d& v, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& jerk, double k_d, double k_m, double g) {
+  // [u]ₓᵀ-type matrix of eq (32): M(u) ω = ω × u.
+  auto M = [](const Eigen::Vector3d& u) {
+    Eigen::Matrix3d m;
+    m << 0, u.z(), -u.y(), -u.z(), 0, u.x(), u.y(), -u.x(), 0;
+    return m;
+  };
+  const double speed = v.norm();
+  const double dspeed = speed > 1e-9 ? v.dot(a) / speed : 0.0;  // d|v|/dt
+  Eigen::Matrix<double, 6, 3> A;
+  Eigen::Matrix<double, 6, 1> b;
+  A.topRows<3>() = k_m * M(v);                                              // eq (32)
+  b.head<3>() = a + k_d * speed * v + Eigen::Vector3d(0, 0, g);
+  A.bottomRows<3>() = k_m * M(a);                                           // eq (33)
+  b.tail<3>() = jerk + k_d * (dspeed * v + speed * a);
+  return A.colPivHouseholderQr().solve(b);
+}
+
+TrajectoryEstimate chenEstimate(const Observations& obs, const physics::Model& model,
+                                const ChenConfig& config) {
+  TrajectoryEstimate est;
+  const std::string bad = obs.validate();
+  if (!bad.empty()) {
+    est.message = bad;
+    return est;
+  }
+  if (config.degree < 3) {
+    est.message = "Chen's method needs a polynomial of degree >= 3 (eq 33 uses the jerk)";
+    return est;
+  }
+  PolynomialFit fit;
+  const double tc = 0.5 * (obs.t.front() + obs.t.back());
+  if (!fitPolynomial(obs, config.degree, tc, &fit)) {
+    est.message = "needs at least " + std::to_string(config.degree + 1) + " samples";
+    return est;
+  }
+  const physics::FlightParams& f = model.flight;
+  const DynamicsConstants c = dynamicsConstants(f);
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (int pass = 0; pass < 2; ++pass) {
+    double k_d = f.k_d, k_m = f.k_m;
+    if (c.spin_axis_dependent) {
+      const double cp = pass == 0 ? 0.0 : physics::cosPhi(fit.v - f.wind, w);
+      k_d = c.drag_scale * (f.a_D + f.b_D * cp);
+      k_m = c.lift_scale * (f.a_M + f.b_M * cp);
+    }
+    if (!f.magnus || k_m <= 0.0) break;
+    w = chenSpin(fit.v - f.wind, fit.a, fit.j, f.drag ? k_d : 0.0, k_m, c.gravity);
+    if (!c.spin_axis_dependent) break;
+  }
+  physics::BallState s;
+  s.t = tc;
+  s.p = fit.p;
+  s.v = fit.v;
+  s.w = w;
+  const State9 x = flowWithBounces(model, c, toState9(s), obs.t.back() - tc, 0.005);
+  est.state = fromState9(x, obs.t.back());
+  est.rms = fit.rms;
+  est.ok = est.state.p.allFinite() && est.state.v.allFinite() && est.state.w.allFinite();
+  if (!est.ok) est.message = "the polynomial fit is degenerate";
+  return est;
+}
+
+}  // namespace estimation
+}  // namespace topspin

@@ -1,0 +1,302 @@
+#include "topspin/estimation/trajectory_fit.h"
+
+#include <cmath>
+#include <memory>
+
+#include <ceres/ceres.h>
+
+#include "topspin/estimation/flight_dynamics.h"
+#include "topspin/estimation/polynomial_fit.h"
+
+namespace topspin {
+namespace estimation {
+
+namespace {
+
+/// The modelled trajectory through the observation times and its Jacobians, computed once per
+/// parameter value and shared by every observation's residual block.
+class FlowCache {
+ public:
+  FlowCache(const physics::Model& model, const Observations& obs, double max_step)
+      : model_(model), c_(dynamicsConstants(model.flight)), obs_(obs), max_step_(max_step),
+        p_(obs.size()), J_(obs.size()) {}
+
+  void ensure(const double* pv, const double* w) {
+    State9 x;
+    x << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
+    if (valid_ && x == x0_) return;
+    x0_ = x;
+    valid_ = true;
+    Matrix9 Phi = Matrix9::Identity();  // Φ(t_i, t_0)
+    for (size_t i = 0; i < obs_.size(); ++i) {
+      if (i > 0) {
+        Matrix9 F;
+        x = flowWithBounces(model_, c_, x, obs_.t[i] - obs_.t[i - 1], max_step_, &F);
+        Phi = F * Phi;
+      }
+      p_[i] = x.head<3>();
+      J_[i] = Phi.topRows<3>();
+    }
+    x_last_ = x;
+    Phi_last_ = Phi;
+  }
+  const Eigen::Vector3d& position(size_t i) const { return p_[i]; }
+  const Eigen::Matrix<double, 3, 9>& jacobian(size_t i) const { return J_[i]; }
+  const State9& lastState() const { return x_last_; }
+  const Matrix9& lastPhi() const { return Phi_last_; }
+
+ private:
+  const physics::Model& model_;
+  DynamicsConstants c_;
+  const Observations& obs_;
+  double max_step_;
+  bool valid_ = false;
+  State9 x0_, x_last_;
+  Matrix9 Phi_last_;
+  std::vector<Eigen::Vector3d> p_;
+  std::vector<Eigen::Matrix<double, 3, 9>> J_;
+};
+
+/// r_i = (p̂(t_i; x₀) - z_i) / σ  — one observation of the mismatch (002 eq 14).
+class SampleCost : public ceres::SizedCostFunction<3, 6, 3> {
+ public:
+  SampleCost(FlowCache* cache, size_t i, const Eigen::Vector3d& z, double sigma)
+      : cache_(cache), i_(i), z_(z), inv_sigma_(1.0 / sigma) {}
+  bool Evaluate(double const* const* params, double* residuals,
+                double** jacobians) const override {
+    cache_->ensure(params[0], params[1]);
+    Eigen::Map<Eigen::Vector3d> r(residuals);
+    r = (cache_->position(i_) - z_) * inv_sigma_;
+    if (jacobians) {
+      const Eigen::Matrix<double, 3, 9>& J = cache_->jacobian(i_);
+      if (jacobians[0]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J_pv(jacobians[0]);
+        J_pv = J.leftCols<6>() * inv_sigma_;
+      }
+      if (jacobians[1]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J_w(jacobians[1]);
+        J_w = J.rightCols<3>() * inv_sigma_;
+      }
+    }
+    return std::isfinite(residuals[0] + residuals[1] + residuals[2]);
+  }
+
+ private:
+  FlowCache* cache_;
+  size_t i_;
+  Eigen::Vector3d z_;
+  double inv_sigma_;
+};
+
+/// Weak prior L (ω - ω₀), LᵀL = I/σ² + u uᵀ (1/σ∥² - 1/σ²): isotropic σ, and σ∥ along the
+/// unit velocity u, the component the flight alone cannot see (it is seen through a bounce).
+class SpinPrior : public ceres::SizedCostFunction<3, 3> {
+ public:
+  SpinPrior(const Eigen::Vector3d& w0, double sigma, double sigma_parallel,
+            const Eigen::Vector3d& u)
+      : w0_(w0) {
+    const Eigen::Matrix3d info = Eigen::Matrix3d::Identity() / (sigma * sigma) +
+                                 u * u.transpose() *
+                                     (1.0 / (sigma_parallel * sigma_parallel) -
+                                      1.0 / (sigma * sigma));
+    L_ = info.llt().matrixU();
+    info_ = info;
+  }
+  bool Evaluate(double const* const* params, double* residuals,
+                double** jacobians) const override {
+    Eigen::Map<Eigen::Vector3d> r(residuals);
+    r = L_ * (Eigen::Map<const Eigen::Vector3d>(params[0]) - w0_);
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jacobians[0]);
+      J = L_;
+    }
+    return true;
+  }
+  const Eigen::Matrix3d& information() const { return info_; }
+
+ private:
+  Eigen::Vector3d w0_;
+  Eigen::Matrix3d L_;
+  Eigen::Matrix3d info_;
+};
+
+/// Initial guess: quadratic fit of the samples before the first bounce seen in the data;
+/// *pre_bounce receives the number of samples before that bounce (obs.size() if none).
+bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
+               size_t* pre_bounce) {
+  const double contact = model.table.surface_z + model.flight.ball.radius;
+  size_t end = obs.size();
+  for (size_t i = 1; i + 1 < obs.size(); ++i) {
+    if (obs.p[i].z() < contact + 0.04 && obs.p[i].z() <= obs.p[i - 1].z() &&
+        obs.p[i].z() < obs.p[i + 1].z()) {
+      end = i + 1;
+      break;
+    }
+  }
+  *pre_bounce = end;
+  Observations pre = obs.head(std::min<size_t>(end, 20));
+  if (pre.size() < 3) pre = obs.head(std::min<size_t>(obs.size(), 20));
+  PolynomialFit fit;
+  if (!fitPolynomial(pre, pre.size() >= 5 ? 2 : 1, obs.t.front(), &fit)) return false;
+  x0->setZero();
+  x0->head<3>() = fit.p;
+  x0->segment<3>(3) = fit.v;
+  return true;
+}
+
+/// True when the modelled flight from x0 bounces within the window.
+bool cache_bounces(const physics::Model& model, const Observations& obs, const State9& x0,
+                   const TrajectoryFitConfig& config) {
+  int bounces = 0;
+  flowWithBounces(model, dynamicsConstants(model.flight), x0, obs.t.back() - obs.t.front(),
+                  config.max_step, nullptr, &bounces);
+  return bounces > 0;
+}
+
+struct Solved {
+  bool usable = false;
+  std::string message;
+  int iterations = 0;
+};
+
+/// One Levenberg-Marquardt solve of the window from *x0 (updated in place).
+Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
+                   bool has_bounce, State9* x0, FlowCache* cache, Eigen::Matrix3d* prior_info) {
+  double pv[6], w[3];
+  for (int k = 0; k < 6; ++k) pv[k] = (*x0)[k];
+  for (int k = 0; k < 3; ++k) w[k] = (*x0)[6 + k];
+  ceres::Problem problem;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    problem.AddResidualBlock(new SampleCost(cache, i, obs.p[i], config.noise_sigma),
+                             new ceres::HuberLoss(config.huber_sigmas), pv, w);
+  }
+  if (config.estimate_spin) {
+    const Eigen::Vector3d u = x0->segment<3>(3).normalized();
+    auto* prior = new SpinPrior(config.spin_prior, config.spin_prior_sigma,
+                                has_bounce ? config.spin_prior_sigma
+                                           : config.spin_parallel_sigma,
+                                u);
+    *prior_info = prior->information();
+    problem.AddResidualBlock(prior, nullptr, w);
+  } else {
+    problem.SetParameterBlockConstant(w);
+  }
+  ceres::Solver::Options opt;
+  opt.minimizer_type = ceres::TRUST_REGION;
+  opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  opt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  opt.max_num_iterations = config.max_iterations;
+  opt.logging_type = ceres::SILENT;
+  opt.minimizer_progress_to_stdout = false;
+  opt.num_threads = 1;
+  opt.function_tolerance = 1e-10;
+  opt.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+  Solved out;
+  out.usable = summary.IsSolutionUsable();
+  out.message = summary.message;
+  out.iterations = static_cast<int>(summary.iterations.size());
+  *x0 << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
+  cache->ensure(pv, w);  // the cache may hold a rejected trial point
+  return out;
+}
+
+}  // namespace
+
+TrajectoryFitter::TrajectoryFitter(const physics::Model& model, const TrajectoryFitConfig& config)
+    : model_(model), config_(config) {}
+
+TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
+  TrajectoryEstimate est;
+  const std::string bad = all.validate();
+  if (!bad.empty()) {
+    est.message = bad;
+    return est;
+  }
+  const size_t min_samples = config_.estimate_spin ? 5 : 3;
+  if (all.size() < min_samples) {
+    est.message = "needs at least " + std::to_string(min_samples) + " samples";
+    return est;
+  }
+  Observations obs = all;
+  if (config_.max_window > 0 && all.size() > config_.max_window) {
+    obs.t.assign(all.t.end() - config_.max_window, all.t.end());
+    obs.p.assign(all.p.end() - config_.max_window, all.p.end());
+  }
+  const double t0 = obs.t.front();
+  State9 x0;
+  size_t pre_bounce = obs.size();
+  const bool cold = !(config_.warm_start && has_prev_ && prev_t0_ <= t0);
+  if (!cold) {
+    x0 = prev_t0_ == t0 ? State9(prev_x0_)
+                        : flowWithBounces(model_, dynamicsConstants(model_.flight), prev_x0_,
+                                          t0 - prev_t0_, config_.max_step);
+  } else if (!coldStart(obs, model_, &x0, &pre_bounce)) {
+    est.message = "cannot form an initial guess";
+    return est;
+  }
+  if (!config_.estimate_spin) x0.tail<3>() = config_.spin_prior;
+  else if (!(config_.warm_start && has_prev_)) x0.tail<3>() = config_.spin_prior;
+
+  int iterations = 0;
+  if (cold && pre_bounce >= 8 && pre_bounce < obs.size()) {
+    // Continuation: the flight before the bounce first, so that the rebound (non-smooth in the
+    // spin) starts from a spin the flight already determines.
+    const Observations pre = obs.head(pre_bounce);
+    FlowCache pre_cache(model_, pre, config_.max_step);
+    Eigen::Matrix3d info;
+    const Solved s = solveWindow(config_, pre, false, &x0, &pre_cache, &info);
+    iterations += s.iterations;
+  }
+  FlowCache cache(model_, obs, config_.max_step);
+  Eigen::Matrix3d prior_info = Eigen::Matrix3d::Zero();
+  const bool has_bounce = pre_bounce < obs.size() || cache_bounces(model_, obs, x0, config_);
+  const Solved solved = solveWindow(config_, obs, has_bounce, &x0, &cache, &prior_info);
+  iterations += solved.iterations;
+  if (!solved.usable) {
+    est.message = "the solver failed: " + solved.message;
+    return est;
+  }
+  const State9 sol = x0;
+  // Gauss-Newton covariance at t₀: (Σ JᵢᵀJᵢ/σ² + prior)⁻¹, then Φ P₀ Φᵀ at the last sample.
+  Matrix9 H = Matrix9::Zero();
+  double ss = 0.0;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    H += cache.jacobian(i).transpose() * cache.jacobian(i);
+    ss += (cache.position(i) - obs.p[i]).squaredNorm();
+  }
+  H /= config_.noise_sigma * config_.noise_sigma;
+  Matrix9 P0 = Matrix9::Zero();
+  if (config_.estimate_spin) {
+    H.bottomRightCorner<3, 3>() += prior_info;
+    P0 = H.ldlt().solve(Matrix9::Identity());
+  } else {
+    P0.topLeftCorner<6, 6>() =
+        H.topLeftCorner<6, 6>().ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  }
+  const Matrix9& Phi = cache.lastPhi();
+  est.cov = Phi * P0 * Phi.transpose();
+  est.has_cov = est.cov.allFinite();
+  est.state = fromState9(cache.lastState(), obs.t.back());
+  est.iterations = iterations;
+  est.rms = std::sqrt(ss / obs.size());
+  est.ok = est.state.p.allFinite() && est.state.v.allFinite() && est.state.w.allFinite();
+  if (!est.ok) {
+    est.message = "the fit diverged";
+    return est;
+  }
+  has_prev_ = true;
+  prev_t0_ = t0;
+  prev_x0_ = sol;
+  return est;
+}
+
+TrajectoryEstimate fitTrajectory(const Observations& obs, const physics::Model& model,
+                                 const TrajectoryFitConfig& config) {
+  TrajectoryFitter f(model, config);
+  return f.fit(obs);
+}
+
+}  // namespace estimation
+}  // namespace topspin
