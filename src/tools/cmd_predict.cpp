@@ -1,0 +1,217 @@
+// `topspin predict` (DESIGN.md section 6, contract): per trajectory, estimate the state from its
+// first N samples only and predict its position at each later timestamp.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "cli.h"
+#include "predict_score.h"
+#include "topspin/estimation/methods.h"
+#include "topspin/estimation/predictor.h"
+#include "topspin/io/trajectory_csv.h"
+#include "topspin/physics/propagator.h"
+
+namespace topspin {
+namespace cli {
+namespace {
+
+const char* kUsage =
+    "usage: topspin predict --input FILE.csv --observe-frames N --out FILE.csv [options]\n"
+    "For every trajectory: estimate the state from its first N samples only, then predict its\n"
+    "position at each of its later timestamps. Output CSV trajectory,t,x,y,z (predicted).\n\n"
+    "  --input FILE.csv        trajectories (DESIGN.md section 7 CSV)\n"
+    "  --observe-frames N      samples used for the estimate (>= the method's minimum)\n"
+    "  --out FILE.csv          predicted positions (never the input file)\n"
+    "  --estimates FILE.csv    state at the N-th sample: trajectory,t,x,y,z,vx,vy,vz,spin_x,..\n"
+    "  --spin-source S         none | given (the input's spin columns) | estimate (default)\n"
+    "  --model MODEL           preset name or YAML (default topspin)\n"
+    "  --method M              ours (default, Ceres fit) | ekf | chen (000) | nakashima (002)\n"
+    "  --noise M               position noise sigma of the input per axis [m] (default 0.002)\n"
+    "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d; the\n"
+    "                          output is written back in the input's frame (default 0,0,0,0)\n"
+    "  --score FILE.csv        also score the prediction against the input's later samples:\n"
+    "                          bounce-point error and position error 0.1/0.2/0.3 s ahead\n"
+    "  --classes FILE.csv      with --score: group the summary by the 'spin_class' column of\n"
+    "                          this CSV (rows keyed by 'trajectory')\n"
+    "  --skip-bad-rows         drop bad CSV rows (reported) instead of stopping\n";
+
+/// Only these columns are understood; any other is reported (a misspelt spin column would
+/// otherwise be silently ignored).
+void checkColumns(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ":0: cannot open the file");
+  std::string line;
+  int lineno = 0;
+  const std::set<std::string> known = {"trajectory", "t", "x", "y", "z",
+                                        "spin_x", "spin_y", "spin_z"};
+  while (std::getline(in, line)) {
+    ++lineno;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::stringstream ss(line);
+    std::string col;
+    while (std::getline(ss, col, ',')) {
+      const size_t a = col.find_first_not_of(" \t\r"), b = col.find_last_not_of(" \t\r");
+      col = a == std::string::npos ? "" : col.substr(a, b - a + 1);
+      if (!known.count(col))
+        throw io::CsvError(path + ":" + std::to_string(lineno) + ": unknown column '" + col +
+                           "' (known: trajectory,t,x,y,z,spin_x,spin_y,spin_z)");
+    }
+    return;
+  }
+}
+
+struct FrameTransform {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  Eigen::Vector3d toTable(const Eigen::Vector3d& p) const { return R * p + d; }
+  Eigen::Vector3d fromTable(const Eigen::Vector3d& p) const { return R.transpose() * (p - d); }
+};
+
+FrameTransform parseFrame(const std::string& s) {
+  FrameTransform f;
+  if (s.empty()) return f;
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x))
+      throw UsageError("--frame-offset needs numbers DX,DY,DZ[,YAW_DEG], got '" + s + "'");
+    v.push_back(x);
+  }
+  if (v.size() != 3 && v.size() != 4)
+    throw UsageError("--frame-offset needs 3 or 4 numbers DX,DY,DZ[,YAW_DEG], got '" + s + "'");
+  f.d = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (v.size() == 4) {
+    const double yaw = v[3] * 3.14159265358979323846 / 180.0;
+    f.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  }
+  return f;
+}
+
+int run(const std::vector<std::string>& argv) {
+  Args a(argv, kUsage);
+  if (a.help()) return 0;
+  const std::string input = a.required("input");
+  const int frames = a.integer("observe-frames", 0, 1, 1000000);
+  if (!a.has("observe-frames")) throw UsageError("--observe-frames is required");
+  const std::string out = a.required("out");
+  const std::string estimates_path = a.str("estimates");
+  estimation::MethodOptions mo;
+  if (!estimation::parseSpinSource(a.str("spin-source", "estimate"), &mo.spin))
+    throw UsageError("unknown --spin-source '" + a.str("spin-source") +
+                     "' (none, given or estimate)");
+  if (!estimation::parseMethod(a.str("method", "ours"), &mo.method))
+    throw UsageError("unknown --method '" + a.str("method") +
+                     "' (ours, ekf, chen or nakashima)");
+  mo.noise_sigma = a.num("noise", 0.002, 1e-5, 0.5);
+  physics::Model model;
+  try {
+    model = physics::loadModel(a.str("model", "topspin"));
+  } catch (const physics::ModelError& e) {
+    throw UsageError(e.what());
+  }
+  const FrameTransform frame = parseFrame(a.str("frame-offset"));
+  const std::string score_path = a.str("score");
+  const std::string classes_path = a.str("classes");
+  io::CsvReadOptions ro;
+  ro.skip_bad_rows = a.flag("skip-bad-rows");
+  a.finish();
+  if (!classes_path.empty() && score_path.empty()) throw UsageError("--classes needs --score");
+  for (const std::string& p : {out, estimates_path, score_path})
+    if (!p.empty() && p == input) throw UsageError("refusing to overwrite the input file " + p);
+  if (static_cast<size_t>(frames) < estimation::minimumSamples(mo))
+    throw UsageError("--observe-frames " + std::to_string(frames) + " is fewer than the " +
+                     std::to_string(estimation::minimumSamples(mo)) + " samples method '" +
+                     estimation::toString(mo.method) + "' needs");
+
+  checkColumns(input);
+  std::vector<std::string> warnings;
+  const std::vector<io::Trajectory> trajs = io::readTrajectoryCsv(input, ro, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "topspin predict: warning: %s\n", w.c_str());
+  if (trajs.empty()) throw UsageError(input + ": no trajectories");
+  if (mo.spin == estimation::SpinSource::kGiven && !trajs.front().has_spin)
+    throw UsageError("--spin-source given needs the columns spin_x,spin_y,spin_z in " + input);
+
+  std::vector<io::Trajectory> predicted;
+  std::ostringstream est_csv;
+  est_csv.precision(9);
+  est_csv << "trajectory,t,x,y,z,vx,vy,vz,spin_x,spin_y,spin_z\n";
+  std::vector<TrajectoryScore> scores;
+  physics::Propagator prop(model);
+  int skipped = 0;
+  for (const io::Trajectory& tr : trajs) {
+    if (tr.size() <= static_cast<size_t>(frames)) {
+      std::fprintf(stderr,
+                   "topspin predict: skipped trajectory '%s': %zu samples, needs more than %d "
+                   "(observe %d, predict the rest)\n",
+                   tr.id.c_str(), tr.size(), frames, frames);
+      ++skipped;
+      continue;
+    }
+    estimation::Observations obs;
+    for (int i = 0; i < frames; ++i) {
+      obs.t.push_back(tr.t[i]);
+      obs.p.push_back(frame.toTable(tr.p[i]));
+    }
+    mo.given_spin = frame.R * tr.spin;
+    const estimation::TrajectoryEstimate e = estimation::estimateWith(obs, model, mo);
+    if (!e.ok) {
+      std::fprintf(stderr, "topspin predict: skipped trajectory '%s': cannot estimate: %s\n",
+                   tr.id.c_str(), e.message.c_str());
+      ++skipped;
+      continue;
+    }
+    const std::vector<double> later(tr.t.begin() + frames, tr.t.end());
+    const std::vector<physics::BallState> states = prop.statesAt(e.state, later, 0.002);
+    io::Trajectory pt;
+    pt.id = tr.id;
+    for (size_t i = 0; i < states.size(); ++i) {
+      pt.t.push_back(later[i]);
+      pt.p.push_back(frame.fromTable(states[i].p));
+    }
+    predicted.push_back(pt);
+    const Eigen::Vector3d p = frame.fromTable(e.state.p), v = frame.R.transpose() * e.state.v,
+                          w = frame.R.transpose() * e.state.w;
+    est_csv << tr.id << ',' << e.state.t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ','
+            << v.x() << ',' << v.y() << ',' << v.z() << ',' << w.x() << ',' << w.y() << ','
+            << w.z() << '\n';
+    if (!score_path.empty()) {
+      estimation::PredictionRequest req;
+      req.plane.enabled = false;
+      req.with_covariance = false;
+      req.horizon = std::max(0.05, tr.t.back() - e.state.t + 0.1);
+      const estimation::Prediction pred = estimation::predict(model, e.state, e.cov, req);
+      scores.push_back(scoreTrajectory(tr, frames, pt, pred, frame.R, frame.d, model));
+    }
+  }
+  if (predicted.empty()) {
+    std::fprintf(stderr, "topspin predict: error: no trajectory could be predicted (%d skipped)\n",
+                 skipped);
+    return 1;
+  }
+  io::writeTrajectoryCsv(out, predicted, input);
+  if (!estimates_path.empty()) io::writeFileAtomic(estimates_path, est_csv.str());
+  std::printf("predicted %zu trajectories from %d observed frames (method %s, spin %s, model "
+              "%s)%s; wrote %s\n",
+              predicted.size(), frames, estimation::toString(mo.method),
+              estimation::toString(mo.spin), model.name.c_str(),
+              skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "", out.c_str());
+  if (!score_path.empty()) {
+    std::map<std::string, std::string> classes;
+    if (!classes_path.empty()) classes = readClasses(classes_path);
+    writeScores(score_path, scores, classes);
+  }
+  return 0;
+}
+
+Registrar reg("predict", "estimate from the first N samples, predict the rest (CSV)", run);
+
+}  // namespace
+}  // namespace cli
+}  // namespace topspin
