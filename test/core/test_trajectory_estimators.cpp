@@ -128,13 +128,13 @@ TEST(TrajectoryFit, RecoversStateAndSpinNoiseFree) {
   const physics::BallState s0 = shot(Eigen::Vector3d(30, -200, 50));
   const Sampled s = sample(model, s0, 150.0, 40, 0.0, 1);
   TrajectoryFitConfig cfg;
-  cfg.noise_sigma = 0.001;
+  cfg.noise_sigma = 1e-4;  // noise-free data: the weak spin prior must not matter
   const TrajectoryEstimate e = fitTrajectory(s.obs, model, cfg);
   ASSERT_TRUE(e.ok) << e.message;
   EXPECT_LT((e.state.p - s.truth.back().p).norm(), 1e-4);
   EXPECT_LT((e.state.v - s.truth.back().v).norm(), 1e-3);
   const Eigen::Vector3d dw = perp(e.state.w - s.truth.back().w, s.truth.back().v);
-  EXPECT_LT(dw.norm(), 5.0);  // 2.5 %: the weak spin prior and the 10 ms RK4 step
+  EXPECT_LT(dw.norm(), 3.0);  // 1.5 % of 200 rad/s (RK4 at one step per frame)
   EXPECT_TRUE(e.has_cov);
 }
 

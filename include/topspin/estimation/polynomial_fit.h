@@ -19,6 +19,8 @@ struct PolynomialFit {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< [m/s^2]
   Eigen::Vector3d j = Eigen::Vector3d::Zero();  ///< jerk [m/s^3]
   double rms = 0.0;                             ///< RMS residual of the fit [m]
+  double sigma_a = 0.0;  ///< standard error of a per axis, from the residuals [m/s^2]
+  double sigma_j = 0.0;  ///< standard error of the jerk per axis [m/s^3]
 };
 
 /// 000 eq (29)-(31): fits p_n(t) = Σ α_k t^k (k = 0..degree) to the observations by linear least
@@ -31,8 +33,12 @@ bool fitPolynomial(const Observations& obs, int degree, double t_eval, Polynomia
 ///   k_m ω × a = ȧ + k_d (d|v|/dt v + |v| a)             (33, time derivative of 32)
 /// for velocity v [m/s], acceleration a [m/s^2], jerk ȧ [m/s^3], drag k_d [1/m], lift k_m [-],
 /// gravity g [m/s^2].
+/// The rows of (32) and (33) are weighted by w32 and w33 (e.g. the inverse standard errors of
+/// a and ȧ, so that the noisier jerk does not swamp the acceleration; 1, 1 is the paper's
+/// unweighted stack).
 Eigen::Vector3d chenSpin(const Eigen::Vector3d& v, const Eigen::Vector3d& a,
-                         const Eigen::Vector3d& jerk, double k_d, double k_m, double g);
+                         const Eigen::Vector3d& jerk, double k_d, double k_m, double g,
+                         double w32 = 1.0, double w33 = 1.0);
 
 struct ChenConfig {
   int degree = 3;  ///< polynomial degree n (>= 3: eq 33 needs the jerk)

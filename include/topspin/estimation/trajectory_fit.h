@@ -19,7 +19,7 @@ struct TrajectoryFitConfig {
   double huber_sigmas = 3.0;      ///< Huber threshold in units of σ [-]
   bool estimate_spin = true;      ///< false: ω fixed at spin_prior (the `none`/`given` cases)
   Eigen::Vector3d spin_prior = Eigen::Vector3d::Zero();  ///< prior mean of ω [rad/s]
-  double spin_prior_sigma = 300.0;  ///< prior σ of ω [rad/s]
+  double spin_prior_sigma = 100.0;  ///< prior σ of ω [rad/s]
   /// Prior σ of the spin component along the velocity when the window has no bounce (the
   /// flight alone barely sees it) [rad/s].
   double spin_parallel_sigma = 30.0;

@@ -42,11 +42,30 @@ bool fitPolynomial(const Observations& obs, int degree, double t_eval, Polynomia
   out->a = d[2] / (s * s);
   out->j = d[3] / (s * s * s);
   out->rms = std::sqrt((A * alpha - B).squaredNorm() / m);
+  // Standard errors: σ_r = σ̂ sqrt(d_rᵀ (AᵀA)⁻¹ d_r) / s^r, σ̂² = RSS / (3 (m - degree - 1)).
+  const int dof = m - degree - 1;
+  if (dof > 0) {
+    const Eigen::MatrixXd AtAi =
+        (A.transpose() * A).ldlt().solve(Eigen::MatrixXd::Identity(degree + 1, degree + 1));
+    const double s_hat = std::sqrt((A * alpha - B).squaredNorm() / (3.0 * dof));
+    auto se = [&](int r) {
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(degree + 1);
+      for (int k = r; k <= degree; ++k) {
+        double c = 1.0;
+        for (int q = 0; q < r; ++q) c *= (k - q);
+        d[k] = c * std::pow(tau, k - r);
+      }
+      return s_hat * std::sqrt(std::max(0.0, d.dot(AtAi * d))) / std::pow(s, r);
+    };
+    if (degree >= 2) out->sigma_a = se(2);
+    if (degree >= 3) out->sigma_j = se(3);
+  }
   return true;
 }
 
 Eigen::Vector3d chenSpin(const Eigen::Vector3d& v, const Eigen::Vector3d& a,
-                         const Eigen::Vector3d& jerk, double k_d, double k_m, double g) {
+                         const Eigen::Vector3d& jerk, double k_d, double k_m, double g,
+                         double w32, double w33) {
   // [u]ₓᵀ-type matrix of eq (32): M(u) ω = ω × u.
   auto M = [](const Eigen::Vector3d& u) {
     Eigen::Matrix3d m;
@@ -57,10 +76,10 @@ Eigen::Vector3d chenSpin(const Eigen::Vector3d& v, const Eigen::Vector3d& a,
   const double dspeed = speed > 1e-9 ? v.dot(a) / speed : 0.0;  // d|v|/dt
   Eigen::Matrix<double, 6, 3> A;
   Eigen::Matrix<double, 6, 1> b;
-  A.topRows<3>() = k_m * M(v);                                              // eq (32)
-  b.head<3>() = a + k_d * speed * v + Eigen::Vector3d(0, 0, g);
-  A.bottomRows<3>() = k_m * M(a);                                           // eq (33)
-  b.tail<3>() = jerk + k_d * (dspeed * v + speed * a);
+  A.topRows<3>() = w32 * k_m * M(v);                                        // eq (32)
+  b.head<3>() = w32 * (a + k_d * speed * v + Eigen::Vector3d(0, 0, g));
+  A.bottomRows<3>() = w33 * k_m * M(a);                                     // eq (33)
+  b.tail<3>() = w33 * (jerk + k_d * (dspeed * v + speed * a));
   return A.colPivHouseholderQr().solve(b);
 }
 
@@ -93,7 +112,12 @@ TrajectoryEstimate chenEstimate(const Observations& obs, const physics::Model& m
       k_m = c.lift_scale * (f.a_M + f.b_M * cp);
     }
     if (!f.magnus || k_m <= 0.0) break;
-    w = chenSpin(fit.v - f.wind, fit.a, fit.j, f.drag ? k_d : 0.0, k_m, c.gravity);
+    // Rows weighted by the inverse standard errors of a and ȧ (noise-free: the paper's stack).
+    const double w32 = fit.sigma_a > 1e-9 ? 1.0 / fit.sigma_a : 1.0;
+    const double w33 = fit.sigma_j > 1e-9 ? 1.0 / fit.sigma_j : 1.0;
+    const double norm = std::max(w32, w33);
+    w = chenSpin(fit.v - f.wind, fit.a, fit.j, f.drag ? k_d : 0.0, k_m, c.gravity, w32 / norm,
+                 w33 / norm);
     if (!c.spin_axis_dependent) break;
   }
   physics::BallState s;

@@ -141,6 +141,19 @@ bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
   x0->setZero();
   x0->head<3>() = fit.p;
   x0->segment<3>(3) = fit.v;
+  // Spin guess from 000 eq (32) with the fit's (mean) acceleration: the part ⊥ v,
+  // ω = v × (a + k_d |v| v + g ẑ) / (k_m |v|²), at the mean drag/lift factors.
+  const DynamicsConstants c = dynamicsConstants(model.flight);
+  const double k_d = c.spin_axis_dependent ? c.drag_scale * c.a_D : c.k_d;
+  const double k_m = c.spin_axis_dependent ? c.lift_scale * c.a_M : c.k_m;
+  const Eigen::Vector3d u = fit.v - model.flight.wind;
+  if (pre.size() >= 5 && c.magnus && k_m > 0.0 && u.norm() > 0.5) {
+    const Eigen::Vector3d rhs =
+        fit.a + (c.drag ? k_d : 0.0) * u.norm() * u + Eigen::Vector3d(0, 0, c.gravity);
+    Eigen::Vector3d w = u.cross(rhs) / (k_m * u.squaredNorm());
+    if (w.norm() > 800.0) w *= 800.0 / w.norm();
+    x0->tail<3>() = w;
+  }
   return true;
 }
 
@@ -171,7 +184,9 @@ Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
                              new ceres::HuberLoss(config.huber_sigmas), pv, w);
   }
   if (config.estimate_spin) {
-    const Eigen::Vector3d u = x0->segment<3>(3).normalized();
+    // The weakly seen component: along the horizontal velocity (002 eq 10 as a soft prior).
+    Eigen::Vector3d u(x0->coeff(3), x0->coeff(4), 0.0);
+    u = u.norm() > 1e-6 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d::UnitX();
     auto* prior = new SpinPrior(config.spin_prior, config.spin_prior_sigma,
                                 has_bounce ? config.spin_prior_sigma
                                            : config.spin_parallel_sigma,
@@ -237,7 +252,6 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     return est;
   }
   if (!config_.estimate_spin) x0.tail<3>() = config_.spin_prior;
-  else if (!(config_.warm_start && has_prev_)) x0.tail<3>() = config_.spin_prior;
 
   int iterations = 0;
   if (cold && pre_bounce >= 8 && pre_bounce < obs.size()) {
