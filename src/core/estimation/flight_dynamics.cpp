@@ -69,23 +69,26 @@ State9 flow(const DynamicsConstants& c, const State9& x, double duration, double
     out << p, v, w;
     return out;
   }
-  // Forward-mode differentiation: each state component carries its 9 partial derivatives.
-  using J = ceres::Jet<double, 9>;
+  // Forward-mode differentiation over (v₀, ω₀) only: the flight does not depend on p, so
+  // ∂x/∂p₀ = [I; 0; 0] and six derivative directions suffice.
+  using J = ceres::Jet<double, 6>;
   Vec3<J> p, v, w;
   for (int i = 0; i < 3; ++i) {
-    p[i] = J(x[i], i);
-    v[i] = J(x[3 + i], 3 + i);
-    w[i] = J(x[6 + i], 6 + i);
+    p[i] = J(x[i]);
+    v[i] = J(x[3 + i], i);
+    w[i] = J(x[6 + i], 3 + i);
   }
   for (int i = 0; i < steps; ++i) rk4StepT<J>(c, &p, &v, &w, h);
   State9 out;
+  F->setZero();
+  F->topLeftCorner<3, 3>().setIdentity();
   for (int i = 0; i < 3; ++i) {
     out[i] = p[i].a;
     out[3 + i] = v[i].a;
     out[6 + i] = w[i].a;
-    F->row(i) = p[i].v.transpose();
-    F->row(3 + i) = v[i].v.transpose();
-    F->row(6 + i) = w[i].v.transpose();
+    F->block<1, 6>(i, 3) = p[i].v.transpose();
+    F->block<1, 6>(3 + i, 3) = v[i].v.transpose();
+    F->block<1, 6>(6 + i, 3) = w[i].v.transpose();
   }
   return out;
 }
@@ -127,11 +130,22 @@ State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, 
   double left = duration;
   if (F) F->setIdentity();
   if (bounces) *bounces = 0;
+  // 9x9 products as coefficient loops (lazyProduct): the blocked GEMM path is slower here.
+  int pass_count = 0;
+  auto chain = [&](const Matrix9& A) {
+    if (pass_count == 0) {
+      *F = A;
+    } else {
+      const Matrix9 prev = *F;
+      *F = A.lazyProduct(prev);
+    }
+    ++pass_count;
+  };
   for (int pass = 0; pass < 4; ++pass) {
     Matrix9 Fs;
     State9 xn = flow(c, x, left, max_step, F ? &Fs : nullptr);
     if (!(xn[2] < contact_z && x[2] >= contact_z - 1e-9 && x[5] < 0.0)) {
-      if (F) *F = Fs * *F;
+      if (F) chain(Fs);
       return xn;
     }
     // Contact time by Newton on z(τ) - contact_z from the secant estimate.
@@ -144,7 +158,7 @@ State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, 
       tau = std::min(std::max(tau - g / xc[5], 0.0), left);
     }
     if (!model.table.onSurface(xc[0], xc[1])) {
-      if (F) *F = Fs * *F;
+      if (F) chain(Fs);
       return xn;  // passes the table's height outside the outline: no bounce
     }
     Matrix9 F1;
@@ -152,7 +166,7 @@ State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, 
     State9 plus;
     const Matrix9 S = bounceSaltation(model, c, xc, &plus);
     plus[2] = contact_z;
-    if (F) *F = S * F1 * *F;
+    if (F) chain(S.lazyProduct(F1).eval());
     if (bounces) ++*bounces;
     x = plus;
     left -= tau;

@@ -21,21 +21,25 @@ class FlowCache {
       : model_(model), c_(dynamicsConstants(model.flight)), obs_(obs), max_step_(max_step),
         p_(obs.size()), J_(obs.size()) {}
 
-  void ensure(const double* pv, const double* w) {
+  /// Evaluates the flow at (pv, w); the transition matrices only when `jacobians` (a trial
+  /// point that Ceres may reject needs the positions alone).
+  void ensure(const double* pv, const double* w, bool jacobians = true) {
     State9 x;
     x << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
-    if (valid_ && x == x0_) return;
+    if (valid_ && x == x0_ && (has_jacobians_ || !jacobians)) return;
     x0_ = x;
     valid_ = true;
+    has_jacobians_ = jacobians;
     Matrix9 Phi = Matrix9::Identity();  // Φ(t_i, t_0)
     for (size_t i = 0; i < obs_.size(); ++i) {
       if (i > 0) {
         Matrix9 F;
-        x = flowWithBounces(model_, c_, x, obs_.t[i] - obs_.t[i - 1], max_step_, &F);
-        Phi = F * Phi;
+        x = flowWithBounces(model_, c_, x, obs_.t[i] - obs_.t[i - 1], max_step_,
+                            jacobians ? &F : nullptr);
+        if (jacobians) Phi = F.lazyProduct(Phi).eval();
       }
       p_[i] = x.head<3>();
-      J_[i] = Phi.topRows<3>();
+      if (jacobians) J_[i] = Phi.topRows<3>();
     }
     x_last_ = x;
     Phi_last_ = Phi;
@@ -51,41 +55,63 @@ class FlowCache {
   const Observations& obs_;
   double max_step_;
   bool valid_ = false;
+  bool has_jacobians_ = false;
   State9 x0_, x_last_;
   Matrix9 Phi_last_;
   std::vector<Eigen::Vector3d> p_;
   std::vector<Eigen::Matrix<double, 3, 9>> J_;
 };
 
-/// r_i = (p̂(t_i; x₀) - z_i) / σ  — one observation of the mismatch (002 eq 14).
-class SampleCost : public ceres::SizedCostFunction<3, 6, 3> {
+/// The whole window in one residual block (per-block overhead dominates Ceres on small
+/// problems): r_i = (p̂(t_i; x₀) - z_i) / σ for every observation (002 eq 14), each passed
+/// through the Huber loss ρ(s) = s (s <= δ²), 2δ√s - δ² (s > δ²), s = |r_i|², as
+/// r̃_i = √(ρ/s) r_i with J̃_i = ρ' / √(ρ/s) J_i: |r̃_i|² = ρ(s) and J̃ᵀr̃ = ρ' Jᵀr, the exact
+/// gradient of the robust cost, so Levenberg-Marquardt converges to the robust minimum.
+class WindowCost : public ceres::CostFunction {
  public:
-  SampleCost(FlowCache* cache, size_t i, const Eigen::Vector3d& z, double sigma)
-      : cache_(cache), i_(i), z_(z), inv_sigma_(1.0 / sigma) {}
+  WindowCost(FlowCache* cache, const Observations& obs, double sigma, double huber)
+      : cache_(cache), obs_(obs), inv_sigma_(1.0 / sigma), delta_(huber) {
+    set_num_residuals(static_cast<int>(3 * obs.size()));
+    mutable_parameter_block_sizes()->push_back(6);
+    mutable_parameter_block_sizes()->push_back(3);
+  }
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
-    cache_->ensure(params[0], params[1]);
-    Eigen::Map<Eigen::Vector3d> r(residuals);
-    r = (cache_->position(i_) - z_) * inv_sigma_;
-    if (jacobians) {
-      const Eigen::Matrix<double, 3, 9>& J = cache_->jacobian(i_);
+    const bool jac = jacobians && (jacobians[0] || jacobians[1]);
+    cache_->ensure(params[0], params[1], jac);
+    for (size_t i = 0; i < obs_.size(); ++i) {
+      const Eigen::Vector3d r = (cache_->position(i) - obs_.p[i]) * inv_sigma_;
+      const double s = r.squaredNorm();
+      double scale = 1.0, jscale = 1.0;  // √(ρ/s) and ρ'/√(ρ/s)
+      if (s > delta_ * delta_) {
+        const double rho = 2.0 * delta_ * std::sqrt(s) - delta_ * delta_;
+        const double drho = delta_ / std::sqrt(s);
+        scale = std::sqrt(rho / s);
+        jscale = drho / scale;
+      }
+      Eigen::Map<Eigen::Vector3d>(residuals + 3 * i) = scale * r;
+      if (!jac) continue;
+      const Eigen::Matrix<double, 3, 9>& J = cache_->jacobian(i);
       if (jacobians[0]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J_pv(jacobians[0]);
-        J_pv = J.leftCols<6>() * inv_sigma_;
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>> J_pv(
+            jacobians[0], num_residuals(), 6);
+        J_pv.middleRows<3>(3 * i) = J.leftCols<6>() * (inv_sigma_ * jscale);
       }
       if (jacobians[1]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J_w(jacobians[1]);
-        J_w = J.rightCols<3>() * inv_sigma_;
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> J_w(
+            jacobians[1], num_residuals(), 3);
+        J_w.middleRows<3>(3 * i) = J.rightCols<3>() * (inv_sigma_ * jscale);
       }
     }
-    return std::isfinite(residuals[0] + residuals[1] + residuals[2]);
+    for (int k = 0; k < num_residuals(); ++k)
+      if (!std::isfinite(residuals[k])) return false;
+    return true;
   }
 
  private:
   FlowCache* cache_;
-  size_t i_;
-  Eigen::Vector3d z_;
-  double inv_sigma_;
+  const Observations& obs_;
+  double inv_sigma_, delta_;
 };
 
 /// Weak prior L (ω - ω₀), LᵀL = I/σ² + u uᵀ (1/σ∥² - 1/σ²): isotropic σ, and σ∥ along the
@@ -179,10 +205,8 @@ Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
   for (int k = 0; k < 6; ++k) pv[k] = (*x0)[k];
   for (int k = 0; k < 3; ++k) w[k] = (*x0)[6 + k];
   ceres::Problem problem;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    problem.AddResidualBlock(new SampleCost(cache, i, obs.p[i], config.noise_sigma),
-                             new ceres::HuberLoss(config.huber_sigmas), pv, w);
-  }
+  problem.AddResidualBlock(new WindowCost(cache, obs, config.noise_sigma, config.huber_sigmas),
+                           nullptr, pv, w);
   if (config.estimate_spin) {
     // The weakly seen component: along the horizontal velocity (002 eq 10 as a soft prior).
     Eigen::Vector3d u(x0->coeff(3), x0->coeff(4), 0.0);
@@ -204,8 +228,10 @@ Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
   opt.logging_type = ceres::SILENT;
   opt.minimizer_progress_to_stdout = false;
   opt.num_threads = 1;
-  opt.function_tolerance = 1e-10;
-  opt.parameter_tolerance = 1e-10;
+  // Stop when the cost changes by less than 1e-7 relative, or the step is below 1e-8 of the
+  // parameters (far below the noise): a warm-started frame then needs two or three steps.
+  opt.function_tolerance = 1e-7;
+  opt.parameter_tolerance = 1e-8;
   ceres::Solver::Summary summary;
   ceres::Solve(opt, &problem, &summary);
   Solved out;
