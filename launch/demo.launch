@@ -14,6 +14,7 @@
   <arg name="spin_as_state" default="true"/>
   <arg name="model" default="topspin"/>
   <arg name="start_delay" default="2.0"/>
+  <arg name="gap_s" default="0.4"/>
   <arg name="summary_json" default=""/>
   <arg name="summary_table" default=""/>
   <arg name="respawn" default="false"/>
@@ -40,10 +41,12 @@
       <param name="publish_spin" value="$(arg publish_spin)"/>
       <param name="model" value="$(arg model)"/>
       <param name="start_delay" value="$(arg start_delay)"/>
+      <param name="gap_s" value="$(arg gap_s)"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"
           args="load topspin/DemoScorer topspin_manager" output="screen">
+      <rosparam command="load" file="$(find topspin)/config/demo_scorer.yaml"/>
       <param name="summary_json" value="$(arg summary_json)"/>
       <param name="summary_table" value="$(arg summary_table)"/>
     </node>

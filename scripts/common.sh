@@ -19,7 +19,7 @@ TOPSPIN_APT_PACKAGES=(
   libvisp-dev libopencv-dev libeigen3-dev libceres-dev libyaml-cpp-dev
   googletest libgtest-dev libbenchmark-dev xvfb imagemagick python3-matplotlib python3-numpy
   python3-yaml cmake g++ make
-  python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs
+  python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs python3-diagnostic-msgs
 )
 
 topspin_log() { printf '[topspin] %s\n' "$*" >&2; }

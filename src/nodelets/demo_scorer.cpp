@@ -15,6 +15,7 @@
 #include <topspin/ShotTruth.h>
 
 #include "topspin/io/trajectory_csv.h"
+#include "topspin/ros/node_params.h"
 #include "topspin/sim/prediction_score.h"
 
 namespace topspin {
@@ -40,16 +41,20 @@ class DemoScorer : public nodelet::Nodelet {
 };
 
 void DemoScorer::onInit() {
-  ros::NodeHandle& pnh = getPrivateNodeHandle();
-  sim::ScoringConfig c;
-  pnh.param("bounce_lead", c.bounce_lead, c.bounce_lead);
-  pnh.param("hit_lead", c.hit_lead, c.hit_lead);
-  pnh.param("summary_json", json_path_, std::string());
-  pnh.param("summary_table", table_path_, std::string());
-  if (!(c.bounce_lead >= 0 && c.hit_lead >= 0)) {
-    NODELET_FATAL("DemoScorer: parameters ~bounce_lead and ~hit_lead must be >= 0 s");
-    throw std::runtime_error("bad lead");
+  bridge::ScorerParams params;
+  bridge::ParamSet set;
+  bridge::declare(&params, &set);
+  const std::string error = set.read(getPrivateNodeHandle());
+  if (!error.empty()) {
+    NODELET_FATAL("DemoScorer: %s", error.c_str());
+    throw std::runtime_error(error);
   }
+  sim::ScoringConfig c;
+  c.bounce_lead = params.bounce_lead;
+  c.hit_lead = params.hit_lead;
+  settle_ = params.settle;
+  json_path_ = params.summary_json;
+  table_path_ = params.summary_table;
   scorer_ = std::make_unique<sim::PredictionScorer>(c);
   // A summary left by an earlier run must not be mistaken for this one's.
   if (!json_path_.empty()) std::remove(json_path_.c_str());

@@ -62,5 +62,13 @@ void declare(ReboundNodeParams* p, ParamSet* s) {
   s->add("max_gap", &p->max_gap, 0.001, 9.99, "s");
 }
 
+void declare(ScorerParams* p, ParamSet* s) {
+  s->add("bounce_lead", &p->bounce_lead, 0.0, 5.0, "s");
+  s->add("hit_lead", &p->hit_lead, 0.0, 5.0, "s");
+  s->add("settle", &p->settle, 0.0, 60.0, "s");
+  s->add("summary_json", &p->summary_json, {}, true);
+  s->add("summary_table", &p->summary_table, {}, true);
+}
+
 }  // namespace bridge
 }  // namespace topspin

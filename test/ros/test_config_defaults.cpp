@@ -47,6 +47,10 @@ TEST(ConfigDefaults, ReboundYamlMatchesCode) {
   expectYamlMatchesCode<bridge::ReboundNodeParams>("rebound.yaml");
 }
 
+TEST(ConfigDefaults, DemoScorerYamlMatchesCode) {
+  expectYamlMatchesCode<bridge::ScorerParams>("demo_scorer.yaml");
+}
+
 TEST(ConfigDefaults, DynamicReconfigureDefaultsMatchCode) {
   const topspin::PredictionConfig d = topspin::PredictionConfig::__getDefault__();
   const bridge::PredictionParams p;

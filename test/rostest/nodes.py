@@ -39,6 +39,19 @@ class Nodes(unittest.TestCase):
         for p in good:
             self.assertEqual(p.header.frame_id, "table")
             self.assertAlmostEqual(p.hit.position.x, -1.37, places=2)
+        # diagnostic_updater: rates, latency and gating ratio of the prediction nodelet.
+        from diagnostic_msgs.msg import DiagnosticArray
+        deadline = time.time() + 10
+        values = {}
+        while time.time() < deadline and "observation rate [Hz]" not in values:
+            d = rospy.wait_for_message("/diagnostics", DiagnosticArray, timeout=10)
+            for st in d.status:
+                if "trajectory prediction" in st.name:
+                    values = {kv.key: kv.value for kv in st.values}
+        self.assertIn("observation rate [Hz]", values)
+        self.assertGreater(float(values["observation rate [Hz]"]), 10.0)
+        self.assertIn("gating ratio [-]", values)
+        self.assertIn("max compute latency [ms]", values)
 
 
 if __name__ == "__main__":

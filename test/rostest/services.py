@@ -89,6 +89,26 @@ class Services(unittest.TestCase):
         self.assertFalse(res.success)
         self.assertIn("frame_id", res.message)
 
+    def test_hitting_plane_is_a_live_tunable(self):
+        import dynamic_reconfigure.client
+        client = dynamic_reconfigure.client.Client("/topspin/trajectory_prediction", timeout=20)
+        client.update_configuration({"hit_plane_value": -1.1})
+        try:
+            deadline = rospy.Time.now() + rospy.Duration(15)
+            seen = None
+            while rospy.Time.now() < deadline:
+                p = rospy.wait_for_message("/topspin/prediction", PredictedTrajectory, timeout=15)
+                if p.has_hit and abs(p.plane_value + 1.1) < 1e-9:
+                    seen = p
+                    break
+            self.assertIsNotNone(seen, "the new hitting plane was not used")
+            self.assertAlmostEqual(seen.hit.position.x, -1.1, places=3)
+            # Out of range: dynamic_reconfigure clamps to the documented range [-3, 3] m.
+            cfg = client.update_configuration({"hit_plane_value": -7.0})
+            self.assertGreaterEqual(cfg["hit_plane_value"], -3.0)
+        finally:
+            client.update_configuration({"hit_plane_value": -1.37})
+
     def test_compute_rebound(self):
         r = ComputeReboundRequest()
         r.velocity.x, r.velocity.z = -4.0, -3.0

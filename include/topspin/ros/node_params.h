@@ -73,5 +73,15 @@ struct ReboundNodeParams {
 };
 void declare(ReboundNodeParams* p, ParamSet* set);
 
+/// topspin/DemoScorer (config/demo_scorer.yaml).
+struct ScorerParams {
+  double bounce_lead = 0.1;        ///< bounce error of the last prediction this long before it [s]
+  double hit_lead = 0.1;           ///< hit error of the last prediction this long before it [s]
+  double settle = 0.5;             ///< wait after the simulator finished before writing [s]
+  std::string summary_json = "";   ///< summary JSON path ("" = none)
+  std::string summary_table = "";  ///< summary table path ("" = none)
+};
+void declare(ScorerParams* p, ParamSet* set);
+
 }  // namespace bridge
 }  // namespace topspin

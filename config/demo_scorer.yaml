@@ -1,0 +1,7 @@
+# topspin/DemoScorer: scores /topspin/prediction against /topspin/sim/truth (scripts/demo).
+# Every parameter with its default (test/ros/test_config_defaults.cpp checks them).
+bounce_lead: 0.1     # bounce-point error of the last prediction made this long before the true bounce [s]
+hit_lead: 0.1        # hit-point error of the last prediction made this long before the true hit [s]
+settle: 0.5          # wait this long after the simulator reports it finished before writing [s]
+summary_json: ""     # where to write the summary JSON (contract keys); "" = do not write
+summary_table: ""    # where to write the summary table; "" = do not write
