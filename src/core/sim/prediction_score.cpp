@@ -107,28 +107,48 @@ std::string ScoreSummary::toJson() const {
 }
 
 std::string ScoreSummary::table() const {
-  auto mm = [](double v) { return std::isfinite(v) ? num(1e3 * v) : std::string("n/a"); };
+  auto mm = [](double v) {
+    char b[32];
+    if (!std::isfinite(v)) return std::string("n/a");
+    std::snprintf(b, sizeof(b), "%.1f", 1e3 * v);
+    return std::string(b);
+  };
+  auto one = [](double v) {
+    char b[32];
+    if (!std::isfinite(v)) return std::string("n/a");
+    std::snprintf(b, sizeof(b), "%.1f", v);
+    return std::string(b);
+  };
   std::ostringstream os;
-  os << "topspin demo: " << shots << " shots, " << shots_tracked << " tracked (bounce and hit "
-     << "predicted), " << shots_predicted << " with predictions, " << predictions
-     << " predictions\n";
-  os << "  metric                                   median      p90\n";
-  char line[160];
-  std::snprintf(line, sizeof(line), "  bounce point error (x,y) [mm], %3.0f ms ahead %8s %8s\n",
-                1e3 * config.bounce_lead, mm(quantile(bounce_errors, 0.5)).c_str(),
-                mm(quantile(bounce_errors, 0.9)).c_str());
+  os << "topspin demo: " << shots << " shots, " << shots_tracked
+     << " tracked (bounce and hit predicted), " << shots_predicted << " with predictions, "
+     << predictions << " predictions\n";
+  char line[200];
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "metric", "median", "p90");
   os << line;
-  std::snprintf(line, sizeof(line), "  hit point error [mm], %3.0f ms ahead        %8s %8s\n",
-                1e3 * config.hit_lead, mm(quantile(hit_errors, 0.5)).c_str(),
-                mm(quantile(hit_errors, 0.9)).c_str());
+  char label[80];
+  std::snprintf(label, sizeof(label), "bounce point error (x,y), %.0f ms ahead [mm]",
+                1e3 * config.bounce_lead);
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
+                mm(quantile(bounce_errors, 0.5)).c_str(), mm(quantile(bounce_errors, 0.9)).c_str());
   os << line;
-  os << "  metric                                   p50         p99\n";
-  std::snprintf(line, sizeof(line), "  latency observation -> prediction [ms]  %8s %8s\n",
-                mm(quantile(latencies, 0.5)).c_str(), mm(quantile(latencies, 0.99)).c_str());
+  std::snprintf(label, sizeof(label), "hit point error, %.0f ms ahead [mm]", 1e3 * config.hit_lead);
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
+                mm(quantile(hit_errors, 0.5)).c_str(), mm(quantile(hit_errors, 0.9)).c_str());
   os << line;
-  std::snprintf(line, sizeof(line), "  spin rate error [%%] / axis error [deg] (median) %s / %s\n",
-                num(quantile(spin_rate_pct, 0.5)).c_str(),
-                num(quantile(spin_axis_deg, 0.5)).c_str());
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "spin rate error [%]",
+                one(quantile(spin_rate_pct, 0.5)).c_str(), one(quantile(spin_rate_pct, 0.9)).c_str());
+  os << line;
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "spin axis error (spin >= 50 rad/s) [deg]",
+                one(quantile(spin_axis_deg, 0.5)).c_str(), one(quantile(spin_axis_deg, 0.9)).c_str());
+  os << line;
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "", "p50", "p99");
+  os << line;
+  char lat[2][32];
+  std::snprintf(lat[0], sizeof(lat[0]), "%.3f", 1e3 * quantile(latencies, 0.5));
+  std::snprintf(lat[1], sizeof(lat[1]), "%.3f", 1e3 * quantile(latencies, 0.99));
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "latency observation -> prediction [ms]",
+                latencies.empty() ? "n/a" : lat[0], latencies.empty() ? "n/a" : lat[1]);
   os << line;
   return os.str();
 }
