@@ -1,5 +1,6 @@
 // The documented YAML under config/ agrees with the defaults in the code (and with
 // cfg/Prediction.cfg), and the parameter tables refuse bad values with a sentence.
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -85,14 +86,20 @@ TEST(CameraFrames, ShippedFileParsesAndBadOnesAreNamed) {
   ASSERT_GE(frames.size(), 2u);
   EXPECT_EQ(frames[0].header.frame_id, "table");
   EXPECT_EQ(frames[0].child_frame_id, "stereo_left_optical");
-  // The stereo camera looks along +x and down: optical z axis = R * (0,0,1).
-  const auto& q = frames[0].transform.rotation;
-  const Eigen::Quaterniond Q(q.w, q.x, q.y, q.z);
-  const Eigen::Vector3d z = Q * Eigen::Vector3d::UnitZ();
-  EXPECT_GT(z.x(), 0.8);
-  EXPECT_LT(z.z(), -0.2);
-  EXPECT_GT((Q * Eigen::Vector3d::UnitY()).z(), -1.01);
-  EXPECT_LT((Q * Eigen::Vector3d::UnitY()).z(), -0.8) << "optical y must point down";
+  // Each stereo camera looks down at the table: its optical axis (R * (0,0,1)) meets the table
+  // plane inside the outline, and optical y (image down) points down in the world.
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& q = frames[i].transform.rotation;
+    const auto& t = frames[i].transform.translation;
+    const Eigen::Quaterniond Q(q.w, q.x, q.y, q.z);
+    EXPECT_NEAR(Q.norm(), 1.0, 1e-6);
+    const Eigen::Vector3d z = Q * Eigen::Vector3d::UnitZ();
+    ASSERT_LT(z.z(), -0.2) << frames[i].child_frame_id;
+    const double s = -t.z / z.z();
+    EXPECT_LT(std::abs(t.x + s * z.x()), 1.37) << frames[i].child_frame_id;
+    EXPECT_LT(std::abs(t.y + s * z.y()), 0.7625) << frames[i].child_frame_id;
+    EXPECT_LT((Q * Eigen::Vector3d::UnitY()).z(), -0.5) << "optical y must point down";
+  }
   std::vector<geometry_msgs::TransformStamped> none;
   EXPECT_NE(bridge::parseCameraFrames("cameras:\n  - {frame: a, parent: table, translation: "
                                       "[0, 0], rotation: [0, 0, 0, 1]}\n",
