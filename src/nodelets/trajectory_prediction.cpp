@@ -131,8 +131,7 @@ void TrajectoryPrediction::onInit() {
   reconfigure_ = std::make_unique<dynamic_reconfigure::Server<topspin::PredictionConfig>>(
       getPrivateNodeHandle());
   reconfigure_->setCallback(
-      boost::bind(&TrajectoryPrediction::onReconfigure, this, boost::placeholders::_1,
-                  boost::placeholders::_2));
+      [this](topspin::PredictionConfig& c, uint32_t level) { onReconfigure(c, level); });
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh, getPrivateNodeHandle(), getName());
   updater_->setHardwareID("topspin");
   updater_->add("trajectory prediction", this, &TrajectoryPrediction::diagnose);
