@@ -13,6 +13,8 @@
   <arg name="publish_spin" default="false"/>
   <arg name="spin_as_state" default="true"/>
   <arg name="model" default="topspin"/>
+  <!-- The simulated world's model (what the pipeline must discover); default: the same. -->
+  <arg name="world" default="$(arg model)"/>
   <arg name="start_delay" default="2.0"/>
   <arg name="gap_s" default="0.4"/>
   <arg name="summary_json" default=""/>
@@ -39,7 +41,7 @@
       <param name="drop_prob" value="$(arg drop_prob)"/>
       <param name="outlier_prob" value="$(arg outlier_prob)"/>
       <param name="publish_spin" value="$(arg publish_spin)"/>
-      <param name="model" value="$(arg model)"/>
+      <param name="model" value="$(arg world)"/>
       <param name="start_delay" value="$(arg start_delay)"/>
       <param name="gap_s" value="$(arg gap_s)"/>
     </node>

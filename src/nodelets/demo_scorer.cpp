@@ -12,6 +12,7 @@
 #include <std_msgs/Int32.h>
 
 #include <topspin/PredictedTrajectory.h>
+#include <topspin/ReboundParameters.h>
 #include <topspin/ShotTruth.h>
 
 #include "topspin/io/trajectory_csv.h"
@@ -27,6 +28,7 @@ class DemoScorer : public nodelet::Nodelet {
   void onTruth(const topspin::ShotTruth::ConstPtr& msg);
   void onPrediction(const topspin::PredictedTrajectory::ConstPtr& msg);
   void onFinished(const std_msgs::Int32::ConstPtr& msg);
+  void onRebound(const topspin::ReboundParameters::ConstPtr& msg);
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
@@ -36,7 +38,7 @@ class DemoScorer : public nodelet::Nodelet {
   double settle_ = 0.5;
   bool finishing_ = false, written_ = false;
   ros::WallTime finish_at_;
-  ros::Subscriber truth_sub_, pred_sub_, finished_sub_;
+  ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
   ros::WallTimer timer_;
 };
 
@@ -64,6 +66,7 @@ void DemoScorer::onInit() {
   pred_sub_ = nh.subscribe("prediction", 500, &DemoScorer::onPrediction, this,
                            ros::TransportHints().tcpNoDelay());
   finished_sub_ = nh.subscribe("sim/finished", 1, &DemoScorer::onFinished, this);
+  rebound_sub_ = nh.subscribe("rebound/parameters", 1, &DemoScorer::onRebound, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 
@@ -95,6 +98,11 @@ void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
   p.spin = Eigen::Vector3d(m->start.spin.x, m->start.spin.y, m->start.spin.z);
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addPrediction(p);
+}
+
+void DemoScorer::onRebound(const topspin::ReboundParameters::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (m->learnt) scorer_->setRebound(m->model, m->restitution, m->friction, m->samples);
 }
 
 void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {

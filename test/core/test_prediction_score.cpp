@@ -62,6 +62,11 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
                           "\"spin_rate_error_median_pct\"", "\"spin_axis_error_median_deg\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   EXPECT_NE(s.table().find("bounce point error"), std::string::npos);
+  EXPECT_NE(json.find("\"rebound_restitution_learnt\": null"), std::string::npos);
+  scorer.setRebound("sliding_rolling", 0.9, 0.2, 12);
+  const sim::ScoreSummary r = scorer.summary();
+  EXPECT_NE(r.toJson().find("\"rebound_restitution_learnt\": 0.9,"), std::string::npos);
+  EXPECT_NE(r.table().find("e 0.900, mu 0.200 from 12 bounces"), std::string::npos);
 }
 
 TEST(PredictionScore, UnpredictedShotsAreCountedAndNull) {

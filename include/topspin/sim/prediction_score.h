@@ -51,6 +51,11 @@ struct ScoreSummary {
   std::vector<double> latencies;                  ///< [s]
   std::vector<double> spin_rate_pct, spin_axis_deg;
   ScoringConfig config;
+  /// Latest learnt rebound coefficients (ReboundModel), when any were received.
+  bool has_rebound = false;
+  std::string rebound_model;
+  double rebound_restitution = 0.0, rebound_friction = 0.0;  ///< e, μ [-]
+  int rebound_samples = 0;                                   ///< bounces used [-]
   /// The contract JSON (null where not measured) plus p90s and counts.
   std::string toJson() const;
   /// A human-readable table.
@@ -66,9 +71,12 @@ class PredictionScorer {
   void addTruth(const TruthRecord& truth);
   /// Attributed to the shot whose [t_launch, t_end] holds t_start; others are ignored (false).
   bool addPrediction(const ScoredPrediction& p);
+  /// Records the latest rebound coefficients learnt online.
+  void setRebound(const std::string& model, double restitution, double friction, int samples);
   ScoreSummary summary() const;
 
  private:
+  ScoreSummary rebound_;
   struct Shot {
     TruthRecord truth;
     int predictions = 0;

@@ -47,8 +47,22 @@ bool PredictionScorer::addPrediction(const ScoredPrediction& p) {
   return false;
 }
 
+void PredictionScorer::setRebound(const std::string& model, double restitution,
+                                  double friction, int samples) {
+  rebound_.has_rebound = true;
+  rebound_.rebound_model = model;
+  rebound_.rebound_restitution = restitution;
+  rebound_.rebound_friction = friction;
+  rebound_.rebound_samples = samples;
+}
+
 ScoreSummary PredictionScorer::summary() const {
   ScoreSummary out;
+  out.has_rebound = rebound_.has_rebound;
+  out.rebound_model = rebound_.rebound_model;
+  out.rebound_restitution = rebound_.rebound_restitution;
+  out.rebound_friction = rebound_.rebound_friction;
+  out.rebound_samples = rebound_.rebound_samples;
   out.config = config_;
   out.shots = static_cast<int>(shots_.size());
   out.predictions = predictions_;
@@ -101,7 +115,12 @@ std::string ScoreSummary::toJson() const {
      << "  \"shots_tracked\": " << shots_tracked << ",\n"
      << "  \"predictions\": " << predictions << ",\n"
      << "  \"bounce_lead_s\": " << num(config.bounce_lead) << ",\n"
-     << "  \"hit_lead_s\": " << num(config.hit_lead) << "\n"
+     << "  \"hit_lead_s\": " << num(config.hit_lead) << ",\n"
+     << "  \"rebound_restitution_learnt\": "
+     << (has_rebound ? num(rebound_restitution) : std::string("null")) << ",\n"
+     << "  \"rebound_friction_learnt\": "
+     << (has_rebound ? num(rebound_friction) : std::string("null")) << ",\n"
+     << "  \"rebound_bounces_used\": " << (has_rebound ? rebound_samples : 0) << "\n"
      << "}\n";
   return os.str();
 }
@@ -150,6 +169,11 @@ std::string ScoreSummary::table() const {
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "latency observation -> prediction [ms]",
                 latencies.empty() ? "n/a" : lat[0], latencies.empty() ? "n/a" : lat[1]);
   os << line;
+  if (has_rebound) {
+    std::snprintf(line, sizeof(line), "  rebound learnt online (%s): e %.3f, mu %.3f from %d bounces\n",
+                  rebound_model.c_str(), rebound_restitution, rebound_friction, rebound_samples);
+    os << line;
+  }
   return os.str();
 }
 
