@@ -75,6 +75,8 @@ file(GLOB TOPSPIN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
 add_executable(topspin ${TOPSPIN_TOOL_SOURCES})
 target_link_libraries(topspin topspin_core benchmark::benchmark)
 target_compile_options(topspin PRIVATE ${TOPSPIN_WARNINGS})
+# The audit finds its plot script (scripts/audit_plots.py) in the source tree.
+target_compile_definitions(topspin PRIVATE TOPSPIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 if(TARGET topspin_ros)
   target_link_libraries(topspin topspin_ros)
   target_compile_definitions(topspin PRIVATE TOPSPIN_WITH_ROS=1)

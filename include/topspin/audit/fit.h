@@ -1,0 +1,65 @@
+/// @file Least-squares fits of a ModelSpec to measured trajectories (Ceres, numeric
+/// derivatives through the RK4 propagator with its exact bounce location): per-trajectory
+/// latent state alone (shared parameters fixed), or jointly with the shared parameters.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "topspin/audit/extension.h"
+#include "topspin/io/trajectory_csv.h"
+
+namespace topspin {
+namespace audit {
+
+/// One measured trajectory prepared for fitting (table frame).
+struct FitData {
+  std::string id;
+  std::vector<double> t;           ///< sample times [s], increasing
+  std::vector<Eigen::Vector3d> p;  ///< measured centre positions [m]
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();  ///< known spin [rad/s] (spin_known specs)
+  int bounce_index = -1;  ///< sample nearest the first measured bounce, -1 when none seen
+  size_t size() const { return t.size(); }
+};
+
+/// Latent vector of one trajectory: p0 [m], v0 [m/s] at t[0], then the spin [rad/s] if latent.
+using Latent = std::vector<double>;
+
+/// Positions predicted at the first `n` sample times of `d` by model `m` from latent `x`.
+std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
+                                              const double* x, const FitData& d, size_t n);
+
+/// Initial state at t[0] of `d`, size spec.latentDim(): linear fit (x, y) and a fit with
+/// gravity (z) of the first samples before any bounce; spin latent starts at 0.
+Latent initialLatent(const ModelSpec& spec, const FitData& d);
+
+/// Brings a latent vector to spec.latentDim() (appends a zero spin or drops it).
+Latent resizeLatent(const ModelSpec& spec, const Latent& x);
+
+/// Fits the latent of one trajectory on its first `n_use` samples with θ fixed; returns the
+/// sum of squared residuals [m^2] over those samples and updates *x.
+double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const FitData& d,
+                 size_t n_use, Latent* x);
+
+/// Robust start for one trajectory: fits on a window that grows from the first samples (past
+/// the first bounce) to all of them, each fit starting from the last; returns the final SSR.
+double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& theta,
+                            const FitData& d, Latent* x);
+
+/// Sum of squared residuals [m^2] of one trajectory (all samples) for θ and latent x.
+double trajectorySsr(const ModelSpec& spec, const physics::Model& m, const Latent& x,
+                     const FitData& d);
+
+/// Joint fit of the shared θ and the latents of the trajectories `which` (indices into data);
+/// latents and θ are starting points and results. Each trajectory's block of squares s goes
+/// through a Cauchy loss of scale 12 n σ² (n samples, σ = `sigma` [m], 0: plain least
+/// squares) so that one trajectory in a wrong basin cannot drag the shared parameters.
+/// Returns the total sum of squares [m^2].
+double fitJoint(const ModelSpec& spec, const std::vector<FitData>& data,
+                const std::vector<int>& which, std::vector<Latent>* latents,
+                std::vector<double>* theta, double sigma = 0.0);
+
+}  // namespace audit
+}  // namespace topspin

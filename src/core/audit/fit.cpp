@@ -1,0 +1,187 @@
+#include "topspin/audit/fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/ceres.h>
+
+#include "topspin/physics/propagator.h"
+
+namespace topspin {
+namespace audit {
+
+namespace {
+
+constexpr double kStep = 0.01;  // RK4 step bound [s]; sample times cut it shorter
+
+physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitData& d) {
+  physics::BallState s;
+  s.t = d.t[0];
+  s.p = Eigen::Vector3d(x[0], x[1], x[2]);
+  s.v = Eigen::Vector3d(x[3], x[4], x[5]);
+  if (spec.latentSpin()) {
+    s.w = Eigen::Vector3d(x[6], x[7], x[8]);
+  } else if (spec.spin_known) {
+    s.w = d.spin;
+  }
+  return s;
+}
+
+/// Residuals p_model(t_k) - p_measured(t_k), k < n_use: one block per trajectory.
+struct TrajectoryCost {
+  const ModelSpec* spec;
+  const FitData* d;
+  size_t n_use;
+  const double* fixed_theta;  ///< nullptr when θ is the second parameter block
+  bool operator()(double const* const* params, double* residuals) const {
+    const double* th = fixed_theta ? fixed_theta : params[1];
+    const physics::Model m = spec->model(th);
+    const std::vector<Eigen::Vector3d> pred = predictPositions(*spec, m, params[0], *d, n_use);
+    for (size_t k = 0; k < n_use; ++k) {
+      const Eigen::Vector3d r = pred[k] - d->p[k];
+      if (!r.allFinite()) return false;
+      residuals[3 * k] = r.x();
+      residuals[3 * k + 1] = r.y();
+      residuals[3 * k + 2] = r.z();
+    }
+    return true;
+  }
+};
+
+ceres::CostFunction* makeCost(const ModelSpec& spec, const FitData& d, size_t n_use,
+                              const double* fixed_theta) {
+  auto* cost = new ceres::DynamicNumericDiffCostFunction<TrajectoryCost, ceres::FORWARD>(
+      new TrajectoryCost{&spec, &d, n_use, fixed_theta});
+  cost->AddParameterBlock(spec.latentDim());
+  if (!fixed_theta) cost->AddParameterBlock(spec.sharedDim());
+  cost->SetNumResiduals(static_cast<int>(3 * n_use));
+  return cost;
+}
+
+void boundTheta(const ModelSpec& spec, ceres::Problem* problem, double* th) {
+  problem->SetParameterLowerBound(th, 0, 0.3);  // restitution e
+  problem->SetParameterUpperBound(th, 0, 1.1);
+  int k = 1;
+  for (const auto& e : spec.effects) {
+    const int n = effectSharedDim(e, spec.spin_known);
+    for (int i = 0; i < n; ++i, ++k) {
+      double lo, hi;
+      effectBounds(e, i, &lo, &hi);
+      problem->SetParameterLowerBound(th, k, lo);
+      problem->SetParameterUpperBound(th, k, hi);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
+                                              const double* x, const FitData& d, size_t n) {
+  physics::Propagator prop(m);
+  const std::vector<double> times(d.t.begin(), d.t.begin() + static_cast<long>(n));
+  const std::vector<physics::BallState> st = prop.statesAt(stateFrom(spec, x, d), times, kStep);
+  std::vector<Eigen::Vector3d> out(n);
+  for (size_t k = 0; k < n; ++k) out[k] = st[k].p;
+  return out;
+}
+
+Latent initialLatent(const ModelSpec& spec, const FitData& d) {
+  const double g = spec.base.flight.gravity;
+  size_t n = std::min<size_t>(d.size(), 8);
+  if (d.bounce_index > 0) n = std::min<size_t>(n, static_cast<size_t>(d.bounce_index));
+  n = std::max<size_t>(n, std::min<size_t>(d.size(), 2));
+  // Least squares of q(t) = a + b (t - t0) per axis, z corrected for gravity.
+  double st = 0, stt = 0;
+  Eigen::Vector3d sq = Eigen::Vector3d::Zero(), stq = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < n; ++k) {
+    const double tau = d.t[k] - d.t[0];
+    Eigen::Vector3d q = d.p[k];
+    q.z() += 0.5 * g * tau * tau;
+    st += tau;
+    stt += tau * tau;
+    sq += q;
+    stq += tau * q;
+  }
+  const double nn = static_cast<double>(n), det = nn * stt - st * st;
+  Latent x(static_cast<size_t>(spec.latentDim()), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    const double b = det > 1e-15 ? (nn * stq[i] - st * sq[i]) / det : 0.0;
+    const double a = (sq[i] - b * st) / nn;
+    x[static_cast<size_t>(i)] = a;
+    x[static_cast<size_t>(3 + i)] = b;
+  }
+  return x;
+}
+
+Latent resizeLatent(const ModelSpec& spec, const Latent& x) {
+  Latent y = x;
+  y.resize(static_cast<size_t>(spec.latentDim()), 0.0);
+  return y;
+}
+
+double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const FitData& d,
+                 size_t n_use, Latent* x) {
+  *x = resizeLatent(spec, *x);
+  ceres::Problem problem;
+  problem.AddResidualBlock(makeCost(spec, d, n_use, theta.data()), nullptr, x->data());
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  opt.max_num_iterations = 50;
+  opt.function_tolerance = 1e-9;
+  opt.parameter_tolerance = 1e-10;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+  return 2.0 * summary.final_cost;
+}
+
+double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& theta,
+                            const FitData& d, Latent* x) {
+  *x = initialLatent(spec, d);
+  size_t w = d.bounce_index > 6 ? static_cast<size_t>(d.bounce_index - 1) : 8;
+  while (w < d.size()) {
+    fitLatent(spec, theta, d, w, x);
+    w = static_cast<size_t>(1.6 * static_cast<double>(w));
+  }
+  return fitLatent(spec, theta, d, d.size(), x);
+}
+
+double trajectorySsr(const ModelSpec& spec, const physics::Model& m, const Latent& x,
+                     const FitData& d) {
+  const auto pred = predictPositions(spec, m, x.data(), d, d.size());
+  double s = 0.0;
+  for (size_t k = 0; k < d.size(); ++k) s += (pred[k] - d.p[k]).squaredNorm();
+  return s;
+}
+
+double fitJoint(const ModelSpec& spec, const std::vector<FitData>& data,
+                const std::vector<int>& which, std::vector<Latent>* latents,
+                std::vector<double>* theta, double sigma) {
+  theta->resize(static_cast<size_t>(spec.sharedDim()), 0.0);
+  ceres::Problem problem;
+  for (int i : which) {
+    Latent& x = (*latents)[static_cast<size_t>(i)];
+    x = resizeLatent(spec, x);
+    const FitData& d = data[static_cast<size_t>(i)];
+    ceres::LossFunction* loss =
+        sigma > 0 ? new ceres::CauchyLoss(std::sqrt(12.0 * static_cast<double>(d.size())) * sigma)
+                  : nullptr;
+    problem.AddResidualBlock(makeCost(spec, d, d.size(), nullptr), loss, x.data(),
+                             theta->data());
+  }
+  boundTheta(spec, &problem, theta->data());
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_SCHUR;
+  opt.max_num_iterations = 40;
+  opt.function_tolerance = 1e-9;
+  opt.parameter_tolerance = 1e-10;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+  return 2.0 * summary.final_cost;
+}
+
+}  // namespace audit
+}  // namespace topspin

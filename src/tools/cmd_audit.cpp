@@ -1,0 +1,199 @@
+// `topspin audit`: the model audit of DESIGN.md section 8 (what the simulation gets wrong,
+// its cause, the extended model and the gain).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli.h"
+#include "topspin/audit/audit.h"
+#include "topspin/io/trajectory_csv.h"
+#include "topspin/physics/model.h"
+#include "topspin/sim/effects.h"
+
+namespace topspin {
+namespace cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kUsage =
+    "usage: topspin audit --input FILE.csv --out DIR [options]\n"
+    "Fits the current model to measured trajectories (k-fold over trajectories), shows what it\n"
+    "gets wrong, names the cause from the effect vocabulary (drag, magnus,\n"
+    "spin_dependent_coefficients, spin_decay, wind, gravity_bias, table_offset,\n"
+    "bounce_spin_friction, restitution_speed_dependence), writes the extended model and\n"
+    "measures the gain. Writes DIR/report.json, DIR/report.md, DIR/model.yaml,\n"
+    "DIR/residuals.csv and PNG plots.\n\n"
+    "  --input FILE.csv        trajectories (DESIGN.md section 7; spin columns = known spin)\n"
+    "  --out DIR               output folder (created; must not be the input)\n"
+    "  --model MODEL           current model: preset name or YAML (default topspin)\n"
+    "  --frame-offset X,Y,Z    subtract this from every position to reach the table frame [m]\n"
+    "                          (e.g. 1.37,0,0.744 for ../shared/data/mpi-launcher)\n"
+    "  --no-spin               ignore the spin columns (spin becomes a latent of magnus)\n"
+    "  --folds K               k of the k-fold split over trajectories (default 3)\n"
+    "  --alpha A               significance level per candidate (default 0.001)\n"
+    "  --min-gain G            least relative held-out RMSE gain of a finding (default 0.03)\n"
+    "  --max-findings N        greedy rounds at most (default 4)\n"
+    "  --candidates LIST       comma-separated effects to try (default: all)\n"
+    "  --threads N             worker threads (default 2)\n"
+    "  --skip-bad-rows         drop bad CSV rows (reported) instead of failing\n"
+    "  --no-plots              do not call the plot script\n"
+    "  --quiet                 no progress lines on stderr\n";
+
+Eigen::Vector3d parseOffset(const std::string& s) {
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  if (s.empty()) return v;
+  std::stringstream ss(s);
+  std::string item;
+  int k = 0;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (k >= 3 || item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
+      throw UsageError("--frame-offset must be three numbers X,Y,Z (got '" + s + "')");
+    v[k++] = x;
+  }
+  if (k != 3) throw UsageError("--frame-offset must be three numbers X,Y,Z (got '" + s + "')");
+  return v;
+}
+
+std::string plotScript() {
+  if (const char* env = std::getenv("TOPSPIN_AUDIT_PLOT_SCRIPT")) return env;
+#ifdef TOPSPIN_SOURCE_DIR
+  return std::string(TOPSPIN_SOURCE_DIR) + "/scripts/audit_plots.py";
+#else
+  return "scripts/audit_plots.py";
+#endif
+}
+
+/// Runs the plot script into a scratch folder, then moves the PNGs into `dir`.
+std::vector<std::string> makePlots(const std::string& dir, std::string* note) {
+  const std::string script = plotScript();
+  if (!fs::exists(script)) {
+    *note = "Plots were not made: the plot script " + script + " was not found.";
+    return {};
+  }
+  const std::string tmp = dir + "/.plots-" + std::to_string(::getpid());
+  fs::create_directories(tmp);
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "/residuals.csv' '" +
+                          tmp + "' > '" + tmp + "/log.txt' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::vector<std::string> pngs;
+  if (rc != 0) {
+    std::string log;
+    if (FILE* f = std::fopen((tmp + "/log.txt").c_str(), "r")) {
+      char buf[512];
+      while (std::fgets(buf, sizeof(buf), f)) log = buf;  // keep the last line
+      std::fclose(f);
+    }
+    *note = "Plots were not made: the plot script failed (exit " + std::to_string(rc) +
+            "): " + log;
+  } else {
+    for (const auto& e : fs::directory_iterator(tmp)) {
+      if (e.path().extension() != ".png") continue;
+      fs::rename(e.path(), fs::path(dir) / e.path().filename());
+      pngs.push_back(e.path().filename().string());
+    }
+    std::sort(pngs.begin(), pngs.end());
+  }
+  fs::remove_all(tmp);
+  return pngs;
+}
+
+int run(const std::vector<std::string>& argv) {
+  Args a(argv, kUsage);
+  if (a.help()) return 0;
+  const std::string input = a.required("input");
+  const std::string out = a.required("out");
+  const std::string model_name = a.str("model", "topspin");
+  const Eigen::Vector3d offset = parseOffset(a.str("frame-offset"));
+  const bool no_spin = a.flag("no-spin");
+  audit::AuditOptions opt;
+  opt.folds = a.integer("folds", opt.folds, 2, 20);
+  opt.alpha = a.num("alpha", opt.alpha, 1e-12, 0.5);
+  opt.min_gain = a.num("min-gain", opt.min_gain, 0.0, 0.99);
+  opt.max_findings = a.integer("max-findings", opt.max_findings, 0, 9);
+  opt.threads = a.integer("threads", opt.threads, 1, 64);
+  const std::string cands = a.str("candidates");
+  io::CsvReadOptions csv_opt;
+  csv_opt.skip_bad_rows = a.flag("skip-bad-rows");
+  const bool no_plots = a.flag("no-plots");
+  const bool quiet = a.flag("quiet");
+  a.finish();
+
+  if (!cands.empty()) {
+    std::stringstream ss(cands);
+    std::string e;
+    while (std::getline(ss, e, ',')) {
+      bool known = false;
+      for (const auto& n : sim::effectNames()) known = known || n == e;
+      if (!known) throw UsageError("--candidates: unknown effect '" + e + "'");
+      opt.candidates.push_back(e);
+    }
+  }
+  const std::string ext = fs::path(input).extension().string();
+  if (ext == ".bag")
+    throw UsageError("bag input needs the BallObservation message, which this build does not "
+                     "have yet; convert the bag to the trajectory CSV");
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw UsageError("--out " + out + " exists and is not a folder");
+  if (fs::exists(input, ec) && fs::exists(out, ec) && fs::equivalent(input, out, ec))
+    throw UsageError("--out must not be the input");
+  physics::Model model;
+  try {
+    model = physics::loadModel(model_name);
+  } catch (const physics::ModelError& e) {
+    throw UsageError(e.what());
+  }
+  std::vector<std::string> warnings;
+  std::vector<io::Trajectory> trajs;
+  try {
+    trajs = io::readTrajectoryCsv(input, csv_opt, &warnings);
+  } catch (const io::CsvError& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& w : warnings) std::cerr << "topspin audit: warning: " << w << "\n";
+  for (auto& tr : trajs) {
+    for (auto& p : tr.p) p -= offset;
+    if (no_spin) tr.has_spin = false;
+  }
+  if (!quiet) opt.progress = [](const std::string& line) { std::cerr << "[audit] " << line << "\n"; };
+  audit::AuditReport rep;
+  try {
+    rep = audit::runAudit(trajs, model, opt);
+  } catch (const audit::AuditError& e) {
+    throw UsageError(e.what());
+  }
+  // Everything computed: now write, each file atomically, report.json last.
+  fs::create_directories(out);
+  io::writeFileAtomic(out + "/residuals.csv", audit::residualCsv(rep));
+  io::writeFileAtomic(out + "/model.yaml", physics::modelToYaml(rep.final_model));
+  std::string note;
+  std::vector<std::string> plots;
+  if (no_plots) {
+    note = "Plots were not made (--no-plots).";
+  } else {
+    plots = makePlots(out, &note);
+  }
+  if (!note.empty()) std::cerr << "topspin audit: warning: " << note << "\n";
+  io::writeFileAtomic(out + "/report.md", audit::reportMarkdown(rep, plots, note));
+  io::writeFileAtomic(out + "/report.json", audit::reportJson(rep));
+  std::printf("verdict %s: held-out RMSE %.2f mm -> %.2f mm", rep.verdict.c_str(),
+              rep.base_rmse_m * 1e3, rep.final_rmse_m * 1e3);
+  for (const auto& f : rep.findings) std::printf(", %s", f.effect.c_str());
+  std::printf(" (%zu trajectories, %.1f s); wrote %s/report.json\n", rep.trajectory_ids.size(),
+              rep.seconds, out.c_str());
+  return 0;
+}
+
+Registrar reg("audit", "model audit: what the simulation gets wrong, the cause, the gain", run);
+
+}  // namespace
+}  // namespace cli
+}  // namespace topspin
