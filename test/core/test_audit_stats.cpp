@@ -1,0 +1,155 @@
+// Unit tests of the audit's statistics and model extensions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "topspin/audit/extension.h"
+#include "topspin/audit/fit.h"
+#include "topspin/audit/hidden_effect.h"
+#include "topspin/audit/stats.h"
+#include "topspin/physics/propagator.h"
+#include "topspin/sim/effects.h"
+
+namespace topspin {
+namespace {
+
+TEST(AuditStats, NoiseEstimateRecoversARandomSigma) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(0.0005, 0.005);
+  const double sigma = U(rng);
+  audit::ExperimentConfig cfg;
+  cfg.shots = 10;
+  cfg.noise_sigma = sigma;
+  const auto data = audit::simulateExperiment(audit::experimentBase(), cfg);
+  EXPECT_NEAR(audit::estimateNoise(data), sigma, 0.12 * sigma);
+}
+
+TEST(AuditStats, WilcoxonSeparatesShiftFromSymmetry) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<double> sym, shifted;
+  for (int i = 0; i < 30; ++i) {
+    sym.push_back(N(rng));
+    shifted.push_back(N(rng) + 1.0);
+  }
+  EXPECT_GT(audit::wilcoxonGreater(sym), 0.01);
+  EXPECT_LT(audit::wilcoxonGreater(shifted), 1e-3);
+  std::vector<double> neg = shifted;
+  for (double& x : neg) x = -x;
+  EXPECT_GT(audit::wilcoxonGreater(neg), 0.99);
+  EXPECT_EQ(audit::wilcoxonGreater({1.0, 2.0}), 1.0);  // too few values
+}
+
+TEST(AuditStats, Lag1AutocorrelationOfWhiteAndSmoothSeries) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<double> white, smooth;
+  for (int i = 0; i < 2000; ++i) {
+    white.push_back(N(rng));
+    smooth.push_back(std::sin(i * 0.05));
+  }
+  EXPECT_LT(std::abs(audit::lag1Autocorrelation({white})), 0.08);
+  EXPECT_GT(audit::lag1Autocorrelation({smooth}), 0.95);
+}
+
+TEST(AuditStats, BounceDetectionFindsTheSimulatedBounce) {
+  physics::Model m = audit::experimentBase();
+  sim::ShotConfig sc;
+  sc.shots = 6;
+  sc.serve_fraction = 0.0;
+  sim::MeasurementConfig mc;
+  for (const auto& s : sim::simulate(sc, mc, m)) {
+    const int k = audit::detectBounce(s.measured.t, s.measured.p, 0.002);
+    ASSERT_GE(k, 0) << s.truth.id;
+    double tb;
+    Eigen::Vector3d pb;
+    ASSERT_TRUE(audit::measuredBouncePoint(s.measured.t, s.measured.p, k, &tb, &pb));
+    EXPECT_NEAR(tb, s.truth.bounce.before.t, 0.006) << s.truth.id;
+    EXPECT_LT((pb.head<2>() - s.truth.bounce.before.p.head<2>()).norm(), 0.03) << s.truth.id;
+  }
+}
+
+TEST(AuditExtension, InitialParametersReproduceTheBaseModel) {
+  audit::ModelSpec spec;
+  spec.base = audit::experimentBase();
+  for (const auto& e : sim::effectNames()) spec = spec.with(e);
+  const auto th = spec.initialShared();
+  ASSERT_EQ(static_cast<int>(th.size()), spec.sharedDim());
+  const physics::Model m = spec.model(th.data());
+  physics::BallState s;
+  s.p = Eigen::Vector3d(1.8, 0.1, 0.3);
+  s.v = Eigen::Vector3d(-9, 0.5, 1.0);
+  s.w = Eigen::Vector3d(50, -300, 80);
+  const std::vector<double> times = {0.1, 0.3, 0.5};
+  const auto a = physics::Propagator(spec.base).statesAt(s, times);
+  const auto b = physics::Propagator(m).statesAt(s, times);
+  for (size_t k = 0; k < times.size(); ++k) EXPECT_LT((a[k].p - b[k].p).norm(), 1e-9);
+}
+
+TEST(AuditExtension, ParametersMapOntoTheSimulatorsEffects) {
+  // A random size of each effect through the audit's parameters equals sim::applyEffect.
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> U(0.05, 0.3);
+  for (const auto& e : sim::effectNames()) {
+    if (e == "wind" || e == "bounce_spin_friction") continue;  // own parameterisation below
+    audit::ModelSpec spec;
+    spec.base = audit::experimentBase();
+    spec = spec.with(e);
+    auto th = spec.initialShared();
+    const double size = U(rng);
+    th[1] = size;
+    physics::Model want = spec.base;
+    sim::applyEffect(&want, e, size);
+    EXPECT_EQ(physics::modelToYaml(spec.model(th.data())), physics::modelToYaml(want)) << e;
+  }
+  audit::ModelSpec spec;
+  spec.base = audit::experimentBase();
+  spec = spec.with("wind");
+  const std::vector<double> th = {0.93, 0.7, -0.4};
+  EXPECT_NEAR(spec.model(th.data()).flight.wind.x(), 0.7, 1e-12);
+  EXPECT_NEAR(spec.model(th.data()).flight.wind.y(), -0.4, 1e-12);
+}
+
+TEST(AuditExtension, LatentSpinOnlyWhenSpinIsUnknown) {
+  audit::ModelSpec spec;
+  spec.base = audit::experimentBase();
+  spec.spin_known = false;
+  EXPECT_FALSE(audit::effectApplicable(spec, "spin_decay"));
+  const auto m = spec.with("magnus");
+  EXPECT_TRUE(m.latentSpin());
+  EXPECT_EQ(m.latentDim(), 9);
+  EXPECT_EQ(m.sharedDim(), 1);
+  EXPECT_TRUE(audit::effectApplicable(m, "spin_decay"));
+  spec.spin_known = true;
+  EXPECT_EQ(spec.with("magnus").sharedDim(), 2);
+}
+
+TEST(AuditFit, LatentFitRecoversTheInitialState) {
+  sim::ShotConfig sc;
+  sc.shots = 4;
+  sim::MeasurementConfig mc;
+  const physics::Model m = audit::experimentBase();
+  audit::ModelSpec spec;
+  spec.base = m;
+  for (const auto& s : sim::simulate(sc, mc, m)) {
+    audit::FitData d;
+    d.t = s.measured.t;
+    d.p = s.measured.p;
+    d.spin = s.measured.spin;
+    d.bounce_index = audit::detectBounce(d.t, d.p, 0.002);
+    audit::Latent x;
+    const double ssr = audit::fitLatentProgressive(spec, spec.initialShared(), d, &x);
+    EXPECT_NEAR(std::sqrt(ssr / d.size()), std::sqrt(3.0) * 0.002, 0.0008) << s.truth.id;
+    EXPECT_LT((Eigen::Vector3d(x[0], x[1], x[2]) - s.truth.initial.p).norm(), 0.004);
+    EXPECT_LT((Eigen::Vector3d(x[3], x[4], x[5]) - s.truth.initial.v).norm(), 0.08);
+  }
+}
+
+}  // namespace
+}  // namespace topspin
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
