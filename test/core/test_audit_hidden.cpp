@@ -84,6 +84,21 @@ TEST(HiddenEffectDraw, RandomEffectIsNamedFirst) {
   EXPECT_EQ(rep.findings[0].effect, effect) << "size " << size;
 }
 
+// Spin not in the data: the current model flies every ball without spin, and `magnus` is a
+// per-trajectory latent spin; spinning shots (random spin up to 400 rad/s) must name it first.
+TEST(HiddenEffectLatentSpin, MagnusIsNamedWhenSpinIsUnknown) {
+  audit::ExperimentConfig cfg;
+  cfg.shots = 16;
+  cfg.seed = 12;
+  auto data = audit::simulateExperiment(audit::experimentBase(), cfg);
+  for (auto& tr : data) tr.has_spin = false;
+  const audit::AuditReport rep = audit::runAudit(data, audit::experimentBase());
+  EXPECT_FALSE(rep.spin_known);
+  ASSERT_FALSE(rep.findings.empty()) << rep.verdict_reason;
+  EXPECT_EQ(rep.findings[0].effect, "magnus");
+  EXPECT_LT(rep.findings[0].rmse_after_m, 0.5 * rep.findings[0].rmse_before_m);
+}
+
 }  // namespace
 }  // namespace topspin
 

@@ -45,8 +45,9 @@ double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const 
 
 /// Robust start for one trajectory: fits on a window that grows from the first samples (past
 /// the first bounce) to all of them, each fit starting from the last; returns the final SSR.
+/// With `restart` false the fit starts from *x (resized) instead of the first samples' state.
 double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& theta,
-                            const FitData& d, Latent* x);
+                            const FitData& d, Latent* x, bool restart = true);
 
 /// Sum of squared residuals [m^2] of one trajectory (all samples) for θ and latent x.
 double trajectorySsr(const ModelSpec& spec, const physics::Model& m, const Latent& x,

@@ -61,17 +61,36 @@ void cvFold(const Context& c, const ModelSpec& spec, int f, const std::vector<do
     (c.fold_of[i] == f ? held : train).push_back(static_cast<int>(i));
   std::vector<Latent> lat = warm;
   std::vector<double> th = theta0;
+  // A latent new to this spec (the spin, when magnus enters with unknown spin) is grown in
+  // over a widening window first: the flight before the bounce fixes it before the bounce.
+  auto grow = [&](int i, Latent* x) {
+    if (x->size() < static_cast<size_t>(spec.latentDim()))
+      fitLatentProgressive(spec, th, c.data[static_cast<size_t>(i)], x, false);
+  };
+  for (int i : train) grow(i, &lat[static_cast<size_t>(i)]);
   fitJoint(spec, c.data, train, &lat, &th, c.sigma);
   out->theta[static_cast<size_t>(f)] = th;
   for (int i : held) {
-    Latent x = resizeLatent(spec, warm[static_cast<size_t>(i)]);
+    Latent x = warm[static_cast<size_t>(i)];
+    grow(i, &x);
     const FitData& d = c.data[static_cast<size_t>(i)];
     double ssr = fitLatent(spec, th, d, d.size(), &x);
     // A fit far above the noise may sit in a wrong basin (a missed or extra bounce): try the
     // progressive start too and keep the better.
-    if (ssr > 9.0 * 3.0 * static_cast<double>(d.size()) * c.sigma * c.sigma) {
+    const double bad = 9.0 * 3.0 * static_cast<double>(d.size()) * c.sigma * c.sigma;
+    if (ssr > bad) {
       Latent y;
       const double s2 = fitLatentProgressive(spec, th, d, &y);
+      if (s2 < ssr) {
+        ssr = s2;
+        x = y;
+      }
+    }
+    // A latent spin still far off: restart it along each axis (±250 rad/s).
+    for (int axis = 0; axis < 6 && ssr > bad && spec.latentSpin(); ++axis) {
+      Latent y = initialLatent(spec, d);
+      y[static_cast<size_t>(6 + axis / 2)] = axis % 2 ? -250.0 : 250.0;
+      const double s2 = fitLatentProgressive(spec, th, d, &y, false);
       if (s2 < ssr) {
         ssr = s2;
         x = y;

@@ -137,8 +137,8 @@ double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const 
 }
 
 double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& theta,
-                            const FitData& d, Latent* x) {
-  *x = initialLatent(spec, d);
+                            const FitData& d, Latent* x, bool restart) {
+  *x = restart ? initialLatent(spec, d) : resizeLatent(spec, *x);
   size_t w = d.bounce_index > 6 ? static_cast<size_t>(d.bounce_index - 1) : 8;
   while (w < d.size()) {
     fitLatent(spec, theta, d, w, x);
