@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -38,8 +39,9 @@ const char* kUsage =
     "                          this CSV (rows keyed by 'trajectory')\n"
     "  --skip-bad-rows         drop bad CSV rows (reported) instead of stopping\n";
 
-/// Only these columns are understood; any other is reported (a misspelt spin column would
-/// otherwise be silently ignored).
+/// DESIGN.md section 7: columns other than the contracted ones are ignored, and said so on
+/// stderr. A column that looks like a misspelt spin column (starts with "spin" but is not
+/// spin_x/spin_y/spin_z) is an error: ignoring it would silently drop the given spin.
 void checkColumns(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ":0: cannot open the file");
@@ -52,14 +54,19 @@ void checkColumns(const std::string& path) {
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     std::stringstream ss(line);
-    std::string col;
+    std::string col, ignored;
     while (std::getline(ss, col, ',')) {
       const size_t a = col.find_first_not_of(" \t\r"), b = col.find_last_not_of(" \t\r");
       col = a == std::string::npos ? "" : col.substr(a, b - a + 1);
-      if (!known.count(col))
+      if (known.count(col)) continue;
+      if (col.rfind("spin", 0) == 0)
         throw io::CsvError(path + ":" + std::to_string(lineno) + ": unknown column '" + col +
-                           "' (known: trajectory,t,x,y,z,spin_x,spin_y,spin_z)");
+                           "' (spin columns are spin_x,spin_y,spin_z)");
+      ignored += (ignored.empty() ? "'" : ", '") + col + "'";
     }
+    if (!ignored.empty())
+      std::cerr << "topspin predict: " << path << ":" << lineno << ": ignoring column(s) "
+                << ignored << " (DESIGN.md section 7)\n";
     return;
   }
 }

@@ -1,6 +1,6 @@
 // `topspin predict` end to end on small simulated CSVs written here: it predicts well from the
 // first N samples, writes the estimates, and every bad input of issue 3 gets a one-line reason
-// and a non-zero exit (NaN, duplicated or backwards time, too few samples, unknown columns,
+// and a non-zero exit (NaN, duplicated or backwards time, too few samples, misspelt spin columns,
 // unknown preset, given spin without spin columns); a short trajectory is skipped by id.
 #include <gtest/gtest.h>
 
@@ -126,6 +126,19 @@ TEST(CliPredict, BadInputGetsOneLineAndNonZeroExit) {
   }
   // The line number of the bad row is named.
   EXPECT_NE(run(cases[0]).out.find(":32:"), std::string::npos);
+}
+
+TEST(CliPredict, ExtraColumnsAreIgnoredAndSaid) {
+  std::string text = "trajectory,t,x,y,z,camera\n";
+  for (int i = 0; i < 30; ++i)
+    text += "a," + std::to_string(i / 150.0) + "," + std::to_string(1.0 - 0.035 * i) + ",0," +
+            std::to_string(0.3 + 0.01 * i - 0.0002 * i * i) + ",left\n";
+  const std::string in = write("extra.csv", text);
+  const std::string out = testing::TempDir() + "/extra_out.csv";
+  const Result r = run("--input " + in + " --observe-frames 10 --out " + out);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ignoring column(s) 'camera'"), std::string::npos) << r.out;
+  EXPECT_EQ(topspin::io::readTrajectoryCsv(out).size(), 1u);
 }
 
 TEST(CliPredict, ShortTrajectoryIsReportedByIdAndSkipped) {
