@@ -14,16 +14,19 @@
   <arg name="manager_threads" default="4"/>
   <arg name="ns" default="topspin"/>
   <arg name="use_rebound_parameters" default="true"/>
+  <!-- The <machine> (declared by the including file) the manager and nodelets run on;
+       "" = where roslaunch runs. -->
+  <arg name="machine" default=""/>
 
   <group ns="$(arg ns)">
     <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
-          args="manager" output="screen" respawn="$(arg respawn)">
+          args="manager" output="screen" respawn="$(arg respawn)" machine="$(arg machine)">
       <param name="num_worker_threads" value="$(arg manager_threads)"/>
     </node>
 
     <node pkg="nodelet" type="nodelet" name="trajectory_prediction"
           args="load topspin/TrajectoryPrediction $(arg manager)" output="screen"
-          respawn="$(arg respawn)">
+          respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(arg prediction_params)"/>
       <param name="model" value="$(arg model)"/>
       <param name="spin_as_state" value="$(arg spin_as_state)"/>
@@ -34,7 +37,7 @@
 
     <node pkg="nodelet" type="nodelet" name="rebound_model"
           args="load topspin/ReboundModel $(arg manager)" output="screen"
-          respawn="$(arg respawn)">
+          respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(arg rebound_params)"/>
       <param name="model" value="$(arg model)"/>
     </node>

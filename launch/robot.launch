@@ -2,8 +2,9 @@
 <!-- The robot: real inputs (BallObservation from the stereo system on `observation_topic`, spin
      on `spin_topic`), one nodelet manager, the prediction and rebound nodelets, optional rviz.
      Topics are remappable by argument; respawn:=true restarts a crashed manager or nodelet.
-     Across machines (camera PC / control PC) set ROS_MASTER_URI and ROS_IP as usual and pass
-     machine:=NAME to run the pipeline on a declared <machine>. -->
+     Across machines (camera PC / control PC, as in 002) set ROS_MASTER_URI and ROS_IP as usual,
+     declare the machines in a launch file passed as machines:=FILE and pick the one that runs the
+     pipeline with machine:=NAME. -->
 <launch>
   <arg name="respawn" default="true"/>
   <arg name="model" default="topspin"/>
@@ -12,6 +13,10 @@
   <arg name="spin_as_state" default="true"/>
   <arg name="cameras" default="$(find topspin)/config/cameras.yaml"/>
   <arg name="rviz" default="false"/>
+  <arg name="machines" default=""/>
+  <arg name="machine" default=""/>
+
+  <include if="$(eval machines != '')" file="$(arg machines)"/>
 
   <include file="$(find topspin)/launch/pipeline.launch">
     <arg name="respawn" value="$(arg respawn)"/>
@@ -19,6 +24,7 @@
     <arg name="observation_topic" value="$(arg observation_topic)"/>
     <arg name="spin_topic" value="$(arg spin_topic)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
+    <arg name="machine" value="$(arg machine)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
