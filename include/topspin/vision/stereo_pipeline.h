@@ -63,6 +63,8 @@ class StereoPipeline {
   const PipelineParams& params() const { return params_; }
   /// Replaces camera `index`'s pose in `table` (from tf2).
   void setCameraPose(std::size_t index, const Eigen::Isometry3d& T_table_cam);
+  /// Replaces camera `index` (e.g. a new CameraInfo); a new image size resets its background.
+  void setCamera(std::size_t index, const Camera& camera);
   /// Sets camera `index`'s background model from an image of the empty scene.
   void setBackground(std::size_t index, const cv::Mat& bgr);
 

@@ -41,6 +41,14 @@ void StereoPipeline::setCameraPose(std::size_t i, const Eigen::Isometry3d& T) {
   cameras_.at(i).setPose(T);
 }
 
+void StereoPipeline::setCamera(std::size_t i, const Camera& camera) {
+  Camera& c = cameras_.at(i);
+  if (camera.width() != c.width() || camera.height() != c.height())
+    detectors_[i].resetBackground();
+  c = camera;
+  resetTrack();
+}
+
 void StereoPipeline::setBackground(std::size_t i, const cv::Mat& bgr) {
   detectors_.at(i).setBackground(bgr);
 }
