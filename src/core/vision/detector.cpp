@@ -36,9 +36,9 @@ std::string validate(const DetectorParams& p) {
 }
 
 std::string checkImage(const cv::Mat& image, const std::string& encoding, int width, int height) {
-  if (image.empty()) return "empty image";
   if (encoding != "bgr8" && encoding != "rgb8")
     return "encoding '" + encoding + "' is not bgr8 or rgb8 (a colour camera is needed)";
+  if (image.empty()) return "empty image";
   if (image.type() != CV_8UC3) return "image is not 8-bit 3-channel";
   if (image.cols != width || image.rows != height)
     return "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
