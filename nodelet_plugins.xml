@@ -20,4 +20,10 @@
     <description>Scores predictions against the simulator's ground truth (bounce and hit point
       errors, latency) and writes the demo summary.</description>
   </class>
+  <class name="topspin/StereoTriangulation" type="topspin::nodelets::StereoTriangulation"
+         base_class_type="nodelet::Nodelet">
+    <description>Position vision: synchronised stereo images (exact or approximate sync) and
+      CameraInfo in, ball detection with ROI, undistortion, DLT + Ceres triangulation with
+      covariance and gating, BallObservation in `table` out; diagnostics.</description>
+  </class>
 </library>

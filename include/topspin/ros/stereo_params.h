@@ -1,0 +1,35 @@
+/// @file Parameters of topspin/StereoTriangulation (config/stereo_triangulation.yaml) and the
+/// sensor_msgs/CameraInfo <-> vision::CameraInfo converter.
+#pragma once
+
+#include <sensor_msgs/CameraInfo.h>
+
+#include <string>
+
+#include "topspin/ros/param_set.h"
+#include "topspin/vision/camera.h"
+
+namespace topspin {
+namespace bridge {
+
+/// topspin/StereoTriangulation (config/stereo_triangulation.yaml).
+struct StereoParams {
+  std::string cameras_file = "";   ///< config/cameras.yaml: position cameras (calibration, frames)
+  std::string frame = "table";     ///< frame of the published observations
+  bool approximate_sync = false;   ///< ApproximateTime instead of ExactTime image sync
+  int queue_size = 10;             ///< synchroniser queue [-]
+  double max_interval = 0.002;     ///< approximate sync: largest stamp difference [s]
+  double pixel_sigma = 0.3;        ///< detection noise per axis, for the covariance [px]
+  double max_reprojection_px = 1.5;  ///< triangulation gate [px]
+  int roi_half_size = 40;          ///< region of interest half side [px]
+  bool use_roi = true;             ///< search around the predicted position first
+  double camera_timeout = 0.5;     ///< warn when a camera or the sync is silent this long [s]
+};
+void declare(StereoParams* p, ParamSet* set);
+
+/// Converts and validates a CameraInfo message; "" or a sentence naming the bad field.
+std::string fromMsg(const sensor_msgs::CameraInfo& m, vision::CameraInfo* out);
+sensor_msgs::CameraInfo toMsg(const vision::CameraInfo& c, const std::string& frame_id);
+
+}  // namespace bridge
+}  // namespace topspin
