@@ -38,6 +38,7 @@ struct Harness {
   double base = 0.0;
   long k = 0;
   std::string cameras_file;
+  bool approximate = false;  ///< the nodelet runs with ~approximate_sync
 
   void onObs(const topspin::BallObservation::ConstPtr& m) {
     std::lock_guard<std::mutex> l(mutex);
@@ -83,10 +84,17 @@ struct Harness {
     std::lock_guard<std::mutex> l(mutex);
     return observations.size();
   }
+  /// True when a warning containing `needle` arrived on /rosout (waits up to 3 s: the log
+  /// travels through the rosout topic and may lag behind on a loaded machine).
   bool warned(const std::string& needle) {
-    std::lock_guard<std::mutex> l(mutex);
-    for (const auto& w : warnings)
-      if (w.find(needle) != std::string::npos) return true;
+    for (int tries = 0; tries < 30; ++tries) {
+      {
+        std::lock_guard<std::mutex> l(mutex);
+        for (const auto& w : warnings)
+          if (w.find(needle) != std::string::npos) return true;
+      }
+      ros::WallDuration(0.1).sleep();
+    }
     return false;
   }
   /// Publishes the whole flight; returns the RMSE of the observations against the truth.
@@ -184,6 +192,18 @@ TEST(StereoTriangulation, OutOfSyncAndAStoppedCameraAreNamed) {
   EXPECT_GE(n, h->flight.size() - 3);
 }
 
+TEST(StereoTriangulation, SyncPolicyDecidesAboutStampsOneMillisecondApart) {
+  h->k += 30;
+  h->clear();
+  for (const auto& f : h->flight) h->publish(f.images, f.truth, true, 0.001);
+  const std::size_t n = h->count();
+  if (h->approximate) {
+    EXPECT_GE(n, h->flight.size() - 3) << "1 ms apart is within ~max_interval (2 ms)";
+  } else {
+    EXPECT_EQ(n, 0u) << "exact sync must not pair different stamps";
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -198,6 +218,7 @@ int main(int argc, char** argv) {
     ADD_FAILURE() << "~cameras_file not set";
     return 1;
   }
+  pnh.param("approximate", harness.approximate, false);
   harness.renderer =
       std::make_unique<sim::SceneRenderer>(vision::loadRig(harness.cameras_file).cameras);
   const physics::Propagator prop(physics::preset("topspin"));
