@@ -12,9 +12,11 @@
 #include <std_msgs/Int32.h>
 
 #include <topspin/PredictedTrajectory.h>
+#include <topspin/ReboundParameters.h>
 #include <topspin/ShotTruth.h>
 
 #include "topspin/io/trajectory_csv.h"
+#include "topspin/ros/node_params.h"
 #include "topspin/sim/prediction_score.h"
 
 namespace topspin {
@@ -26,6 +28,7 @@ class DemoScorer : public nodelet::Nodelet {
   void onTruth(const topspin::ShotTruth::ConstPtr& msg);
   void onPrediction(const topspin::PredictedTrajectory::ConstPtr& msg);
   void onFinished(const std_msgs::Int32::ConstPtr& msg);
+  void onRebound(const topspin::ReboundParameters::ConstPtr& msg);
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
@@ -35,21 +38,25 @@ class DemoScorer : public nodelet::Nodelet {
   double settle_ = 0.5;
   bool finishing_ = false, written_ = false;
   ros::WallTime finish_at_;
-  ros::Subscriber truth_sub_, pred_sub_, finished_sub_;
+  ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
   ros::WallTimer timer_;
 };
 
 void DemoScorer::onInit() {
-  ros::NodeHandle& pnh = getPrivateNodeHandle();
-  sim::ScoringConfig c;
-  pnh.param("bounce_lead", c.bounce_lead, c.bounce_lead);
-  pnh.param("hit_lead", c.hit_lead, c.hit_lead);
-  pnh.param("summary_json", json_path_, std::string());
-  pnh.param("summary_table", table_path_, std::string());
-  if (!(c.bounce_lead >= 0 && c.hit_lead >= 0)) {
-    NODELET_FATAL("DemoScorer: parameters ~bounce_lead and ~hit_lead must be >= 0 s");
-    throw std::runtime_error("bad lead");
+  bridge::ScorerParams params;
+  bridge::ParamSet set;
+  bridge::declare(&params, &set);
+  const std::string error = set.read(getPrivateNodeHandle());
+  if (!error.empty()) {
+    NODELET_FATAL("DemoScorer: %s", error.c_str());
+    throw std::runtime_error(error);
   }
+  sim::ScoringConfig c;
+  c.bounce_lead = params.bounce_lead;
+  c.hit_lead = params.hit_lead;
+  settle_ = params.settle;
+  json_path_ = params.summary_json;
+  table_path_ = params.summary_table;
   scorer_ = std::make_unique<sim::PredictionScorer>(c);
   // A summary left by an earlier run must not be mistaken for this one's.
   if (!json_path_.empty()) std::remove(json_path_.c_str());
@@ -59,6 +66,7 @@ void DemoScorer::onInit() {
   pred_sub_ = nh.subscribe("prediction", 500, &DemoScorer::onPrediction, this,
                            ros::TransportHints().tcpNoDelay());
   finished_sub_ = nh.subscribe("sim/finished", 1, &DemoScorer::onFinished, this);
+  rebound_sub_ = nh.subscribe("rebound/parameters", 1, &DemoScorer::onRebound, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 
@@ -90,6 +98,11 @@ void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
   p.spin = Eigen::Vector3d(m->start.spin.x, m->start.spin.y, m->start.spin.z);
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addPrediction(p);
+}
+
+void DemoScorer::onRebound(const topspin::ReboundParameters::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (m->learnt) scorer_->setRebound(m->model, m->restitution, m->friction, m->samples);
 }
 
 void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {
