@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <image_transport/image_transport.h>
 #include <opencv2/imgproc.hpp>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -29,7 +30,8 @@ struct Harness {
   std::unique_ptr<image_transport::ImageTransport> it;
   image_transport::Publisher image_pub[2];
   ros::Publisher info_pub[2];
-  ros::Subscriber obs_sub, log_sub;
+  ros::Subscriber obs_sub, log_sub, diag_sub;
+  std::map<std::string, std::string> diagnostics;  ///< latest key/values of our status
   tf2_ros::StaticTransformBroadcaster tf;
   std::mutex mutex;
   std::vector<topspin::BallObservation> observations;
@@ -48,6 +50,12 @@ struct Harness {
     if (m->level < rosgraph_msgs::Log::WARN) return;
     std::lock_guard<std::mutex> l(mutex);
     warnings.push_back(m->msg);
+  }
+  void onDiag(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& st : m->status)
+      if (st.name.find("stereo triangulation") != std::string::npos)
+        for (const auto& kv : st.values) diagnostics[kv.key] = kv.value;
   }
   /// Publishes one set; `mutate` may break it. Returns the stamp.
   ros::Time publish(const std::vector<cv::Mat>& images, const Eigen::Vector3d& p,
@@ -139,6 +147,18 @@ TEST(StereoTriangulation, TriangulatesTheRenderedFlight) {
   const double rmse = h->flyGood(&n);
   EXPECT_GE(n, h->flight.size() - 3);
   EXPECT_LT(rmse, 0.003);
+  // Diagnostics report the rate, the detection ratio and the latency.
+  double observations = 0.0;
+  for (int tries = 0; tries < 40 && observations <= 0.0; ++tries) {
+    ros::WallDuration(0.1).sleep();
+    std::lock_guard<std::mutex> l(h->mutex);
+    if (h->diagnostics.count("observations"))
+      observations = std::stod(h->diagnostics["observations"]);
+  }
+  EXPECT_GT(observations, 0.0);
+  std::lock_guard<std::mutex> l(h->mutex);
+  for (const char* key : {"image set rate [Hz]", "detection ratio [-]", "latency p50 [s]"})
+    EXPECT_TRUE(h->diagnostics.count(key)) << "diagnostics lack " << key;
 }
 
 TEST(StereoTriangulation, WrongEncodingAndSizeAreRefusedThenRecovers) {
@@ -238,6 +258,7 @@ int main(int argc, char** argv) {
   }
   harness.obs_sub = nh.subscribe("observation", 200, &Harness::onObs, &harness);
   harness.log_sub = nh.subscribe("/rosout", 500, &Harness::onLog, &harness);
+  harness.diag_sub = nh.subscribe("/diagnostics", 50, &Harness::onDiag, &harness);
   for (int tries = 0; tries < 200 && (harness.image_pub[0].getNumSubscribers() == 0 ||
                                       harness.image_pub[1].getNumSubscribers() == 0 ||
                                       harness.obs_sub.getNumPublishers() == 0);
