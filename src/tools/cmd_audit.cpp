@@ -14,6 +14,9 @@
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
 #include "topspin/sim/effects.h"
+#ifdef TOPSPIN_WITH_ROS
+#include "topspin/ros/bag_trajectories.h"
+#endif
 
 namespace topspin {
 namespace cli {
@@ -22,14 +25,17 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kUsage =
-    "usage: topspin audit --input FILE.csv --out DIR [options]\n"
+    "usage: topspin audit --input FILE.csv|FILE.bag --out DIR [options]\n"
     "Fits the current model to measured trajectories (k-fold over trajectories), shows what it\n"
     "gets wrong, names the cause from the effect vocabulary (drag, magnus,\n"
     "spin_dependent_coefficients, spin_decay, wind, gravity_bias, table_offset,\n"
     "bounce_spin_friction, restitution_speed_dependence), writes the extended model and\n"
     "measures the gain. Writes DIR/report.json, DIR/report.md, DIR/model.yaml,\n"
     "DIR/residuals.csv and PNG plots.\n\n"
-    "  --input FILE.csv        trajectories (DESIGN.md section 7; spin columns = known spin)\n"
+    "  --input FILE.csv|.bag   trajectories (DESIGN.md section 7; spin columns = known spin),\n"
+    "                          or a rosbag of topspin/BallObservation (frame table)\n"
+    "  --topic TOPIC           bag topic (default /topspin/observation)\n"
+    "  --gap S                 bag: a pause longer than S starts a trajectory (default 0.15)\n"
     "  --out DIR               output folder (created; must not be the input)\n"
     "  --model MODEL           current model: preset name or YAML (default topspin)\n"
     "  --frame-offset X,Y,Z    subtract this from every position to reach the table frame [m]\n"
@@ -120,6 +126,10 @@ int run(const std::vector<std::string>& argv) {
   opt.max_findings = a.integer("max-findings", opt.max_findings, 0, 9);
   opt.threads = a.integer("threads", opt.threads, 1, 64);
   const std::string cands = a.str("candidates");
+  const std::string topic = a.str("topic", "/topspin/observation");
+  const double gap = a.num("gap", 0.15, 1e-3, 60.0);
+  (void)topic;  // bag options: used when the ROS layer is built
+  (void)gap;
   io::CsvReadOptions csv_opt;
   csv_opt.skip_bad_rows = a.flag("skip-bad-rows");
   const bool no_plots = a.flag("no-plots");
@@ -136,10 +146,12 @@ int run(const std::vector<std::string>& argv) {
       opt.candidates.push_back(e);
     }
   }
-  const std::string ext = fs::path(input).extension().string();
-  if (ext == ".bag")
-    throw UsageError("bag input needs the BallObservation message, which this build does not "
-                     "have yet; convert the bag to the trajectory CSV");
+  const bool is_bag = fs::path(input).extension().string() == ".bag";
+#ifndef TOPSPIN_WITH_ROS
+  if (is_bag)
+    throw UsageError("bag input needs the ROS layer, which this build does not have; convert "
+                     "the bag to the trajectory CSV");
+#endif
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw UsageError("--out " + out + " exists and is not a folder");
@@ -154,10 +166,24 @@ int run(const std::vector<std::string>& argv) {
   std::vector<std::string> warnings;
   std::vector<io::Trajectory> trajs;
   try {
-    trajs = io::readTrajectoryCsv(input, csv_opt, &warnings);
+    if (is_bag) {
+#ifdef TOPSPIN_WITH_ROS
+      bridge::BagReadOptions bo;
+      bo.topic = topic;
+      bo.gap_s = gap;
+      trajs = bridge::readBagTrajectories(input, bo);
+#endif
+    } else {
+      trajs = io::readTrajectoryCsv(input, csv_opt, &warnings);
+    }
   } catch (const io::CsvError& e) {
     throw UsageError(e.what());
   }
+#ifdef TOPSPIN_WITH_ROS
+  catch (const bridge::BagError& e) {
+    throw UsageError(e.what());
+  }
+#endif
   for (const auto& w : warnings) std::cerr << "topspin audit: warning: " << w << "\n";
   for (auto& tr : trajs) {
     for (auto& p : tr.p) p -= offset;

@@ -399,7 +399,22 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
         s.score += d.back();
       }
       s.p_value = wilcoxonGreater(d);
-      const double gain = 1.0 - o.rmse / std::max(cv.rmse, 1e-300);
+      // Pooled gain over the trajectories the current model fits at all: one whose held-out
+      // mean square is 25 x the median (a fit in a wrong basin) would decide it alone.
+      std::vector<double> ms;
+      for (size_t i = 0; i < c.data.size(); ++i)
+        ms.push_back(cv.ssr[i] / static_cast<double>(c.data[i].size()));
+      std::vector<double> sorted = ms;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                       sorted.end());
+      const double cut = 25.0 * sorted[sorted.size() / 2];
+      double sb = 0.0, sc = 0.0;
+      for (size_t i = 0; i < c.data.size(); ++i)
+        if (ms[i] <= cut) {
+          sb += cv.ssr[i];
+          sc += o.ssr[i];
+        }
+      const double gain = 1.0 - std::sqrt(sc / std::max(sb, 1e-300));
       s.significant = s.p_value < opt.alpha && gain >= opt.min_gain && s.score > 0;
       if (s.significant && (best < 0 || s.score > scores[static_cast<size_t>(best)].score))
         best = static_cast<int>(scores.size());
