@@ -27,7 +27,6 @@ struct AuditOptions {
   double structure_ratio = 1.3;
   /// ... or the pooled lag-1 autocorrelation of held-out residuals exceeds this [-].
   double structure_rho = 0.35;
-  double outlier_sigmas = 8.0;  ///< samples this far off the base fit are dropped [σ]
   std::vector<std::string> candidates;  ///< effects to try (empty: the whole vocabulary)
   std::function<void(const std::string&)> progress;  ///< progress lines (may be empty)
 };
@@ -78,7 +77,7 @@ struct AuditReport {
   std::vector<Finding> findings;
   std::vector<std::vector<CandidateScore>> rounds;
   std::vector<std::string> trajectory_ids;
-  int samples = 0, outliers_removed = 0, folds = 0;
+  int samples = 0, folds = 0;
   bool spin_known = true;
   std::vector<std::string> base_parameter_names;
   std::vector<double> final_theta;
