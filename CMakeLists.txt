@@ -121,7 +121,9 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name} topspin_ros ${GTEST_MAIN_LIBRARIES})
     target_compile_options(${name} PRIVATE ${TOPSPIN_WARNINGS})
-    target_compile_definitions(${name} PRIVATE TOPSPIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_compile_definitions(${name} PRIVATE TOPSPIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+      TOPSPIN_TOOL="$<TARGET_FILE:topspin>")
+    add_dependencies(${name} topspin)
   endforeach()
   # rostests: test/rostest/*.test with their test nodes test/rostest/node_*.cpp.
   file(GLOB TOPSPIN_ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/node_*.cpp)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "frame_offset.h"
 #include "predict_score.h"
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/predictor.h"
@@ -24,6 +25,7 @@ const char* kUsage =
     "position at each of its later timestamps. Output CSV trajectory,t,x,y,z (predicted).\n\n"
     "  --input FILE.csv        trajectories (DESIGN.md section 7 CSV)\n"
     "  --observe-frames N      samples used for the estimate (>= the method's minimum)\n"
+    "  --observe-fraction F    instead: the first F (0-1) of each trajectory's samples\n"
     "  --out FILE.csv          predicted positions (never the input file)\n"
     "  --estimates FILE.csv    state at the N-th sample: trajectory,t,x,y,z,vx,vy,vz,spin_x,..\n"
     "  --spin-source S         none | given (the input's spin columns) | estimate (default)\n"
@@ -64,42 +66,15 @@ void checkColumns(const std::string& path) {
   }
 }
 
-struct FrameTransform {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  Eigen::Vector3d toTable(const Eigen::Vector3d& p) const { return R * p + d; }
-  Eigen::Vector3d fromTable(const Eigen::Vector3d& p) const { return R.transpose() * (p - d); }
-};
-
-FrameTransform parseFrame(const std::string& s) {
-  FrameTransform f;
-  if (s.empty()) return f;
-  std::vector<double> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x))
-      throw UsageError("--frame-offset needs numbers DX,DY,DZ[,YAW_DEG], got '" + s + "'");
-    v.push_back(x);
-  }
-  if (v.size() != 3 && v.size() != 4)
-    throw UsageError("--frame-offset needs 3 or 4 numbers DX,DY,DZ[,YAW_DEG], got '" + s + "'");
-  f.d = Eigen::Vector3d(v[0], v[1], v[2]);
-  if (v.size() == 4) {
-    const double yaw = v[3] * 3.14159265358979323846 / 180.0;
-    f.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  }
-  return f;
-}
-
 int run(const std::vector<std::string>& argv) {
   Args a(argv, kUsage);
   if (a.help()) return 0;
   const std::string input = a.required("input");
-  const int frames = a.integer("observe-frames", 0, 1, 1000000);
-  if (!a.has("observe-frames")) throw UsageError("--observe-frames is required");
+  const double fraction = a.num("observe-fraction", 0.0, 0.01, 0.99);
+  if (a.has("observe-frames") == a.has("observe-fraction"))
+    throw UsageError("give one of --observe-frames N and --observe-fraction F");
+  const int min_frames = a.has("observe-frames") ? 1 : 0;
+  const int frames = a.integer("observe-frames", 0, min_frames, 1000000);
   const std::string out = a.required("out");
   const std::string estimates_path = a.str("estimates");
   estimation::MethodOptions mo;
@@ -125,7 +100,7 @@ int run(const std::vector<std::string>& argv) {
   if (!classes_path.empty() && score_path.empty()) throw UsageError("--classes needs --score");
   for (const std::string& p : {out, estimates_path, score_path})
     if (!p.empty() && p == input) throw UsageError("refusing to overwrite the input file " + p);
-  if (static_cast<size_t>(frames) < estimation::minimumSamples(mo))
+  if (fraction == 0.0 && static_cast<size_t>(frames) < estimation::minimumSamples(mo))
     throw UsageError("--observe-frames " + std::to_string(frames) + " is fewer than the " +
                      std::to_string(estimation::minimumSamples(mo)) + " samples method '" +
                      estimation::toString(mo.method) + "' needs");
@@ -146,16 +121,20 @@ int run(const std::vector<std::string>& argv) {
   physics::Propagator prop(model);
   int skipped = 0;
   for (const io::Trajectory& tr : trajs) {
-    if (tr.size() <= static_cast<size_t>(frames)) {
+    const int nf = fraction > 0.0
+                           ? std::max(static_cast<int>(estimation::minimumSamples(mo)),
+                                      static_cast<int>(std::ceil(fraction * tr.size())))
+                           : frames;
+    if (tr.size() <= static_cast<size_t>(nf)) {
       std::fprintf(stderr,
                    "topspin predict: skipped trajectory '%s': %zu samples, needs more than %d "
                    "(observe %d, predict the rest)\n",
-                   tr.id.c_str(), tr.size(), frames, frames);
+                   tr.id.c_str(), tr.size(), nf, nf);
       ++skipped;
       continue;
     }
     estimation::Observations obs;
-    for (int i = 0; i < frames; ++i) {
+    for (int i = 0; i < nf; ++i) {
       obs.t.push_back(tr.t[i]);
       obs.p.push_back(frame.toTable(tr.p[i]));
     }
@@ -167,7 +146,7 @@ int run(const std::vector<std::string>& argv) {
       ++skipped;
       continue;
     }
-    const std::vector<double> later(tr.t.begin() + frames, tr.t.end());
+    const std::vector<double> later(tr.t.begin() + nf, tr.t.end());
     const std::vector<physics::BallState> states = prop.statesAt(e.state, later, 0.002);
     io::Trajectory pt;
     pt.id = tr.id;
@@ -187,7 +166,7 @@ int run(const std::vector<std::string>& argv) {
       req.with_covariance = false;
       req.horizon = std::max(0.05, tr.t.back() - e.state.t + 0.1);
       const estimation::Prediction pred = estimation::predict(model, e.state, e.cov, req);
-      scores.push_back(scoreTrajectory(tr, frames, pt, pred, frame.R, frame.d, model));
+      scores.push_back(scoreTrajectory(tr, nf, pt, pred, frame.R, frame.d, model));
     }
   }
   if (predicted.empty()) {
@@ -197,9 +176,12 @@ int run(const std::vector<std::string>& argv) {
   }
   io::writeTrajectoryCsv(out, predicted, input);
   if (!estimates_path.empty()) io::writeFileAtomic(estimates_path, est_csv.str());
-  std::printf("predicted %zu trajectories from %d observed frames (method %s, spin %s, model "
+  std::printf("predicted %zu trajectories from %s observed frames (method %s, spin %s, model "
               "%s)%s; wrote %s\n",
-              predicted.size(), frames, estimation::toString(mo.method),
+              predicted.size(),
+              fraction > 0 ? ("the first " + std::to_string(fraction)).c_str()
+                           : std::to_string(frames).c_str(),
+              estimation::toString(mo.method),
               estimation::toString(mo.spin), model.name.c_str(),
               skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "", out.c_str());
   if (!score_path.empty()) {

@@ -1,0 +1,78 @@
+// Reports of a tuning run (Markdown for people, JSON for tools).
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "topspin/tune/tune.h"
+
+namespace topspin {
+namespace tune {
+
+namespace {
+std::string num(double v, const char* fmt = "%.6g") {
+  if (!std::isfinite(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof(b), fmt, v);
+  return b;
+}
+int bounces(const TuneResult& r) {
+  int n = 0;
+  for (const auto& f : r.flights) n += f.bounces;
+  return n;
+}
+}  // namespace
+
+std::string reportMarkdown(const TuneResult& r) {
+  std::ostringstream o;
+  o << "# topspin tune report\n\n"
+    << "Objective: **" << toString(r.objective) << "** ("
+    << (r.objective == Objective::kMinimax
+            ? "000's minimax: L_p continuation p = 4..32 of the per-sample errors after a "
+              "robust least-squares start"
+            : "robust least squares, Cauchy loss per flight")
+    << "). " << r.flights.size() << " flights, " << r.samples << " samples, " << bounces(r)
+    << " bounces seen, " << num(r.seconds, "%.1f") << " s.\n\n"
+    << "| fit quality | base model | tuned |\n|---|---|---|\n"
+    << "| position RMSE [mm] | " << num(1e3 * r.rmse_before_m, "%.2f") << " | "
+    << num(1e3 * r.rmse_after_m, "%.2f") << " |\n"
+    << "| largest sample error [mm] | " << num(1e3 * r.max_err_before_m, "%.2f") << " | "
+    << num(1e3 * r.max_err_after_m, "%.2f") << " |\n"
+    << "| median sample error [mm] | | " << num(1e3 * r.median_err_after_m, "%.2f") << " |\n\n"
+    << "| parameter | base | tuned | σ (Jacobian) |\n|---|---|---|---|\n";
+  for (const auto& p : r.parameters)
+    o << "| " << p.name << " | " << num(p.initial) << " | " << num(p.value) << " | "
+      << (std::isfinite(p.sigma) ? num(p.sigma) : std::string("not identifiable")) << " |\n";
+  o << "\nσ is the square root of the diagonal of σ̂² (JᵀJ)⁻¹ at the optimum (per-flight "
+       "initial states"
+    << (r.latents.empty() || r.latents.front().size() < 9 ? "" : " and spins")
+    << " as latent parameters), σ̂² = SSR / (m - n).\n\n| flight | samples | bounces | ends by |\n"
+       "|---|---|---|---|\n";
+  for (const auto& f : r.flights)
+    o << "| " << f.data.id << " | " << f.data.size() << " | " << f.bounces << " | "
+      << toString(f.end) << " |\n";
+  return o.str();
+}
+
+std::string reportJson(const TuneResult& r) {
+  std::ostringstream o;
+  o << "{\"objective\": \"" << toString(r.objective) << "\", \"flights\": " << r.flights.size()
+    << ", \"samples\": " << r.samples << ", \"bounces\": " << bounces(r)
+    << ", \"rmse_before_m\": " << num(r.rmse_before_m) << ", \"rmse_after_m\": "
+    << num(r.rmse_after_m) << ", \"max_error_before_m\": " << num(r.max_err_before_m)
+    << ", \"max_error_after_m\": " << num(r.max_err_after_m)
+    << ", \"median_error_after_m\": " << num(r.median_err_after_m)
+    << ", \"seconds\": " << num(r.seconds) << ",\n \"parameters\": {";
+  for (size_t i = 0; i < r.parameters.size(); ++i) {
+    const auto& p = r.parameters[i];
+    o << (i ? ", " : "") << "\"" << p.name << "\": {\"initial\": " << num(p.initial)
+      << ", \"value\": " << num(p.value) << ", \"sigma\": " << num(p.sigma) << "}";
+  }
+  o << "},\n \"theta\": {";
+  for (size_t i = 0; i < r.theta.size(); ++i)
+    o << (i ? ", " : "") << "\"" << r.theta_names[i] << "\": " << num(r.theta[i]);
+  o << "}}\n";
+  return o.str();
+}
+
+}  // namespace tune
+}  // namespace topspin

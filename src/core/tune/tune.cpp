@@ -1,0 +1,304 @@
+#include "topspin/tune/tune.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <Eigen/QR>
+#include <Eigen/Eigenvalues>
+#include <ceres/ceres.h>
+
+namespace topspin {
+namespace tune {
+
+bool parseObjective(const std::string& s, Objective* o) {
+  if (s == "lsq") {
+    *o = Objective::kLeastSquares;
+  } else if (s == "minimax") {
+    *o = Objective::kMinimax;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* toString(Objective o) { return o == Objective::kMinimax ? "minimax" : "lsq"; }
+
+audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
+  audit::ModelSpec spec;
+  spec.base = base;
+  spec.spin_known = opt.spin_known;
+  auto want = [&](const char* n) {
+    return std::find(opt.fit.begin(), opt.fit.end(), n) != opt.fit.end();
+  };
+  for (const auto& n : opt.fit)
+    if (n != "e" && n != "kd" && n != "km" && n != "mu" && n != "g" && n != "slope")
+      throw TuneError("unknown parameter '" + n + "' to fit (known: e, kd, km, mu, g, slope)");
+  if (want("kd")) spec.effects.push_back("drag");
+  // With spin unknown the Magnus effect is the per-flight latent spin (k_m and |ω| cannot
+  // both be told apart from positions alone).
+  if (!opt.spin_known || want("km")) spec.effects.push_back("magnus");
+  if (want("mu")) spec.effects.push_back("bounce_spin_friction");
+  if (want("g")) spec.effects.push_back("gravity_bias");
+  if (want("slope")) spec.effects.push_back("restitution_speed_dependence");
+  return spec;
+}
+
+namespace {
+
+/// Residuals of one flight for latent x and θ: per axis (power 2) or one per sample,
+/// s (|e_k| / s)^(p/2) (power p > 2), the L_p continuation toward the minimax.
+struct FlightCost {
+  const audit::ModelSpec* spec;
+  const audit::FitData* d;
+  double power;
+  double scale;
+  bool operator()(double const* const* params, double* res) const {
+    const physics::Model m = spec->model(params[1]);
+    const auto pred = audit::predictPositions(*spec, m, params[0], *d, d->size());
+    for (size_t k = 0; k < d->size(); ++k) {
+      const Eigen::Vector3d e = pred[k] - d->p[k];
+      if (!e.allFinite()) return false;
+      if (power <= 2.0) {
+        res[3 * k] = e.x();
+        res[3 * k + 1] = e.y();
+        res[3 * k + 2] = e.z();
+      } else {
+        res[k] = scale * std::pow(e.squaredNorm() / (scale * scale) + 1e-18, power / 4.0);
+      }
+    }
+    return true;
+  }
+};
+
+ceres::CostFunction* makeCost(const audit::ModelSpec& spec, const audit::FitData& d,
+                              double power, double scale) {
+  auto* c = new ceres::DynamicNumericDiffCostFunction<FlightCost, ceres::CENTRAL>(
+      new FlightCost{&spec, &d, power, scale});
+  c->AddParameterBlock(spec.latentDim());
+  c->AddParameterBlock(spec.sharedDim());
+  c->SetNumResiduals(static_cast<int>(power <= 2.0 ? 3 * d.size() : d.size()));
+  return c;
+}
+
+void bound(const audit::ModelSpec& spec, ceres::Problem* pb, double* th) {
+  pb->SetParameterLowerBound(th, 0, 0.3);
+  pb->SetParameterUpperBound(th, 0, 1.1);
+  int k = 1;
+  for (const auto& e : spec.effects) {
+    for (int i = 0; i < audit::effectSharedDim(e, spec.spin_known); ++i, ++k) {
+      double lo, hi;
+      audit::effectBounds(e, i, &lo, &hi);
+      pb->SetParameterLowerBound(th, k, lo);
+      pb->SetParameterUpperBound(th, k, hi);
+    }
+  }
+}
+
+/// Per-sample position errors of every flight [m].
+std::vector<double> sampleErrors(const audit::ModelSpec& spec, const std::vector<double>& th,
+                                 const std::vector<audit::Latent>& x,
+                                 const std::vector<Flight>& f) {
+  const physics::Model m = spec.model(th.data());
+  std::vector<double> out;
+  for (size_t i = 0; i < f.size(); ++i) {
+    const auto pred = audit::predictPositions(spec, m, x[i].data(), f[i].data, f[i].data.size());
+    for (size_t k = 0; k < pred.size(); ++k) out.push_back((pred[k] - f[i].data.p[k]).norm());
+  }
+  return out;
+}
+
+void minimax(const audit::ModelSpec& spec, const std::vector<Flight>& f,
+             std::vector<audit::Latent>* x, std::vector<double>* th,
+             const std::function<void(const std::string&)>& progress) {
+  for (double p : {4.0, 8.0, 16.0, 32.0}) {
+    const std::vector<double> err = sampleErrors(spec, *th, *x, f);
+    const double s = std::max(1e-4, *std::max_element(err.begin(), err.end()));
+    ceres::Problem pb;
+    for (size_t i = 0; i < f.size(); ++i)
+      pb.AddResidualBlock(makeCost(spec, f[i].data, p, s), nullptr, (*x)[i].data(), th->data());
+    bound(spec, &pb, th->data());
+    ceres::Solver::Options o;
+    o.linear_solver_type = ceres::DENSE_SCHUR;
+    o.max_num_iterations = 30;
+    o.function_tolerance = 1e-10;
+    o.num_threads = 1;
+    o.logging_type = ceres::SILENT;
+    ceres::Solver::Summary sum;
+    ceres::Solve(o, &pb, &sum);
+    if (progress) {
+      const std::vector<double> e2 = sampleErrors(spec, *th, *x, f);
+      progress("minimax L_" + std::to_string(static_cast<int>(p)) + ": max error " +
+               std::to_string(1e3 * *std::max_element(e2.begin(), e2.end())) + " mm");
+    }
+  }
+}
+
+/// σ̂² (JᵀJ)⁻¹ of θ from the plain residuals at the optimum: the Schur complement of the
+/// latent block, C - Bᵀ A⁻¹ B, inverted by eigen-decomposition; a parameter that loads on a
+/// (numerically) null direction gets NaN variance (not identifiable from these data).
+Eigen::MatrixXd covariance(const audit::ModelSpec& spec, const std::vector<Flight>& f,
+                           std::vector<audit::Latent>* x, std::vector<double>* th) {
+  ceres::Problem pb;
+  std::vector<double*> blocks;
+  size_t m = 0;
+  for (size_t i = 0; i < f.size(); ++i) {
+    pb.AddResidualBlock(makeCost(spec, f[i].data, 2.0, 1.0), nullptr, (*x)[i].data(),
+                        th->data());
+    blocks.push_back((*x)[i].data());
+    m += 3 * f[i].data.size();
+  }
+  blocks.push_back(th->data());
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  double cost = 0;
+  ceres::CRSMatrix crs;
+  const int k = spec.sharedDim();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Constant(k, k, std::numeric_limits<double>::quiet_NaN());
+  if (!pb.Evaluate(eo, &cost, nullptr, nullptr, &crs)) return out;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int c = crs.rows[static_cast<size_t>(r)]; c < crs.rows[static_cast<size_t>(r) + 1]; ++c)
+      J(r, crs.cols[static_cast<size_t>(c)]) = crs.values[static_cast<size_t>(c)];
+  const long n = crs.num_cols, nl = n - k;
+  const double s2 = static_cast<long>(m) > n ? 2.0 * cost / static_cast<double>(static_cast<long>(m) - n) : 0.0;
+  const Eigen::MatrixXd H = J.transpose() * J;
+  const Eigen::MatrixXd A = H.topLeftCorner(nl, nl), B = H.topRightCorner(nl, k),
+                        C = H.bottomRightCorner(k, k);
+  const Eigen::MatrixXd S = C - B.transpose() * A.completeOrthogonalDecomposition().solve(B);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const Eigen::VectorXd lam = es.eigenvalues();
+  const Eigen::MatrixXd V = es.eigenvectors();
+  const double lmax = lam.cwiseAbs().maxCoeff();
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(k, k);
+  std::vector<bool> free(static_cast<size_t>(k), false);
+  for (int j = 0; j < k; ++j) {
+    if (!(lam(j) > 1e-12 * lmax)) {
+      for (int i = 0; i < k; ++i)
+        if (std::fabs(V(i, j)) > 0.05) free[static_cast<size_t>(i)] = true;
+      continue;
+    }
+    cov += V.col(j) * V.col(j).transpose() / lam(j);
+  }
+  cov *= s2;
+  for (int i = 0; i < k; ++i)
+    if (free[static_cast<size_t>(i)]) cov.row(i).setConstant(NAN), cov.col(i).setConstant(NAN);
+  return cov;
+}
+
+double rms(const std::vector<double>& e) {
+  double s = 0;
+  for (double v : e) s += v * v;
+  return e.empty() ? 0.0 : std::sqrt(s / static_cast<double>(e.size()));
+}
+
+}  // namespace
+
+TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& base,
+                     const TuneOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (flights.size() < opt.min_flights)
+    throw TuneError("too few flights to tune: " + std::to_string(flights.size()) + " (needs " +
+                    std::to_string(opt.min_flights) + ")");
+  const audit::ModelSpec spec = specFor(base, opt);
+  TuneResult r;
+  r.flights = flights;
+  r.objective = opt.objective;
+  r.theta = spec.initialShared();
+  r.theta_names = spec.sharedNames();
+  r.latents.resize(flights.size());
+  auto say = [&](const std::string& s) {
+    if (opt.progress) opt.progress(s);
+  };
+
+  // 1. Per-flight starts with θ at the base model (audit engine, progressive window).
+  std::atomic<size_t> next{0}, done{0};
+  std::vector<double> ssr(flights.size(), 0.0);
+  auto work = [&]() {
+    while (true) {
+      const size_t i = next++;
+      if (i >= flights.size()) break;
+      ssr[i] = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &r.latents[i]);
+      const size_t d = ++done;
+      if (opt.progress && (d % 5 == 0 || d == flights.size())) {
+        const int bar = static_cast<int>(30 * d / flights.size());
+        say("starts [" + std::string(static_cast<size_t>(bar), '#') +
+            std::string(static_cast<size_t>(30 - bar), '.') + "] " + std::to_string(d) + "/" +
+            std::to_string(flights.size()));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < std::max(1, opt.threads); ++k) pool.emplace_back(work);
+  for (auto& th : pool) th.join();
+  const std::vector<double> before = sampleErrors(spec, r.theta, r.latents, flights);
+  r.samples = before.size();
+  r.rmse_before_m = rms(before);
+  r.max_err_before_m = *std::max_element(before.begin(), before.end());
+
+  // 2. Robust least squares, jointly (audit::fitJoint, Cauchy per flight), twice: the second
+  // round restarts each latent from the first round's θ.
+  std::vector<int> all(flights.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  for (int round = 0; round < 2; ++round) {
+    say("joint robust least squares, round " + std::to_string(round + 1) + "/2");
+    audit::fitJoint(spec, [&] {
+      std::vector<audit::FitData> d;
+      for (const auto& f : flights) d.push_back(f.data);
+      return d;
+    }(), all, &r.latents, &r.theta, opt.sigma);
+    if (round == 0)
+      for (size_t i = 0; i < flights.size(); ++i)
+        audit::fitLatentProgressive(spec, r.theta, flights[i].data, &r.latents[i], false);
+  }
+  if (opt.objective == Objective::kMinimax) minimax(spec, flights, &r.latents, &r.theta, say);
+
+  say("covariance from the Jacobian at the optimum");
+  r.theta_cov = covariance(spec, flights, &r.latents, &r.theta);
+  r.model = spec.model(r.theta.data());
+  r.model.name = base.name + "-tuned";
+  const std::vector<double> after = sampleErrors(spec, r.theta, r.latents, flights);
+  r.rmse_after_m = rms(after);
+  r.max_err_after_m = *std::max_element(after.begin(), after.end());
+  std::vector<double> sorted = after;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                   sorted.end());
+  r.median_err_after_m = sorted[sorted.size() / 2];
+
+  // Physical parameters: θ entries mapped through the spec (scales become k_d, k_m, ...).
+  const bool constant = base.flight.aero == physics::AeroKind::kConstant;
+  for (size_t k = 0; k < r.theta.size(); ++k) {
+    const std::string& n = r.theta_names[k];
+    const double sd = std::sqrt(std::max(0.0, r.theta_cov(static_cast<long>(k),
+                                                           static_cast<long>(k))));
+    const double sig = std::isfinite(r.theta_cov(static_cast<long>(k), static_cast<long>(k)))
+                           ? sd
+                           : std::numeric_limits<double>::quiet_NaN();
+    Parameter p;
+    if (n == "restitution") {
+      p = {"restitution", base.rebound.restitution, r.theta[k], sig};
+    } else if (n == "drag.scale_change") {
+      const double b = constant ? base.flight.k_d : base.flight.a_D;
+      p = {constant ? "k_d" : "a_D", b, b * (1 + r.theta[k]), b * sig};
+    } else if (n == "magnus.scale_change") {
+      const double b = constant ? base.flight.k_m : base.flight.a_M;
+      p = {constant ? "k_m" : "a_M", b, b * (1 + r.theta[k]), std::fabs(b) * sig};
+    } else if (n == "bounce_spin_friction.mu") {
+      p = {"friction", base.rebound.friction, r.theta[k], sig};
+    } else if (n == "gravity_bias.delta_g") {
+      p = {"gravity", base.flight.gravity, base.flight.gravity + r.theta[k], sig};
+    } else {
+      p = {"restitution_slope", base.rebound.restitution_slope,
+           base.rebound.restitution_slope + r.theta[k], sig};
+    }
+    r.parameters.push_back(p);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace tune
+}  // namespace topspin

@@ -1,0 +1,152 @@
+// `topspin tune` (DESIGN.md section 6, issue 8): fit the flight and rebound parameters of a
+// model to a recording (trajectory CSV or rosbag), write the tuned model YAML and a report.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "bag_input.h"
+#include "cli.h"
+#include "frame_offset.h"
+#include "topspin/io/trajectory_csv.h"
+#include "topspin/tune/tune.h"
+
+namespace fs = std::filesystem;
+
+namespace topspin {
+namespace cli {
+namespace {
+
+const char* kUsage =
+    "usage: topspin tune --input FILE.csv|FILE.bag --out FILE.yaml [options]\n"
+    "Cuts the recording into flights (bounces stay inside; gaps, racket hits and balls leaving\n"
+    "the table split), fits the model's shared parameters with per-flight latent initial\n"
+    "states (and spins when the data carry none) with Ceres, writes the tuned model YAML.\n\n"
+    "  --input FILE            trajectory CSV (DESIGN.md section 7) or rosbag\n"
+    "  --topic T               bag topic of topspin/BallObservation (default /topspin/observation)\n"
+    "  --out FILE.yaml         tuned model (never the input); predict/audit/nodelets take it\n"
+    "  --report FILE.md|json   fit quality and parameter uncertainty (by the extension)\n"
+    "  --model BASE            base model, preset or YAML (default topspin)\n"
+    "  --objective O           lsq (robust least squares, default) | minimax (000)\n"
+    "  --fit LIST              comma-separated: e,kd,km,mu,g,slope (default e,kd,km,mu; the\n"
+    "                          restitution e is always fitted; km needs known spin)\n"
+    "  --no-spin               ignore the spin columns: spin is a latent per flight\n"
+    "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d\n"
+    "  --sigma M               noise scale of the robust loss [m] (default 0.003)\n"
+    "  --max-gap S             a sample gap longer than this splits a flight [s] (default 0.05)\n"
+    "  --min-flights N         fewer flights is an error (default 3)\n"
+    "  --threads N             worker threads (default 2)\n"
+    "  --skip-bad-rows         drop bad CSV rows (reported) instead of stopping\n"
+    "  --quiet                 no progress on stderr\n";
+
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) v.push_back(item);
+  return v;
+}
+
+int run(const std::vector<std::string>& argv) {
+  Args a(argv, kUsage);
+  if (a.help()) return 0;
+  const std::string input = a.required("input");
+  const std::string out = a.required("out");
+  const std::string topic = a.str("topic", "/topspin/observation");
+  const std::string report = a.str("report");
+  tune::TuneOptions opt;
+  if (!tune::parseObjective(a.str("objective", "lsq"), &opt.objective))
+    throw UsageError("unknown --objective '" + a.str("objective") + "' (lsq or minimax)");
+  if (a.has("fit")) opt.fit = splitList(a.str("fit"));
+  const bool no_spin = a.flag("no-spin");
+  const FrameTransform frame = parseFrame(a.str("frame-offset"));
+  opt.sigma = a.num("sigma", opt.sigma, 0.0, 1.0);
+  tune::SegmentOptions seg;
+  seg.max_gap = a.num("max-gap", seg.max_gap, 1e-4, 10.0);
+  opt.min_flights = static_cast<size_t>(a.integer("min-flights", 3, 1, 100000));
+  opt.threads = a.integer("threads", 2, 1, 64);
+  io::CsvReadOptions ro;
+  ro.skip_bad_rows = a.flag("skip-bad-rows");
+  const bool quiet = a.flag("quiet");
+  physics::Model base;
+  try {
+    base = physics::loadModel(a.str("model", "topspin"));
+  } catch (const physics::ModelError& e) {
+    throw UsageError(e.what());
+  }
+  a.finish();
+  if (!report.empty()) {
+    const std::string ext = fs::path(report).extension().string();
+    if (ext != ".md" && ext != ".json")
+      throw UsageError("--report must end in .md or .json, got '" + report + "'");
+  }
+  std::error_code ec;
+  for (const std::string& p : {out, report})
+    if (!p.empty() && (p == input || (fs::exists(p, ec) && fs::equivalent(p, input, ec))))
+      throw UsageError("refusing to overwrite the input file " + p);
+  if (!fs::exists(input, ec)) throw UsageError(input + ": no such file");
+
+  std::vector<io::Trajectory> trajs;
+  if (fs::path(input).extension() == ".bag") {
+    int dropped = 0;
+    trajs = readBagObservations(input, topic, &dropped);
+    if (dropped)
+      std::fprintf(stderr, "topspin tune: warning: dropped %d bad or out-of-order observations\n",
+                   dropped);
+  } else {
+    std::vector<std::string> warnings;
+    try {
+      trajs = io::readTrajectoryCsv(input, ro, &warnings);
+    } catch (const io::CsvError& e) {
+      throw UsageError(e.what());
+    }
+    for (const auto& w : warnings) std::fprintf(stderr, "topspin tune: warning: %s\n", w.c_str());
+  }
+  bool have_spin = !trajs.empty();
+  for (auto& tr : trajs) {
+    for (auto& p : tr.p) p = frame.toTable(p);
+    tr.spin = frame.R * tr.spin;
+    if (no_spin) tr.has_spin = false;
+    have_spin = have_spin && tr.has_spin;
+  }
+  opt.spin_known = have_spin;
+  if (!opt.spin_known) {
+    std::vector<std::string> kept;
+    for (const auto& n : opt.fit)
+      if (n != "km") kept.push_back(n);
+    if (kept.size() != opt.fit.size() && a.has("fit"))
+      std::fprintf(stderr, "topspin tune: warning: km is not fitted: the spin is unknown, so it "
+                           "is a latent per flight\n");
+    opt.fit = kept;
+  }
+  const std::vector<tune::Flight> flights = tune::segmentFlights(trajs, base, seg);
+  if (!quiet) {
+    std::fprintf(stderr, "[tune] %zu recordings -> %zu flights (spin %s, objective %s)\n",
+                 trajs.size(), flights.size(), opt.spin_known ? "known" : "latent",
+                 tune::toString(opt.objective));
+    opt.progress = [](const std::string& s) { std::cerr << "[tune] " << s << "\n"; };
+  }
+  tune::TuneResult r;
+  try {
+    r = tune::tuneModel(flights, base, opt);
+  } catch (const tune::TuneError& e) {
+    throw UsageError(input + ": " + e.what());
+  }
+  io::writeFileAtomic(out, physics::modelToYaml(r.model));
+  if (!report.empty())
+    io::writeFileAtomic(report, fs::path(report).extension() == ".json" ? tune::reportJson(r)
+                                                                        : tune::reportMarkdown(r));
+  std::printf("tuned %zu flights (%s): RMSE %.2f -> %.2f mm, max %.2f -> %.2f mm;", r.flights.size(),
+              tune::toString(r.objective), 1e3 * r.rmse_before_m, 1e3 * r.rmse_after_m,
+              1e3 * r.max_err_before_m, 1e3 * r.max_err_after_m);
+  for (const auto& p : r.parameters) std::printf(" %s %.5g +- %.2g", p.name.c_str(), p.value, p.sigma);
+  std::printf("; wrote %s\n", out.c_str());
+  return 0;
+}
+
+Registrar reg("tune", "fit flight and rebound parameters to a recording (CSV or bag)", run);
+
+}  // namespace
+}  // namespace cli
+}  // namespace topspin

@@ -1,0 +1,117 @@
+// `topspin tune` end to end on a small simulated CSV written here: it writes a model YAML that
+// loads, and a report; bad input (too few flights, unknown objective or parameter, a bag
+// without the topic or not a bag, overwriting the input) is a one-line error, exit non-zero.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "topspin/io/trajectory_csv.h"
+#include "topspin/physics/model.h"
+#include "topspin/physics/propagator.h"
+
+namespace fs = std::filesystem;
+using namespace topspin;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(TOPSPIN_TOOL) + " tune " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string dir() {
+  const fs::path d = fs::temp_directory_path() / ("topspin_tune_cli_" + std::to_string(getpid()));
+  fs::create_directories(d);
+  return d.string();
+}
+
+/// `n` shots of the chen2010 model with restitution `e`, 1.5 mm noise (seeded).
+std::string writeShots(const std::string& path, int n, double e, unsigned seed) {
+  physics::Model m = physics::preset("chen2010");
+  m.rebound.restitution = e;
+  physics::Propagator prop(m);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<io::Trajectory> trs;
+  for (int i = 0; i < n; ++i) {
+    physics::BallState s;
+    s.p = Eigen::Vector3d(1.3, 0.3 * u(rng), 0.25);
+    s.v = Eigen::Vector3d(-5.0 + 0.5 * u(rng), 0.3 * u(rng), 0.8);
+    s.w = Eigen::Vector3d(0, -80 + 40 * u(rng), 10 * u(rng));
+    std::vector<double> t;
+    for (int k = 0; k < 80; ++k) t.push_back(k / 180.0);
+    const auto st = prop.statesAt(s, t, 0.002);
+    io::Trajectory tr;
+    tr.id = "s" + std::to_string(i);
+    tr.has_spin = true;
+    tr.spin = s.w;
+    for (size_t k = 0; k < st.size() && st[k].p.x() > -1.3; ++k) {
+      tr.t.push_back(t[k]);
+      tr.p.push_back(st[k].p + 0.0015 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    }
+    trs.push_back(tr);
+  }
+  io::writeTrajectoryCsv(path, trs);
+  return path;
+}
+
+}  // namespace
+
+TEST(TuneCli, WritesAModelThatLoadsAndAReport) {
+  const std::string d = dir();
+  const std::string csv = writeShots(d + "/shots.csv", 5, 0.88, 4242);
+  const Result r = run("--input " + csv + " --out " + d + "/m.yaml --report " + d +
+                       "/r.json --model chen2010 --fit e,kd --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const physics::Model m = physics::loadModel(d + "/m.yaml");
+  EXPECT_NEAR(m.rebound.restitution, 0.88, 0.02);
+  std::ifstream in(d + "/r.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"restitution\": {\"initial\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"sigma\""), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(TuneCli, BadInputIsAOneLineError) {
+  const std::string d = dir();
+  const std::string csv = writeShots(d + "/two.csv", 2, 0.9, 7);
+  struct Case {
+    std::string args, needle;
+  };
+  const std::vector<Case> cases = {
+      {"--input " + csv + " --out " + d + "/m.yaml", "too few flights"},
+      {"--input " + csv + " --out " + d + "/m.yaml --objective maximin", "--objective"},
+      {"--input " + csv + " --out " + d + "/m.yaml --fit e,wind --min-flights 1", "wind"},
+      {"--input " + csv + " --out " + csv, "overwrite"},
+      {"--input " + d + "/none.csv --out " + d + "/m.yaml", "no such file"},
+      {"--input " + csv + " --out " + d + "/m.yaml --report " + d + "/r.txt", ".md or .json"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_NE(r.out.find(c.needle), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(d + "/m.yaml")) << c.args;
+  }
+  // A file named .bag that is not a bag.
+  { std::ofstream(d + "/junk.bag") << "not a bag\n"; }
+  const Result b = run("--input " + d + "/junk.bag --out " + d + "/m.yaml");
+  EXPECT_NE(b.code, 0);
+  EXPECT_NE(b.out.find("junk.bag"), std::string::npos) << b.out;
+  fs::remove_all(d);
+}
