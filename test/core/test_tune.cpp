@@ -23,18 +23,18 @@ std::vector<io::Trajectory> shots(const physics::Model& m, int n, double noise, 
   std::vector<io::Trajectory> out;
   for (int i = 0; i < n; ++i) {
     physics::BallState s;
-    s.p = Eigen::Vector3d(1.3 + 0.05 * u(rng), 0.3 * u(rng), 0.25 + 0.05 * u(rng));
-    s.v = Eigen::Vector3d(-5.0 + 0.6 * u(rng), 0.4 * u(rng), 0.6 + 0.4 * u(rng));
-    s.w = Eigen::Vector3d(20 * u(rng), (i % 2 ? 1 : -1) * (60 + 80 * (0.5 + 0.5 * u(rng))),
+    s.p = Eigen::Vector3d(1.5, 0.3 * u(rng), 0.32 + 0.02 * u(rng));
+    s.v = Eigen::Vector3d(-5.0 + 0.4 * u(rng), 0.3 * u(rng), 1.8 + 0.15 * u(rng));
+    s.w = Eigen::Vector3d(20 * u(rng), (i % 2 ? 1 : -1) * (60 + 60 * (0.5 + 0.5 * u(rng))),
                           40 * u(rng));
     std::vector<double> t;
-    for (int k = 0; k < 90; ++k) t.push_back(k / 180.0);
+    for (int k = 0; k < 120; ++k) t.push_back(k / 180.0);
     const auto st = prop.statesAt(s, t, 0.002);
     io::Trajectory tr;
     tr.id = "shot" + std::to_string(i);
     tr.has_spin = true;
     tr.spin = s.w;
-    for (size_t k = 0; k < st.size() && st[k].p.x() > -1.3; ++k) {
+    for (size_t k = 0; k < st.size() && st[k].p.x() > -1.9; ++k) {
       Eigen::Vector3d e = uniform ? Eigen::Vector3d(u(rng), u(rng), u(rng))
                                   : Eigen::Vector3d(g(rng), g(rng), g(rng));
       tr.t.push_back(t[k]);
@@ -129,7 +129,7 @@ TEST(Tune, LeastSquaresRecoversKnownParametersWithinTheirUncertainty) {
   // The uncertainty is informative: e and k_d within a few per cent.
   EXPECT_LT(paramSigma(r, "restitution"), 0.02);
   EXPECT_LT(paramSigma(r, "k_d") / m.flight.k_d, 0.05);
-  EXPECT_LT(r.rmse_after_m, 0.0026);  // the noise level (2 mm per axis = 3.5 mm per sample)
+  EXPECT_LT(r.rmse_after_m, 0.0036);  // the noise level (2 mm per axis = 3.46 mm per sample)
   EXPECT_LT(r.rmse_after_m, r.rmse_before_m);
   // The tuned model round-trips through YAML.
   const physics::Model back = physics::modelFromYaml(physics::modelToYaml(r.model));
@@ -144,7 +144,6 @@ TEST(Tune, MinimaxLowersTheLargestErrorAndRecoversTheParameters) {
   // Bounded (uniform) noise: the minimax estimate is the natural one.
   const auto flights = tune::segmentFlights(shots(m, 6, 0.002, seed + 1, true), base);
   tune::TuneOptions opt;
-  opt.fit = {"e", "kd", "km"};
   const tune::TuneResult lsq = tune::tuneModel(flights, base, opt);
   opt.objective = tune::Objective::kMinimax;
   const tune::TuneResult mm = tune::tuneModel(flights, base, opt);

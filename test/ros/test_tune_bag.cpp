@@ -49,15 +49,15 @@ std::vector<io::Trajectory> shots(int n, double e, unsigned seed) {
   for (int i = 0; i < n; ++i) {
     physics::BallState s;
     s.t = 2.0 * (i + 1);
-    s.p = Eigen::Vector3d(1.3, 0.3 * u(rng), 0.25);
-    s.v = Eigen::Vector3d(-5.0 + 0.5 * u(rng), 0.3 * u(rng), 0.8);
+    s.p = Eigen::Vector3d(1.5, 0.3 * u(rng), 0.3 + 0.03 * u(rng));
+    s.v = Eigen::Vector3d(-5.0 + 0.4 * u(rng), 0.3 * u(rng), 1.6 + 0.2 * u(rng));
     s.w = Eigen::Vector3d(0, -80 + 40 * u(rng), 10 * u(rng));
     std::vector<double> t;
-    for (int k = 0; k < 90; ++k) t.push_back(s.t + k * 0.005);
+    for (int k = 0; k < 120; ++k) t.push_back(s.t + k * 0.005);
     const auto st = prop.statesAt(s, t, 0.002);
     io::Trajectory tr;
     tr.id = "s" + std::to_string(i);
-    for (size_t k = 0; k < st.size() && st[k].p.x() > -1.3; ++k) {
+    for (size_t k = 0; k < st.size() && st[k].p.x() > -1.9; ++k) {
       tr.t.push_back(t[k]);
       tr.p.push_back(st[k].p + 0.0015 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
     }
