@@ -63,6 +63,7 @@ struct TuneResult {
   double rmse_before_m = 0, rmse_after_m = 0;      ///< all samples, base vs tuned [m]
   double max_err_before_m = 0, max_err_after_m = 0;///< largest sample error [m]
   double median_err_after_m = 0;                   ///< median sample error [m]
+  std::vector<double> flight_rmse_before_m, flight_rmse_after_m;  ///< per flight [m]
   size_t samples = 0;
   double seconds = 0;
 };

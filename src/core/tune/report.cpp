@@ -45,11 +45,14 @@ std::string reportMarkdown(const TuneResult& r) {
   o << "\nσ is the square root of the diagonal of σ̂² (JᵀJ)⁻¹ at the optimum (per-flight "
        "initial states"
     << (r.latents.empty() || r.latents.front().size() < 9 ? "" : " and spins")
-    << " as latent parameters), σ̂² = SSR / (m - n).\n\n| flight | samples | bounces | ends by |\n"
-       "|---|---|---|---|\n";
-  for (const auto& f : r.flights)
+    << " as latent parameters), σ̂² = SSR / (m - n).\n\n| flight | samples | bounces | ends by | RMSE base [mm] | "
+       "RMSE tuned [mm] |\n|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < r.flights.size(); ++i) {
+    const auto& f = r.flights[i];
     o << "| " << f.data.id << " | " << f.data.size() << " | " << f.bounces << " | "
-      << toString(f.end) << " |\n";
+      << toString(f.end) << " | " << num(1e3 * r.flight_rmse_before_m[i], "%.2f") << " | "
+      << num(1e3 * r.flight_rmse_after_m[i], "%.2f") << " |\n";
+  }
   return o.str();
 }
 

@@ -189,6 +189,19 @@ Eigen::MatrixXd covariance(const audit::ModelSpec& spec, const std::vector<Fligh
   return cov;
 }
 
+/// RMS of each flight's block of `err` (flights in order) [m].
+std::vector<double> perFlight(const std::vector<double>& err, const std::vector<Flight>& f) {
+  std::vector<double> out;
+  size_t a = 0;
+  for (const auto& fl : f) {
+    double s = 0;
+    for (size_t k = 0; k < fl.data.size(); ++k) s += err[a + k] * err[a + k];
+    a += fl.data.size();
+    out.push_back(std::sqrt(s / static_cast<double>(std::max<size_t>(1, fl.data.size()))));
+  }
+  return out;
+}
+
 double rms(const std::vector<double>& e) {
   double s = 0;
   for (double v : e) s += v * v;
@@ -237,6 +250,7 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
   const std::vector<double> before = sampleErrors(spec, r.theta, r.latents, flights);
   r.samples = before.size();
   r.rmse_before_m = rms(before);
+  r.flight_rmse_before_m = perFlight(before, flights);
   r.max_err_before_m = *std::max_element(before.begin(), before.end());
 
   // 2. Robust least squares, jointly (audit::fitJoint, Cauchy per flight), twice: the second
@@ -250,9 +264,14 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
       for (const auto& f : flights) d.push_back(f.data);
       return d;
     }(), all, &r.latents, &r.theta, opt.sigma);
-    if (round == 0)
-      for (size_t i = 0; i < flights.size(); ++i)
-        audit::fitLatentProgressive(spec, r.theta, flights[i].data, &r.latents[i], false);
+    // Each flight keeps the better of its continued latent and a fresh progressive start
+    // under the new θ (a flight left in a wrong basin by the joint step is recovered).
+    for (size_t i = 0; i < flights.size(); ++i) {
+      audit::Latent cont = r.latents[i], fresh;
+      const double a = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &cont, false);
+      const double b = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &fresh, true);
+      r.latents[i] = a <= b ? cont : fresh;
+    }
   }
   if (opt.objective == Objective::kMinimax) minimax(spec, flights, &r.latents, &r.theta, say);
 
@@ -262,6 +281,7 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
   r.model.name = base.name + "-tuned";
   const std::vector<double> after = sampleErrors(spec, r.theta, r.latents, flights);
   r.rmse_after_m = rms(after);
+  r.flight_rmse_after_m = perFlight(after, flights);
   r.max_err_after_m = *std::max_element(after.begin(), after.end());
   std::vector<double> sorted = after;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
