@@ -2,7 +2,8 @@
 <!-- Plays a recorded bag (record.launch) through the pipeline with simulated time: the bag's
      /topspin/observation and /topspin/spin drive a fresh TrajectoryPrediction and ReboundModel;
      the recorded outputs are remapped away (to /recorded/...) so they do not mix with the new.
-     bag:=FILE (required), rate:=1.0, rviz:=false. -->
+     bag:=FILE (required), model:=PRESET or FILE.yaml (e.g. from `topspin tune`), rate:=1.0,
+     rviz:=false. -->
 <launch>
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>

@@ -34,7 +34,8 @@ const char* toString(Objective o);
 struct TuneOptions {
   Objective objective = Objective::kLeastSquares;
   /// Parameters to fit: e (restitution, always fitted), kd (drag scale), km (Magnus scale,
-  /// spin known only), mu (friction), g (gravity), slope (restitution speed slope).
+  /// spin known only), mu (friction), g (gravity), slope (restitution speed slope), table
+  /// (table surface height).
   std::vector<std::string> fit = {"e", "kd", "km", "mu"};
   bool spin_known = true;   ///< flights carry their spin; else a latent spin per flight
   double sigma = 0.003;     ///< position noise scale of the robust loss [m]

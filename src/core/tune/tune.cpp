@@ -35,8 +35,10 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
     return std::find(opt.fit.begin(), opt.fit.end(), n) != opt.fit.end();
   };
   for (const auto& n : opt.fit)
-    if (n != "e" && n != "kd" && n != "km" && n != "mu" && n != "g" && n != "slope")
-      throw TuneError("unknown parameter '" + n + "' to fit (known: e, kd, km, mu, g, slope)");
+    if (n != "e" && n != "kd" && n != "km" && n != "mu" && n != "g" && n != "slope" &&
+        n != "table")
+      throw TuneError("unknown parameter '" + n +
+                      "' to fit (known: e, kd, km, mu, g, slope, table)");
   if (want("kd")) spec.effects.push_back("drag");
   // With spin unknown the Magnus effect is the per-flight latent spin (k_m and |ω| cannot
   // both be told apart from positions alone).
@@ -44,6 +46,7 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
   if (want("mu")) spec.effects.push_back("bounce_spin_friction");
   if (want("g")) spec.effects.push_back("gravity_bias");
   if (want("slope")) spec.effects.push_back("restitution_speed_dependence");
+  if (want("table")) spec.effects.push_back("table_offset");
   return spec;
 }
 
@@ -310,6 +313,8 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
       p = {"friction", base.rebound.friction, r.theta[k], sig};
     } else if (n == "gravity_bias.delta_g") {
       p = {"gravity", base.flight.gravity, base.flight.gravity + r.theta[k], sig};
+    } else if (n == "table_offset.delta_z") {
+      p = {"table_surface_z", base.table.surface_z, base.table.surface_z + r.theta[k], sig};
     } else {
       p = {"restitution_slope", base.rebound.restitution_slope,
            base.rebound.restitution_slope + r.theta[k], sig};
