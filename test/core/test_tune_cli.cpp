@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -113,5 +114,42 @@ TEST(TuneCli, BadInputIsAOneLineError) {
   const Result b = run("--input " + d + "/junk.bag --out " + d + "/m.yaml");
   EXPECT_NE(b.code, 0);
   EXPECT_NE(b.out.find("junk.bag"), std::string::npos) << b.out;
+  fs::remove_all(d);
+}
+
+// `topspin predict --observe-fraction F` (the real-balls protocol: observe the first 30 % of
+// each flight): each trajectory is cut at its own ceil(F n); one of the two flags is required.
+TEST(TuneCli, PredictObservesAFractionOfEachTrajectory) {
+  const std::string d = dir();
+  const std::string csv = writeShots(d + "/shots.csv", 3, 0.9, 99);
+  const auto in = io::readTrajectoryCsv(csv);
+  const std::string tool = std::string(TOPSPIN_TOOL) + " predict ";
+  auto predict = [&](const std::string& args) {
+    const std::string cmd = tool + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buf;
+    while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    const int status = pclose(p);
+    return Result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  };
+  const Result ok = predict("--input " + csv + " --observe-fraction 0.3 --out " + d + "/p.csv");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  const auto out = io::readTrajectoryCsv(d + "/p.csv");
+  ASSERT_EQ(out.size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const size_t observed = static_cast<size_t>(std::ceil(0.3 * in[i].size()));
+    EXPECT_EQ(out[i].size(), in[i].size() - observed) << in[i].id;
+    EXPECT_DOUBLE_EQ(out[i].t.front(), in[i].t[observed]) << in[i].id;
+  }
+  const Result both = predict("--input " + csv + " --observe-fraction 0.3 --observe-frames 10 "
+                              "--out " + d + "/q.csv");
+  EXPECT_NE(both.code, 0);
+  EXPECT_NE(both.out.find("one of --observe-frames"), std::string::npos) << both.out;
+  const Result none = predict("--input " + csv + " --out " + d + "/q.csv");
+  EXPECT_NE(none.code, 0);
+  const Result big = predict("--input " + csv + " --observe-fraction 1.5 --out " + d + "/q.csv");
+  EXPECT_NE(big.code, 0);
+  EXPECT_NE(big.out.find("--observe-fraction"), std::string::npos) << big.out;
   fs::remove_all(d);
 }
