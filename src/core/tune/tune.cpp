@@ -192,6 +192,22 @@ Eigen::MatrixXd covariance(const audit::ModelSpec& spec, const std::vector<Fligh
   return cov;
 }
 
+/// A robust start of one flight's latent under θ: the better of the audit's progressive fit
+/// and a finer growth of the window (8 samples, x1.5 each step) from the first samples' state.
+double startLatent(const audit::ModelSpec& spec, const std::vector<double>& th,
+                   const audit::FitData& d, audit::Latent* x) {
+  audit::Latent a;
+  const double sa = audit::fitLatentProgressive(spec, th, d, &a, true);
+  audit::Latent b = audit::initialLatent(spec, d);
+  double sb = 0;
+  for (size_t w = std::min<size_t>(8, d.size());; w = std::min(d.size(), w + w / 2)) {
+    sb = audit::fitLatent(spec, th, d, w, &b);
+    if (w == d.size()) break;
+  }
+  *x = sa <= sb ? a : b;
+  return std::min(sa, sb);
+}
+
 /// RMS of each flight's block of `err` (flights in order) [m].
 std::vector<double> perFlight(const std::vector<double>& err, const std::vector<Flight>& f) {
   std::vector<double> out;
@@ -237,7 +253,7 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
     while (true) {
       const size_t i = next++;
       if (i >= flights.size()) break;
-      ssr[i] = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &r.latents[i]);
+      ssr[i] = startLatent(spec, r.theta, flights[i].data, &r.latents[i]);
       const size_t d = ++done;
       if (opt.progress && (d % 5 == 0 || d == flights.size())) {
         const int bar = static_cast<int>(30 * d / flights.size());
@@ -272,7 +288,7 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
     for (size_t i = 0; i < flights.size(); ++i) {
       audit::Latent cont = r.latents[i], fresh;
       const double a = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &cont, false);
-      const double b = audit::fitLatentProgressive(spec, r.theta, flights[i].data, &fresh, true);
+      const double b = startLatent(spec, r.theta, flights[i].data, &fresh);
       r.latents[i] = a <= b ? cont : fresh;
     }
   }
