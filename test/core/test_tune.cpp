@@ -185,3 +185,24 @@ TEST(Tune, BadInputIsAClearError) {
   EXPECT_TRUE(tune::parseObjective("minimax", &o));
   EXPECT_EQ(o, tune::Objective::kMinimax);
 }
+
+TEST(Tune, AParameterTheDataCannotShowIsReportedNotIdentifiable) {
+  const physics::Model base = physics::preset("chen2010");
+  auto trs = shots(base, 5, 0.002, 321);
+  for (auto& t : trs) {  // keep only the flight before the bounce: e and μ act nowhere
+    t.t.resize(45);
+    t.p.resize(45);
+  }
+  const auto flights = tune::segmentFlights(trs, base);
+  ASSERT_EQ(flights.size(), 5u);
+  for (const auto& f : flights) ASSERT_EQ(f.bounces, 0);
+  tune::TuneOptions opt;
+  opt.fit = {"e", "kd", "mu"};
+  const tune::TuneResult r = tune::tuneModel(flights, base, opt);
+  EXPECT_TRUE(std::isnan(paramSigma(r, "restitution")));
+  EXPECT_TRUE(std::isnan(paramSigma(r, "friction")));
+  const double s = paramSigma(r, "k_d");
+  ASSERT_TRUE(std::isfinite(s));
+  EXPECT_LT(std::fabs(paramValue(r, "k_d") - base.flight.k_d), 3 * s + 1e-9);
+  EXPECT_NE(tune::reportMarkdown(r).find("not identifiable"), std::string::npos);
+}
