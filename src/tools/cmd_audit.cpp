@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "frame_offset.h"
 #include "topspin/audit/audit.h"
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
@@ -38,7 +39,8 @@ const char* kUsage =
     "  --gap S                 bag: a pause longer than S starts a trajectory (default 0.15)\n"
     "  --out DIR               output folder (created; must not be the input)\n"
     "  --model MODEL           current model: preset name or YAML (default topspin)\n"
-    "  --frame-offset X,Y,Z    subtract this from every position to reach the table frame [m]\n"
+    "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d\n"
+    "                          (as in predict and tune)\n"
     "                          (e.g. 1.37,0,0.744 for ../shared/data/mpi-launcher)\n"
     "  --no-spin               ignore the spin columns (spin becomes a latent of magnus)\n"
     "  --folds K               k of the k-fold split over trajectories (default 3)\n"
@@ -50,23 +52,6 @@ const char* kUsage =
     "  --skip-bad-rows         drop bad CSV rows (reported) instead of failing\n"
     "  --no-plots              do not call the plot script\n"
     "  --quiet                 no progress lines on stderr\n";
-
-Eigen::Vector3d parseOffset(const std::string& s) {
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  if (s.empty()) return v;
-  std::stringstream ss(s);
-  std::string item;
-  int k = 0;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (k >= 3 || item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
-      throw UsageError("--frame-offset must be three numbers X,Y,Z (got '" + s + "')");
-    v[k++] = x;
-  }
-  if (k != 3) throw UsageError("--frame-offset must be three numbers X,Y,Z (got '" + s + "')");
-  return v;
-}
 
 std::string plotScript() {
   if (const char* env = std::getenv("TOPSPIN_AUDIT_PLOT_SCRIPT")) return env;
@@ -117,7 +102,7 @@ int run(const std::vector<std::string>& argv) {
   const std::string input = a.required("input");
   const std::string out = a.required("out");
   const std::string model_name = a.str("model", "topspin");
-  const Eigen::Vector3d offset = parseOffset(a.str("frame-offset"));
+  const FrameTransform frame = parseFrame(a.str("frame-offset"));
   const bool no_spin = a.flag("no-spin");
   audit::AuditOptions opt;
   opt.folds = a.integer("folds", opt.folds, 2, 20);
@@ -186,7 +171,7 @@ int run(const std::vector<std::string>& argv) {
 #endif
   for (const auto& w : warnings) std::cerr << "topspin audit: warning: " << w << "\n";
   for (auto& tr : trajs) {
-    for (auto& p : tr.p) p -= offset;
+    for (auto& p : tr.p) p = frame.toTable(p);
     if (no_spin) tr.has_spin = false;
   }
   if (!quiet) opt.progress = [](const std::string& line) { std::cerr << "[audit] " << line << "\n"; };
