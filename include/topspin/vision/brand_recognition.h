@@ -18,21 +18,22 @@ struct BallImage {
   double radius = 0.0;      ///< apparent radius [px]
 };
 
-/// Locates the bright ball near `guess` (within `search` [px]): Otsu threshold of the region,
-/// largest outer contour, its minimum enclosing circle. Returns false when no ball-like blob.
+/// Locates the bright ball near `guess` (within `search` [px]): threshold just above the
+/// region's border level, largest outer contour, its minimum enclosing circle. Returns false when no ball-like blob.
 bool locateBall(const cv::Mat& gray, const BallImage& guess, double search, BallImage* found);
 
 struct BrandRecognitionConfig {
   int crop_size = 61;             ///< normalised crop side [px] (001: 61 x 61)
   double alpha = 0.5;             ///< background update rate α of 001 eq (6) (120 fps) [-]
-  double threshold = 22.0;        ///< T_r of 001 eq (5) [grey levels]
+  double threshold = 12.0;        ///< smallest T_r of 001 eq (5) [grey levels]
+  double relative_threshold = 0.3;  ///< T_r(x, y) >= this share of I_bk(x, y) [-]
   double disc_fraction = 0.92;    ///< search inside this share of the ball radius [-]
   double min_area = 12.0;         ///< smallest brand blob in the crop [px^2]
   double max_area_fraction = 0.3; ///< largest brand blob as a share of the ball disc [-]
   double min_solidity = 0.75;     ///< blob area over its convex hull's [-]
-  double max_blur_ratio = 1.8;    ///< refused when the blob is this much more elongated than
+  double max_blur_ratio = 3.5;    ///< refused when the blob is this much more elongated than
                                   ///< foreshortening predicts (motion blur) [-]
-  double min_confidence = 0.25;   ///< detections below this confidence are refused [-]
+  double min_confidence = 0.55;   ///< detections below this confidence are refused [-]
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

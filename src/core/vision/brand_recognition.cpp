@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,8 @@ std::string BrandRecognitionConfig::validate() const {
   if (crop_size < 21 || crop_size > 401) return "crop_size must be in [21, 401] px";
   if (!(alpha >= 0.0 && alpha <= 1.0)) return "alpha must be in [0, 1]";
   if (!(threshold > 0.0)) return "threshold must be positive [grey levels]";
+  if (!(relative_threshold >= 0.0 && relative_threshold < 1.0))
+    return "relative_threshold must be in [0, 1)";
   if (!(disc_fraction > 0.3 && disc_fraction <= 1.0)) return "disc_fraction must be in (0.3, 1]";
   if (!(min_area > 0.0)) return "min_area must be positive [px^2]";
   if (!(max_area_fraction > 0.0 && max_area_fraction < 1.0))
@@ -33,11 +36,24 @@ bool locateBall(const cv::Mat& gray, const BallImage& guess, double search, Ball
                                 static_cast<int>(2 * search), static_cast<int>(2 * search)) &
                        full;
   if (roi.area() < 16) return false;
+  // Background level from the region's border (the ball sits inside it), threshold just above
+  // it: the ball's shadowed side stays in the silhouette (an Otsu split would cut it off and
+  // pull the centre toward the lit side).
+  const cv::Mat region = gray(roi);
+  std::vector<unsigned char> border;
+  for (int x = 0; x < region.cols; ++x)
+    border.push_back(region.at<unsigned char>(0, x)),
+        border.push_back(region.at<unsigned char>(region.rows - 1, x));
+  for (int y = 0; y < region.rows; ++y)
+    border.push_back(region.at<unsigned char>(y, 0)),
+        border.push_back(region.at<unsigned char>(y, region.cols - 1));
+  std::nth_element(border.begin(), border.begin() + border.size() / 2, border.end());
+  const double bg = border[border.size() / 2];
+  double maxv = 0;
+  cv::minMaxLoc(region, nullptr, &maxv);
+  if (maxv - bg < 30.0) return false;  // nothing bright: no ball
   cv::Mat bin;
-  const double t = cv::threshold(gray(roi), bin, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  cv::Scalar mean, sd;
-  cv::meanStdDev(gray(roi), mean, sd);
-  if (sd[0] < 8.0 || t < 5.0) return false;  // a flat region: no ball
+  cv::threshold(region, bin, bg + std::min(20.0, 0.25 * (maxv - bg)), 255, cv::THRESH_BINARY);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   double best = 0;
@@ -56,6 +72,61 @@ bool locateBall(const cv::Mat& gray, const BallImage& guess, double search, Ball
   found->radius = r + 0.5;  // to the outer edge of the boundary pixels
   return true;
 }
+
+namespace {
+
+/// The plain ball's shading in the normalised crop: a robust least-squares fit of a quadratic
+/// in the sphere's normal (x, y, z) that drops dark (ink) and bright (specular) outliers. It
+/// initialises the adaptive background (001 learns its initial backgrounds off-line per table
+/// area; the fit needs no prior data).
+cv::Mat plainBallShading(const cv::Mat& crop, const cv::Mat& mask, double threshold) {
+  const int n = crop.rows;
+  const double c0 = (n - 1) / 2.0, half = n / 2.0;
+  auto basis = [&](int x, int y, double* f) {
+    const double px = (x - c0) / half, py = (y - c0) / half;
+    const double pz = std::sqrt(std::max(0.0, 1.0 - px * px - py * py));
+    const double v[9] = {1, px, py, pz, px * px, px * py, py * py, px * pz, py * pz};
+    for (int i = 0; i < 9; ++i) f[i] = v[i];
+  };
+  Eigen::Matrix<double, 9, 1> coef = Eigen::Matrix<double, 9, 1>::Zero();
+  cv::Mat use = mask.clone();
+  for (int iter = 0; iter < 4; ++iter) {
+    Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
+    Eigen::Matrix<double, 9, 1> Atb = Eigen::Matrix<double, 9, 1>::Zero();
+    int count = 0;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        if (!use.at<unsigned char>(y, x)) continue;
+        Eigen::Matrix<double, 9, 1> f;
+        basis(x, y, f.data());
+        AtA += f * f.transpose();
+        Atb += f * crop.at<float>(y, x);
+        ++count;
+      }
+    if (count < 30) break;
+    coef = AtA.ldlt().solve(Atb);
+    // Keep the pixels the model explains; ink is darker, highlights brighter.
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        if (!mask.at<unsigned char>(y, x)) continue;
+        Eigen::Matrix<double, 9, 1> f;
+        basis(x, y, f.data());
+        const double r = crop.at<float>(y, x) - f.dot(coef);
+        use.at<unsigned char>(y, x) = (r > -0.5 * threshold && r < 1.5 * threshold) ? 255 : 0;
+      }
+  }
+  cv::Mat bk = crop.clone();
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      if (!mask.at<unsigned char>(y, x)) continue;
+      Eigen::Matrix<double, 9, 1> f;
+      basis(x, y, f.data());
+      bk.at<float>(y, x) = static_cast<float>(std::max<double>(f.dot(coef), crop.at<float>(y, x)));
+    }
+  return bk;
+}
+
+}  // namespace
 
 BrandRecognizer::BrandRecognizer(const BrandRecognitionConfig& config) : config_(config) {}
 
@@ -89,16 +160,13 @@ BrandDetection BrandRecognizer::process(const cv::Mat& image, const BallImage& b
   cv::Mat mask = cv::Mat::zeros(n, n, CV_8U);
   const double rin = config_.disc_fraction * half;
   cv::circle(mask, cv::Point(n / 2, n / 2), static_cast<int>(rin), cv::Scalar(255), cv::FILLED);
-  if (background_.empty()) {
-    // Initial background of the plain ball: grey closing removes the dark brand (001 learns it
-    // off-line per table area; closing needs no prior data).
-    const int k = (n / 2) | 1;
-    cv::morphologyEx(crop, background_, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
-  }
+  if (background_.empty()) background_ = plainBallShading(crop, mask, config_.threshold);
   // 001 eq (5): I_bd = 1 where I_bk - I_bl > T_r.
+  // T_r(x, y) = max(T_r, τ I_bk(x, y)): the ink darkens in proportion to the local light, so
+  // the per-pixel threshold follows the background's brightness (shadowed and lit sides alike).
   cv::Mat diff = background_ - crop;
-  cv::Mat bd = diff > config_.threshold;
+  cv::Mat t_r = cv::max(background_ * config_.relative_threshold, config_.threshold);
+  cv::Mat bd = diff > t_r;
   bd &= mask;
   // 001 eq (6): I_bk <- (1 - α) I_bk + α I_bl where I_bd = 0.
   cv::Mat updated = (1.0 - config_.alpha) * background_ + config_.alpha * crop;

@@ -114,7 +114,9 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
   }
   std::vector<Eigen::Vector3d> pts(n);
   std::vector<double> wts(n);
-  for (int i = 0; i < n; ++i) pts[i] = track_[i].dir, wts[i] = track_[i].confidence;
+  // Weights ∝ confidence^2: the direction error grows as 1 / cos(view) toward the limb.
+  for (int i = 0; i < n; ++i)
+    pts[i] = track_[i].dir, wts[i] = track_[i].confidence * track_[i].confidence;
 
   // RANSAC plane fit (001 section IV): hypotheses from three frames, scored by inliers.
   std::mt19937_64 rng(config_.seed);

@@ -1,0 +1,58 @@
+/// @file 001's spin vision in simulation: two pan-tilt long-lens heads, one on each side of the
+/// table, film a flying, spinning ball; each frame is rendered, the ball located, the brand
+/// recognised, its pose restored in ball coordinates (with the ball position from the position
+/// vision system, noisy) and the spin re-estimated. Used by the tests and `topspin bench spin`.
+#pragma once
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "topspin/physics/types.h"
+#include "topspin/sim/brand_render.h"
+#include "topspin/vision/brand_recognition.h"
+#include "topspin/vision/brand_spin.h"
+#include "topspin/vision/pan_tilt.h"
+
+namespace topspin {
+namespace sim {
+
+struct BrandSceneConfig {
+  BrandRenderConfig render;
+  /// Head bases in the table frame; default: two heads beside the net, 1.8 m from the centre
+  /// line on either side, 0.45 m above the table, facing the table.
+  std::vector<vision::PanTiltKinematics> heads = defaultHeads();
+  double rate_hz = 120.0;             ///< pan-tilt camera rate [Hz]
+  double position_noise = 0.009;      ///< position vision error per axis [m] (001: < 0.9 cm)
+  double tracking_noise_px = 3.0;     ///< ball offset from the image centre (tracking) [px]
+  vision::BrandRecognitionConfig recognition;
+  vision::BrandSpinConfig spin;
+  static std::vector<vision::PanTiltKinematics> defaultHeads();
+};
+
+/// One frame of the scene.
+struct BrandFrame {
+  double t = 0.0;                       ///< [s]
+  int brand_detections = 0;             ///< cameras that read the brand
+  vision::BrandSpinEstimate estimate;   ///< after this frame
+  std::vector<std::string> notes;       ///< per camera: "brand read" or why not
+  std::vector<vision::BrandSample> samples;  ///< the brand directions read this frame
+  Eigen::Vector3d brand_truth;          ///< true brand direction, ball frame [-]
+};
+
+/// Films the ball states `truth` (one per frame, spaced 1/rate_hz, ω constant between them)
+/// from initial orientation `q0`, re-estimating the spin every frame. `prior` is passed to the
+/// estimator (the trajectory estimate), may be nullopt.
+std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
+                                      const std::vector<physics::BallState>& truth,
+                                      const Eigen::Quaterniond& q0,
+                                      const std::optional<Eigen::Vector3d>& prior,
+                                      std::mt19937_64& rng);
+
+/// Angle between two spin axes [deg] and relative rate error [%] of an estimate.
+double axisErrorDeg(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true);
+double rateErrorPct(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true);
+
+}  // namespace sim
+}  // namespace topspin
