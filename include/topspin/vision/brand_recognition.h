@@ -16,6 +16,7 @@ namespace vision {
 struct BallImage {
   double u = 0.0, v = 0.0;  ///< centre [px]
   double radius = 0.0;      ///< apparent radius [px]
+  double roundness = 1.0;   ///< silhouette area over its enclosing circle's [-] (blur < 1)
 };
 
 /// Locates the bright ball near `guess` (within `search` [px]): threshold just above the
@@ -34,6 +35,7 @@ struct BrandRecognitionConfig {
   double max_blur_ratio = 3.5;    ///< refused when the blob is this much more elongated than
                                   ///< foreshortening predicts (motion blur) [-]
   double min_confidence = 0.55;   ///< detections below this confidence are refused [-]
+  double min_roundness = 0.85;    ///< a less round ball silhouette is motion-blurred [-]
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

@@ -39,6 +39,10 @@ struct BrandSpinConfig {
   double min_circle_radius = 0.3;    ///< refuse when the brand runs this close to the axis [-]
   double max_angle_residual = 0.2;   ///< refuse when the angle fit's RMS exceeds this [rad]
   double max_gap = 0.1;              ///< restart when frames are further apart [s]
+  double max_rate = 700.0;           ///< largest spin rate searched [rad/s]
+  double prior_rate_sigma = 0.35;    ///< prior's rate σ as a share of its magnitude [-]
+  double alias_margin = 9.0;         ///< refuse unless the best rate beats every alias by
+                                     ///< this much in χ² (phase fit + prior) [-]
   std::uint64_t seed = 7;            ///< RANSAC sampling seed
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
@@ -74,8 +78,9 @@ class BrandSpinEstimator {
   /// Adds one frame (any number of camera samples; an empty list is a frame without brand).
   /// Returns false (and changes nothing) for a non-finite or non-increasing time.
   bool addFrame(double t, const std::vector<BrandSample>& samples);
-  /// Spin from the track so far. `prior` (e.g. the trajectory estimate) resolves the rate's
-  /// 2π/T ambiguity; without it, |w·axis| T < π per frame interval is assumed.
+  /// Spin from the track so far. The brand's angle gives the rate only up to 2π/Δt (aliasing
+  /// above π/T); `prior` (e.g. the trajectory estimate) picks among the aliases. Without a
+  /// prior, or when it cannot decide, an ambiguous rate is refused, not guessed.
   BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt) const;
   /// Forgets the track (after a bounce: the spin changes).
   void restart();

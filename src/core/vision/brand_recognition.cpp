@@ -24,6 +24,7 @@ std::string BrandRecognitionConfig::validate() const {
   if (!(min_solidity >= 0.0 && min_solidity <= 1.0)) return "min_solidity must be in [0, 1]";
   if (!(max_blur_ratio >= 1.0)) return "max_blur_ratio must be >= 1";
   if (!(min_confidence >= 0.0 && min_confidence < 1.0)) return "min_confidence must be in [0, 1)";
+  if (!(min_roundness >= 0.0 && min_roundness <= 1.0)) return "min_roundness must be in [0, 1]";
   return "";
 }
 
@@ -70,6 +71,7 @@ bool locateBall(const cv::Mat& gray, const BallImage& guess, double search, Ball
   found->u = c.x + roi.x;  // contour points are pixel centres
   found->v = c.y + roi.y;
   found->radius = r + 0.5;  // to the outer edge of the boundary pixels
+  found->roundness = best / (M_PI * r * r);
   return true;
 }
 
@@ -145,6 +147,10 @@ BrandDetection BrandRecognizer::process(const cv::Mat& image, const BallImage& b
   if (ball.u + ball.radius < 0 || ball.v + ball.radius < 0 || ball.u - ball.radius > image.cols ||
       ball.v - ball.radius > image.rows) {
     out.reason = "ball out of view";
+    return out;
+  }
+  if (ball.roundness < config_.min_roundness) {
+    out.reason = "ball smeared (motion blur)";
     return out;
   }
   const int n = config_.crop_size;

@@ -46,6 +46,9 @@ std::string BrandSpinConfig::validate() const {
   if (!(min_circle_radius >= 0 && min_circle_radius < 1)) return "min_circle_radius must be in [0, 1)";
   if (!(max_angle_residual > 0)) return "max_angle_residual must be positive [rad]";
   if (!(max_gap > 0)) return "max_gap must be positive [s]";
+  if (!(max_rate > 0)) return "max_rate must be positive [rad/s]";
+  if (!(prior_rate_sigma > 0)) return "prior_rate_sigma must be positive [-]";
+  if (!(alias_margin >= 0)) return "alias_margin must be non-negative [-]";
   return "";
 }
 
@@ -189,40 +192,88 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     out.reason = "brand near the spin axis";
     return out;
   }
-  // Angles about the axis in the plane, unwrapped in time order.
+  // Angles about the axis in the plane (wrapped), relative to the first inlier's time.
   const Eigen::Vector3d e1 = (pts[inl[0]] - d * nrm).normalized();
   const Eigen::Vector3d e2 = nrm.cross(e1);
-  std::vector<double> ts, th, ws;
-  double rate = 0.0;
-  bool have_rate = false;
-  if (prior && prior->allFinite()) rate = prior->dot(nrm), have_rate = true;
-  double prev = 0.0;
-  for (size_t k = 0; k < inl.size(); ++k) {
-    const Eigen::Vector3d q = pts[inl[k]] - d * nrm;
-    const double a = std::atan2(q.dot(e2), q.dot(e1));
-    double u;
-    if (k == 0) {
-      u = a;
-    } else {
-      const double dt = track_[inl[k]].t - ts.back();
-      const double expected = have_rate ? rate * dt : 0.0;
-      u = prev + expected + wrapPi(a - prev - expected);
-    }
-    ts.push_back(track_[inl[k]].t);
-    th.push_back(u);
-    ws.push_back(wts[inl[k]]);
-    prev = u;
-    if (ts.size() >= 2) {
-      fitLine(ts, th, ws, &rate, nullptr);
-      have_rate = true;
-    }
+  std::vector<double> ts, ang, ws;
+  for (int i : inl) {
+    const Eigen::Vector3d q = pts[i] - d * nrm;
+    ts.push_back(track_[i].t - track_[inl[0]].t);
+    ang.push_back(std::atan2(q.dot(e2), q.dot(e1)));
+    ws.push_back(wts[i]);
   }
+  // The rate about n is known only up to multiples of 2π/Δt for the frame spacings Δt
+  // (aliasing above π/T = 377 rad/s at 120 fps). Search every rate in [-max_rate, max_rate]
+  // for the phase fit J(r) = circular residual (+ the prior's term), keep the best, and
+  // refuse when a distinct alias fits about as well.
+  const double span = ts.back();
+  const double step = 0.05 / std::max(span, 1e-3);
+  double sw = 0;
+  for (double w : ws) sw += w;
+  auto phaseCost = [&](double r) {
+    double re = 0, im = 0;
+    for (size_t k = 0; k < ts.size(); ++k)
+      re += ws[k] * std::cos(ang[k] - r * ts[k]), im += ws[k] * std::sin(ang[k] - r * ts[k]);
+    return 1.0 - std::hypot(re, im) / sw;  // ≈ mean squared residual / 2
+  };
+  const bool use_prior = prior && prior->allFinite();
+  const double r_prior = use_prior ? prior->dot(nrm) : 0.0;
+  const double sig_prior = use_prior ? config_.prior_rate_sigma * prior->norm() + 30.0 : 0.0;
+  std::vector<double> grid_r, grid_c;
+  for (double r = -config_.max_rate; r <= config_.max_rate; r += step)
+    grid_r.push_back(r), grid_c.push_back(phaseCost(r));
+  // Local minima of the data cost.
+  std::vector<int> minima;
+  for (size_t k = 0; k < grid_c.size(); ++k) {
+    const bool left = k == 0 || grid_c[k] <= grid_c[k - 1];
+    const bool right = k + 1 == grid_c.size() || grid_c[k] <= grid_c[k + 1];
+    if (left && right) minima.push_back(static_cast<int>(k));
+  }
+  double best_c = 1e300;
+  for (int k : minima) best_c = std::min(best_c, grid_c[k]);
+  const double sig2 = std::max(2.0 * best_c, 0.02 * 0.02);  // angle noise variance [rad^2]
+  const double N = static_cast<double>(ts.size());
+  auto total = [&](int k) {
+    const double data = 2.0 * N * grid_c[k] / sig2;  // ~ chi^2 of the phase residuals
+    const double pr = use_prior ? std::pow((grid_r[k] - r_prior) / sig_prior, 2) : 0.0;
+    return data + pr;
+  };
+  int best = -1, second = -1;
+  for (int k : minima)
+    if (best < 0 || total(k) < total(best)) best = k;
+  for (int k : minima)
+    if (std::abs(grid_r[k] - grid_r[best]) > M_PI / std::max(span, 1e-3) &&
+        (second < 0 || total(k) < total(second)))
+      second = k;
+  if (best < 0) {
+    out.reason = "brand angles give no rate";
+    return out;
+  }
+  double rate = grid_r[best];
+  // Unwrap about the chosen rate, then fit the slope (001 eq 17 generalised to all frames).
+  std::vector<double> th(ts.size());
+  {
+    double re = 0, im = 0;
+    for (size_t k = 0; k < ts.size(); ++k)
+      re += ws[k] * std::cos(ang[k] - rate * ts[k]), im += ws[k] * std::sin(ang[k] - rate * ts[k]);
+    const double phi0 = std::atan2(im, re);
+    for (size_t k = 0; k < ts.size(); ++k)
+      th[k] = phi0 + rate * ts[k] + wrapPi(ang[k] - phi0 - rate * ts[k]);
+  }
+  const bool ambiguous = second >= 0 && total(second) - total(best) < config_.alias_margin;
   double sxx = 0;
   const double rms = fitLine(ts, th, ws, &rate, &sxx);
   // 001 eq (17): φ = (m 2π + θ_{n-1}) / ((n-1) T), the unwrapped angle from the first point.
   out.rate_eq17 = (th.back() - th.front()) / (ts.back() - ts.front());
   if (rms > config_.max_angle_residual) {
     out.reason = "brand angles inconsistent with a constant rate";
+    return out;
+  }
+  if (ambiguous) {
+    out.rate = std::abs(rate);
+    out.reason = use_prior ? "rate ambiguous: aliases fit alike and the prior cannot tell them apart"
+                           : "rate ambiguous at this frame rate (aliases 2 pi / T apart): needs "
+                             "the trajectory estimate";
     return out;
   }
   out.valid = true;
