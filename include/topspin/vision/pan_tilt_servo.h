@@ -19,9 +19,10 @@ namespace topspin {
 namespace vision {
 
 struct PanTiltServoConfig {
-  double lambda = 25.0;         ///< servo gain [1/s]
-  double pointing_gain = 25.0;  ///< gain toward the predicted position without an image [1/s]
+  double lambda = 60.0;         ///< servo gain [1/s] (half the error per 120 Hz period)
+  double pointing_gain = 60.0;  ///< gain toward the predicted position without an image [1/s]
   double lost_after = 0.1;      ///< no image point for this long: "ball lost" [s]
+  double period = 1.0 / 120.0;  ///< control period: a command holds this long [s]
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

@@ -15,6 +15,7 @@ std::string PanTiltServoConfig::validate() const {
   if (!(lambda > 0)) return "lambda must be positive [1/s]";
   if (!(pointing_gain > 0)) return "pointing_gain must be positive [1/s]";
   if (!(lost_after > 0)) return "lost_after must be positive [s]";
+  if (!(period > 0)) return "period must be positive [s]";
   return "";
 }
 
@@ -55,7 +56,8 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
   Impl& m = *impl_;
   ServoOutput out;
   out.at_joint_limit = head.atLimit(kPan) || head.atLimit(kTilt);
-  const double L = head.limits().latency;
+  // A command acts from t + latency for one period: aim for the middle of that interval.
+  const double L = head.limits().latency + 0.5 * m.cfg.period;
   const PanTiltKinematics& kin = head.kinematics();
   std::optional<Eigen::Vector3d> p_now, p_late, p_late2;
   if (predict) {

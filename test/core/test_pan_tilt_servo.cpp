@@ -1,0 +1,200 @@
+// Pan-tilt tracking in a simulated loop at 120 Hz: ViSP servo on the ball's image point with
+// feed-forward from the predicted trajectory keeps the ball within 10 px of the image centre up
+// to 10 m/s despite command latency; without the prediction it does not. Head dynamics
+// (latency, velocity and acceleration limits, joint limits), ball lost, bad commands.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "topspin/physics/propagator.h"
+#include "topspin/sim/brand_scene.h"
+#include "topspin/vision/pan_tilt_servo.h"
+
+using namespace topspin;
+using namespace topspin::vision;
+
+namespace {
+
+constexpr int kPreRoll = 15;
+constexpr int kSettle = 8;  // frames to pull in the prediction's error once the ball is seen
+
+struct LoopResult {
+  double max_error_px = 0.0;  // after acquisition
+  bool limit_reported = false, non_finite = false;
+  int lost_frames = 0, frames_over_10px = 0;
+  double final_error_px = 0.0;
+};
+
+/// Flies s0 for `frames` frames; the head at `kin`, starting 0.1 rad off, tracks it. The
+/// predictor starts from a noisy state (5 mm, 0.05 m/s). The first `kPreRoll` frames see no
+/// ball (not yet in view: the head points at the prediction), nor do frames in [drop_from,
+/// drop_to). The error counts from kSettle frames after the ball is seen (again) until
+/// shortly before the first event (bounce, net, hitting plane).
+LoopResult trackLoop(const physics::BallState& s0, const PanTiltKinematics& kin,
+                     const PanTiltLimits& lim, bool feed_forward, int frames,
+                     std::mt19937_64& rng, int drop_from = -1, int drop_to = -1,
+                     bool through_bounce = false) {
+  const physics::Propagator prop(physics::preset("topspin"));
+  std::normal_distribution<double> g(0, 1);
+  physics::BallState sp = s0;  // the predictor's (estimated) state
+  sp.p += 0.005 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+  sp.v += 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+  const LongLensIntrinsics K;
+  PanTiltServo servo(K, PanTiltServoConfig{});
+  // The head starts pointing 0.1 rad away from the ball.
+  PanTiltHead head(kin, lim, kin.aim(s0.p) + Eigen::Vector2d(0.1, -0.05));
+  BallPredictor predict;
+  if (feed_forward)
+    predict = [&](double t) -> std::optional<Eigen::Vector3d> {
+      return prop.statesAt(sp, {std::max(t, sp.t)})[0].p;
+    };
+  LoopResult res;
+  const double T = 1 / 120.0;
+  // The error counts until two frames before the first event (bounce, net, hitting plane):
+  // the feed-forward looks latency + T/2 ahead, and a predicted bounce a few ms off the true
+  // one turns the ball the wrong way for a frame or two (reported, not hidden: see
+  // BounceTransientIsBrief); the simulated ball also stops dead at the net.
+  physics::FlyOptions fo;
+  fo.record = false;
+  const physics::FlightResult flight = prop.fly(s0, fo);
+  const double t_bounce = flight.events.empty() ? 1e9 : flight.events.front().before.t;
+  for (int k = 0; k < frames; ++k) {
+    const double t = s0.t + k * T;
+    head.advanceTo(t);
+    const Eigen::Vector3d p = prop.statesAt(s0, {t})[0].p;
+    const Eigen::Vector3d pc = head.cameraPose().inverse() * p;
+    std::optional<Eigen::Vector2d> px;
+    if (pc.z() > 0) {
+      const Eigen::Vector2d uv = K.project(pc) + 0.3 * Eigen::Vector2d(g(rng), g(rng));
+      if (uv.x() >= 0 && uv.x() < K.width && uv.y() >= 0 && uv.y() < K.height &&
+          k >= kPreRoll && !(k >= drop_from && k < drop_to))
+        px = uv;
+    }
+    if (!px) ++res.lost_frames;
+    const ServoOutput out = servo.update(t, px, head, predict);
+    if (!out.qdot.allFinite()) res.non_finite = true;
+    if (out.at_joint_limit) res.limit_reported = true;
+    head.command(t, out.qdot);
+    const double err = pc.z() > 0 ? (K.project(pc) - K.centre()).norm() : 1e9;
+    if (k >= kPreRoll + kSettle) {
+      res.final_error_px = err;
+      if (err > 10.0) ++res.frames_over_10px;
+    }
+    if (k >= kPreRoll + kSettle && (through_bounce || t < t_bounce - 2 * T) && !(k >= drop_from && k < drop_to + kSettle)) res.max_error_px = std::max(res.max_error_px, err);
+  }
+  return res;
+}
+
+physics::BallState shot(double speed, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  physics::BallState s;
+  s.p = Eigen::Vector3d(1.3, 0.4 * U(rng), 0.3);
+  const Eigen::Vector3d target(-1.2, 0.5 * U(rng), 0.3);
+  s.v = (target - s.p).normalized() * speed + Eigen::Vector3d(0, 0, 1.0);
+  s.w = Eigen::Vector3d(U(rng), U(rng), U(rng)) * 100;
+  return s;
+}
+
+}  // namespace
+
+TEST(PanTiltServo, KeepsTheBallWithin10PxUpTo10MetresPerSecond) {
+  std::mt19937_64 rng(6);
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  for (double speed : {4.0, 7.0, 10.0}) {
+    for (int i = 0; i < 3; ++i) {
+      const physics::BallState s0 = shot(speed, rng);
+      for (size_t h = 0; h < heads.size(); ++h) {
+        const LoopResult r = trackLoop(s0, heads[h], PanTiltLimits{}, true, 45, rng);
+        EXPECT_FALSE(r.non_finite);
+        EXPECT_LE(r.max_error_px, 10.0) << "speed " << speed << " head " << h << " shot " << i;
+      }
+    }
+  }
+}
+
+TEST(PanTiltServo, BounceTransientIsBrief) {
+  // Through the bounce: the error may peak for a few frames, then settles again.
+  std::mt19937_64 rng(10);
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  const physics::BallState s0 = shot(7.0, rng);
+  const LoopResult r = trackLoop(s0, heads[0], PanTiltLimits{}, true, 60, rng, -1, -1, true);
+  std::printf("through the bounce: peak %.1f px, frames over 10 px %d, final %.1f px\n",
+              r.max_error_px, r.frames_over_10px, r.final_error_px);
+  EXPECT_LE(r.frames_over_10px, 4);
+  EXPECT_LE(r.final_error_px, 10.0);
+}
+
+TEST(PanTiltServo, FeedForwardIsWhatCancelsTheLatency) {
+  std::mt19937_64 rng(7);
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  const physics::BallState s0 = shot(10.0, rng);
+  std::mt19937_64 rng2 = rng;
+  const LoopResult with = trackLoop(s0, heads[0], PanTiltLimits{}, true, 40, rng);
+  const LoopResult without = trackLoop(s0, heads[0], PanTiltLimits{}, false, 40, rng2);
+  std::printf("max error: with feed-forward %.1f px, servo alone %.1f px\n", with.max_error_px,
+              without.max_error_px);
+  EXPECT_LE(with.max_error_px, 10.0);
+  EXPECT_GT(without.max_error_px, 2 * with.max_error_px);
+}
+
+TEST(PanTiltServo, BallLostThenRecovered) {
+  std::mt19937_64 rng(8);
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  const physics::BallState s0 = shot(8.0, rng);
+  // No image for frames 15-29: the head follows the prediction and finds the ball again.
+  const LoopResult r = trackLoop(s0, heads[1], PanTiltLimits{}, true, 45, rng, 15, 30);
+  EXPECT_GE(r.lost_frames, kPreRoll + 15);
+  EXPECT_LE(r.max_error_px, 10.0);
+  EXPECT_FALSE(r.non_finite);
+  // Lost with no prediction: hold, say so.
+  PanTiltServo servo(LongLensIntrinsics{}, PanTiltServoConfig{});
+  const PanTiltHead head(heads[0], PanTiltLimits{});
+  const ServoOutput out = servo.update(0.0, std::nullopt, head, BallPredictor{});
+  EXPECT_EQ(out.mode, TrackingMode::kLost);
+  EXPECT_EQ(out.qdot, Eigen::Vector2d::Zero());
+  EXPECT_NE(out.message, "");
+}
+
+TEST(PanTiltServo, HeadAtAJointLimit) {
+  std::mt19937_64 rng(9);
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  PanTiltLimits lim;
+  lim.pan_min = -0.15;
+  lim.pan_max = 0.15;  // the ball flies out of the head's reach
+  const physics::BallState s0 = shot(8.0, rng);
+  const LoopResult r = trackLoop(s0, heads[0], lim, true, 40, rng);
+  EXPECT_TRUE(r.limit_reported);
+  EXPECT_FALSE(r.non_finite);
+  EXPECT_GT(r.lost_frames, 0);
+}
+
+TEST(PanTiltHead, LatencyVelocityAccelerationAndJointLimits) {
+  const auto heads = sim::BrandSceneConfig::defaultHeads();
+  PanTiltLimits lim;
+  lim.latency = 0.01;
+  lim.velocity_max = 5.0;
+  lim.acceleration_max = 100.0;
+  PanTiltHead head(heads[0], lim);
+  ASSERT_TRUE(head.command(0.0, Eigen::Vector2d(50.0, -50.0)));
+  head.advanceTo(0.0099);
+  EXPECT_EQ(head.q(), Eigen::Vector2d::Zero()) << "moved before the latency";
+  head.advanceTo(0.03);  // 20 ms of motion: acceleration-limited to 2 rad/s
+  EXPECT_NEAR(head.qdot()(kPan), 2.0, 1e-6);
+  EXPECT_NEAR(head.qdot()(kTilt), -2.0, 1e-6);
+  head.advanceTo(0.2);
+  EXPECT_NEAR(head.qdot()(kPan), 5.0, 1e-9) << "velocity limit";
+  head.advanceTo(2.0);
+  EXPECT_NEAR(head.q()(kPan), lim.pan_max, 1e-12);
+  EXPECT_NEAR(head.q()(kTilt), lim.tilt_min, 1e-12);
+  EXPECT_TRUE(head.atLimit(kPan));
+  EXPECT_TRUE(head.atLimit(kTilt));
+  EXPECT_EQ(head.qdot(), Eigen::Vector2d::Zero());
+  const Eigen::Vector2d q = head.q();
+  EXPECT_FALSE(head.command(2.0, Eigen::Vector2d(std::nan(""), 0)));
+  head.advanceTo(2.5);
+  EXPECT_EQ(head.q(), q);
+  PanTiltLimits bad;
+  bad.velocity_max = -1;
+  EXPECT_NE(bad.validate(), "");
+}
