@@ -20,4 +20,11 @@
     <description>Scores predictions against the simulator's ground truth (bounce and hit point
       errors, latency) and writes the demo summary.</description>
   </class>
+  <class name="topspin/SpinEstimation" type="topspin::nodelets::SpinEstimation"
+         base_class_type="nodelet::Nodelet">
+    <description>Brand mode (001): pan-tilt images -> brand recognition, pose in ball
+      coordinates, camera fusion, RANSAC axis and rate; publishes brand (BrandObservation) and
+      spin (BallSpin, METHOD_BRAND, or the spin_prior trajectory estimate when the brand
+      cannot be read).</description>
+  </class>
 </library>

@@ -1,0 +1,14 @@
+# topspin/SpinEstimation (brand mode, 001 sections III-IV). Defaults; every key is checked
+# against the code by test/ros/test_spin_estimation_params.cpp.
+cameras: "pantilt_left,pantilt_right"  # pan-tilt camera namespaces: <name>/image_raw, <name>/camera_info
+frame: "table"            # frame of the ball state (input) and the spin (output)
+frame_tolerance: 0.002    # images this close in time are one frame [s]
+state_timeout: 0.1        # a ball state older than this is not used [s]
+prior_timeout: 0.5        # a trajectory spin (spin_prior) older than this is not used [s]
+ball_radius: 0.02         # ball radius r [m]
+threshold: 12.0           # smallest brand threshold T_r of 001 eq (5) [grey levels]
+relative_threshold: 0.3   # T_r(x, y) as a share of the background I_bk(x, y) [-]
+alpha: 0.5                # background update rate of 001 eq (6) at 120 fps [-]
+min_confidence: 0.55      # brand readings below this confidence are dropped [-]
+min_frames: 3             # brand frames before a spin is estimated [-]
+max_rate: 700.0           # largest spin rate searched (aliases beyond are ignored) [rad/s]

@@ -1,0 +1,29 @@
+/// @file Parameters of topspin/SpinEstimation (config/spin_estimation.yaml): the member
+/// initialisers are the defaults (the one place they live), declare() binds them with ranges.
+#pragma once
+
+#include <string>
+
+#include "topspin/ros/param_set.h"
+
+namespace topspin {
+namespace bridge {
+
+struct SpinEstimationParams {
+  std::string cameras = "pantilt_left,pantilt_right";  ///< pan-tilt camera namespaces, comma-separated
+  std::string frame = "table";        ///< frame of the ball state and of the published spin
+  double frame_tolerance = 0.002;     ///< images this close in time are one frame [s]
+  double state_timeout = 0.1;         ///< a ball state older than this is not used [s]
+  double prior_timeout = 0.5;         ///< a trajectory spin older than this is not used [s]
+  double ball_radius = 0.02;          ///< r [m]
+  double threshold = 12.0;            ///< smallest T_r of 001 eq (5) [grey levels]
+  double relative_threshold = 0.3;    ///< T_r(x, y) share of the background [-]
+  double alpha = 0.5;                 ///< background update rate of 001 eq (6) [-]
+  double min_confidence = 0.55;       ///< brand readings below this are dropped [-]
+  int min_frames = 3;                 ///< brand frames before a spin [-]
+  double max_rate = 700.0;            ///< largest spin rate searched [rad/s]
+};
+void declare(SpinEstimationParams* p, ParamSet* set);
+
+}  // namespace bridge
+}  // namespace topspin

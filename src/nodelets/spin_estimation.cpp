@@ -1,0 +1,285 @@
+/// @file topspin/SpinEstimation (brand mode): the pan-tilt cameras' images -> brand recognition,
+/// the brand's pose in ball coordinates (001 eq 7-16), fusion of the cameras by confidence, spin
+/// axis and rate (RANSAC plane, eq 17), re-estimated every frame, restarted after a bounce.
+/// Publishes `brand` (BrandObservation, per camera and frame) and `spin` (BallSpin, method
+/// BRAND with covariance; when the brand cannot be read it republishes the trajectory estimate
+/// from `spin_prior` as METHOD_TRAJECTORY, and publishes nothing when neither exists).
+/// All logic is in core (vision/brand_*.h); this file converts and routes.
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <cv_bridge/cv_bridge.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <topspin/BallSpin.h>
+#include <topspin/BallState.h>
+#include <topspin/BrandObservation.h>
+
+#include "topspin/ros/converters.h"
+#include "topspin/ros/spin_estimation_params.h"
+#include "topspin/vision/brand_pose.h"
+#include "topspin/vision/brand_recognition.h"
+#include "topspin/vision/brand_spin.h"
+
+namespace topspin {
+namespace nodelets {
+
+class SpinEstimation : public nodelet::Nodelet {
+ private:
+  struct CameraState {
+    std::string name;
+    ros::Subscriber image_sub, info_sub;
+    bool have_info = false;
+    vision::LongLensIntrinsics K;
+    std::unique_ptr<vision::BrandRecognizer> recognizer;
+  };
+  void onInit() override;
+  bool readParameters(std::string* error);
+  void onInfo(size_t cam, const sensor_msgs::CameraInfo::ConstPtr& msg);
+  void onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg);
+  void onState(const topspin::BallState::ConstPtr& msg);
+  void onPrior(const topspin::BallSpin::ConstPtr& msg);
+  void flushFrame();
+
+  bridge::SpinEstimationParams params_;
+  vision::BrandRecognitionConfig recog_cfg_;
+  vision::BrandSpinConfig spin_cfg_;
+  std::vector<CameraState> cams_;
+  std::unique_ptr<vision::BrandSpinEstimator> estimator_;
+  ros::Subscriber state_sub_, prior_sub_;
+  ros::Publisher brand_pub_, spin_pub_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  // The latest ball state and trajectory spin.
+  bool have_state_ = false;
+  physics::BallState state_;
+  bridge::StateInfo state_info_;
+  bool have_prior_ = false;
+  bridge::Spin prior_;
+  // The frame being collected across cameras.
+  double frame_t_ = -1.0;
+  std::vector<vision::BrandSample> frame_samples_;
+  std::vector<bool> frame_seen_;
+  int trajectory_id_ = -1, bounces_ = -1;
+};
+
+bool SpinEstimation::readParameters(std::string* error) {
+  bridge::ParamSet set;
+  bridge::declare(&params_, &set);
+  *error = set.read(getPrivateNodeHandle());
+  if (!error->empty()) return false;
+  std::stringstream ss(params_.cameras);
+  std::string name;
+  while (std::getline(ss, name, ','))
+    if (!name.empty()) cams_.emplace_back(), cams_.back().name = name;
+  if (cams_.empty()) {
+    *error = "parameter ~cameras: no camera named";
+    return false;
+  }
+  recog_cfg_.threshold = params_.threshold;
+  recog_cfg_.relative_threshold = params_.relative_threshold;
+  recog_cfg_.alpha = params_.alpha;
+  recog_cfg_.min_confidence = params_.min_confidence;
+  spin_cfg_.min_frames = params_.min_frames;
+  spin_cfg_.max_rate = params_.max_rate;
+  spin_cfg_.min_confidence = std::min(spin_cfg_.min_confidence, params_.min_confidence);
+  *error = recog_cfg_.validate();
+  if (error->empty()) *error = spin_cfg_.validate();
+  return error->empty();
+}
+
+void SpinEstimation::onInit() {
+  std::string error;
+  if (!readParameters(&error)) {
+    NODELET_FATAL("SpinEstimation: %s", error.c_str());
+    throw std::runtime_error(error);
+  }
+  ros::NodeHandle& nh = getNodeHandle();
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  estimator_ = std::make_unique<vision::BrandSpinEstimator>(spin_cfg_);
+  brand_pub_ = nh.advertise<topspin::BrandObservation>("brand", 50);
+  spin_pub_ = nh.advertise<topspin::BallSpin>("spin", 20);
+  frame_seen_.assign(cams_.size(), false);
+  for (size_t i = 0; i < cams_.size(); ++i) {
+    cams_[i].recognizer = std::make_unique<vision::BrandRecognizer>(recog_cfg_);
+    cams_[i].info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
+        cams_[i].name + "/camera_info", 2,
+        [this, i](const sensor_msgs::CameraInfo::ConstPtr& m) { onInfo(i, m); });
+    cams_[i].image_sub = nh.subscribe<sensor_msgs::Image>(
+        cams_[i].name + "/image_raw", 5,
+        [this, i](const sensor_msgs::Image::ConstPtr& m) { onImage(i, m); });
+  }
+  state_sub_ = nh.subscribe("state", 50, &SpinEstimation::onState, this);
+  prior_sub_ = nh.subscribe("spin_prior", 20, &SpinEstimation::onPrior, this);
+  NODELET_INFO("SpinEstimation: brand mode on %zu pan-tilt cameras", cams_.size());
+}
+
+void SpinEstimation::onInfo(size_t cam, const sensor_msgs::CameraInfo::ConstPtr& msg) {
+  vision::LongLensIntrinsics K;
+  K.fx = msg->K[0];
+  K.fy = msg->K[4];
+  K.cx = msg->K[2];
+  K.cy = msg->K[5];
+  K.width = static_cast<int>(msg->width);
+  K.height = static_cast<int>(msg->height);
+  const std::string err = K.validate();
+  if (!err.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: %s/camera_info dropped: %s",
+                          cams_[cam].name.c_str(), err.c_str());
+    return;
+  }
+  cams_[cam].K = K;
+  cams_[cam].have_info = true;
+}
+
+void SpinEstimation::onState(const topspin::BallState::ConstPtr& msg) {
+  physics::BallState s;
+  estimation::StateCovariance cov;
+  bridge::StateInfo info;
+  const std::string err = bridge::fromMsg(*msg, &s, &cov, &info);
+  if (!err.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: state dropped: %s", err.c_str());
+    return;
+  }
+  // Restart after a bounce or on a new flight: the spin changes (001 section VI).
+  if (info.trajectory_id != trajectory_id_ || info.bounces != bounces_) {
+    estimator_->restart();
+    for (auto& c : cams_) c.recognizer->reset();
+    trajectory_id_ = info.trajectory_id;
+    bounces_ = info.bounces;
+  }
+  state_ = s;
+  state_info_ = info;
+  have_state_ = true;
+}
+
+void SpinEstimation::onPrior(const topspin::BallSpin::ConstPtr& msg) {
+  bridge::Spin s;
+  const std::string err = bridge::fromMsg(*msg, &s);
+  if (!err.empty() || msg->method == topspin::BallSpin::METHOD_BRAND) {
+    if (!err.empty()) NODELET_WARN_THROTTLE(2.0, "SpinEstimation: spin_prior dropped: %s", err.c_str());
+    return;  // our own output is no prior
+  }
+  prior_ = s;
+  have_prior_ = true;
+}
+
+void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg) {
+  CameraState& c = cams_[cam];
+  const double t = bridge::toSec(msg->header.stamp);
+  if (!c.have_info) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no camera_info yet for %s", c.name.c_str());
+    return;
+  }
+  if (frame_t_ >= 0 && t < frame_t_ - params_.frame_tolerance) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: %s image stamp out of order, dropped", c.name.c_str());
+    return;
+  }
+  if (frame_t_ >= 0 && t > frame_t_ + params_.frame_tolerance) flushFrame();
+  if (frame_t_ < 0) frame_t_ = t;
+  frame_seen_[cam] = true;
+  cv_bridge::CvImageConstPtr img;
+  try {
+    img = cv_bridge::toCvShare(msg, "mono8");
+  } catch (const std::exception& e) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: %s image dropped: %s", c.name.c_str(), e.what());
+    return;
+  }
+  if (!have_state_ || std::abs(t - state_.t) > params_.state_timeout) {
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no recent ball state for the %s image", c.name.c_str());
+  } else {
+    Eigen::Isometry3d T_table_cam;
+    try {
+      T_table_cam = tf2::transformToEigen(
+          tf_buffer_->lookupTransform(params_.frame, msg->header.frame_id, msg->header.stamp));
+    } catch (const std::exception& e) {
+      NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no tf %s -> %s: %s", params_.frame.c_str(),
+                            msg->header.frame_id.c_str(), e.what());
+      T_table_cam.setIdentity();
+      frame_seen_[cam] = true;
+      img.reset();
+    }
+    if (img) {
+      // The ball where the state says, refined in the image (001: the position vision system).
+      const Eigen::Vector3d p = state_.p + state_.v * (t - state_.t);
+      const Eigen::Vector3d pc = T_table_cam.inverse() * p;
+      if (pc.z() > 3 * params_.ball_radius) {
+        const Eigen::Vector2d guess = c.K.project(pc);
+        const double r_px = c.K.fx * params_.ball_radius / pc.z();
+        vision::BallImage ball;
+        if (!vision::locateBall(img->image, {guess.x(), guess.y(), r_px}, 2.5 * r_px + 10, &ball)) {
+          c.recognizer->reset();
+        } else {
+          const vision::BrandDetection d = c.recognizer->process(img->image, ball);
+          const double D = (p - T_table_cam.translation()).norm();  // 001 eq (8)
+          const auto on = d.found ? vision::brandOnSphere(
+                                        c.K, vision::ballCentreInCamera(c.K, ball.u, ball.v, D),
+                                        d.u, d.v, params_.ball_radius)
+                                  : std::nullopt;
+          if (on) {
+            const Eigen::Vector3d dir = vision::brandInBallFrame(T_table_cam.linear(), on->p_c);
+            frame_samples_.push_back({dir, d.confidence});
+            topspin::BrandObservation o;
+            o.header = msg->header;
+            o.direction.x = dir.x();
+            o.direction.y = dir.y();
+            o.direction.z = dir.z();
+            o.direction_frame = params_.frame;
+            o.pixel_u = d.u;
+            o.pixel_v = d.v;
+            o.ball_u = ball.u;
+            o.ball_v = ball.v;
+            o.ball_radius_px = ball.radius;
+            o.confidence = d.confidence;
+            brand_pub_.publish(o);
+          }
+        }
+      }
+    }
+  }
+  if (std::all_of(frame_seen_.begin(), frame_seen_.end(), [](bool b) { return b; })) flushFrame();
+}
+
+void SpinEstimation::flushFrame() {
+  if (frame_t_ < 0) return;
+  const double t = frame_t_;
+  estimator_->addFrame(t, frame_samples_);
+  frame_samples_.clear();
+  frame_seen_.assign(cams_.size(), false);
+  frame_t_ = -1.0;
+  const bool prior_ok = have_prior_ && std::abs(t - prior_.t) < params_.prior_timeout &&
+                        prior_.trajectory_id == trajectory_id_;
+  const std::optional<Eigen::Vector3d> prior =
+      prior_ok ? std::optional<Eigen::Vector3d>(prior_.w) : std::nullopt;
+  const vision::BrandSpinEstimate est = estimator_->estimate(prior);
+  const vision::SpinChoice choice = vision::chooseSpin(est, prior, prior_ok ? prior_.cov : Eigen::Matrix3d::Identity());
+  if (choice.method == vision::SpinMethod::kNone) {
+    NODELET_DEBUG("SpinEstimation: no spin at %.4f (%s)", t, choice.note.c_str());
+    return;
+  }
+  bridge::Spin s;
+  s.t = t;
+  s.w = choice.w;
+  s.cov = choice.cov;
+  s.method = choice.method == vision::SpinMethod::kBrand ? topspin::BallSpin::METHOD_BRAND
+                                                         : topspin::BallSpin::METHOD_TRAJECTORY;
+  s.confidence = choice.method == vision::SpinMethod::kBrand ? est.confidence : prior_.confidence;
+  s.trajectory_id = trajectory_id_;
+  if (choice.method != vision::SpinMethod::kBrand)
+    NODELET_DEBUG("SpinEstimation: trajectory spin (%s)", choice.note.c_str());
+  spin_pub_.publish(bridge::toMsg(s, params_.frame));
+}
+
+}  // namespace nodelets
+}  // namespace topspin
+
+PLUGINLIB_EXPORT_CLASS(topspin::nodelets::SpinEstimation, nodelet::Nodelet)

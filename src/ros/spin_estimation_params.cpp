@@ -1,0 +1,22 @@
+#include "topspin/ros/spin_estimation_params.h"
+
+namespace topspin {
+namespace bridge {
+
+void declare(SpinEstimationParams* p, ParamSet* s) {
+  s->add("cameras", &p->cameras);
+  s->add("frame", &p->frame);
+  s->add("frame_tolerance", &p->frame_tolerance, 1e-5, 0.05, "s");
+  s->add("state_timeout", &p->state_timeout, 1e-3, 10.0, "s");
+  s->add("prior_timeout", &p->prior_timeout, 1e-3, 10.0, "s");
+  s->add("ball_radius", &p->ball_radius, 0.005, 0.1, "m");
+  s->add("threshold", &p->threshold, 0.5, 200.0, "grey levels");
+  s->add("relative_threshold", &p->relative_threshold, 0.0, 0.95, "-");
+  s->add("alpha", &p->alpha, 0.0, 1.0, "-");
+  s->add("min_confidence", &p->min_confidence, 0.0, 0.99, "-");
+  s->add("min_frames", &p->min_frames, 3, 1000);
+  s->add("max_rate", &p->max_rate, 10.0, 5000.0, "rad/s");
+}
+
+}  // namespace bridge
+}  // namespace topspin
