@@ -1,0 +1,165 @@
+// rostest node for topspin/SpinEstimation: renders two pan-tilt long-lens views of a spinning
+// ball (core renderer, 120 fps), publishes images, camera_info, tf, the ball state and a coarse
+// trajectory spin, and checks the nodelet's BrandObservation and BallSpin (METHOD_BRAND) against
+// the truth; then the brand vanishes (plain ball) and the nodelet must fall back to the
+// trajectory spin and say so in `method`.
+#include <gtest/gtest.h>
+
+#include <cv_bridge/cv_bridge.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <topspin/BallSpin.h>
+#include <topspin/BallState.h>
+#include <topspin/BrandObservation.h>
+
+#include "topspin/physics/propagator.h"
+#include "topspin/ros/converters.h"
+#include "topspin/sim/brand_scene.h"
+
+using namespace topspin;
+
+namespace {
+
+struct Rig {
+  ros::NodeHandle nh;
+  ros::Publisher info[2], image[2], state, prior;
+  tf2_ros::TransformBroadcaster tf;
+  std::vector<topspin::BallSpin> spins;
+  std::vector<topspin::BrandObservation> brands;
+  ros::Subscriber spin_sub, brand_sub;
+  const char* names[2] = {"pantilt_left", "pantilt_right"};
+  Rig() {
+    for (int i = 0; i < 2; ++i) {
+      info[i] = nh.advertise<sensor_msgs::CameraInfo>(std::string(names[i]) + "/camera_info", 5, true);
+      image[i] = nh.advertise<sensor_msgs::Image>(std::string(names[i]) + "/image_raw", 5);
+    }
+    state = nh.advertise<topspin::BallState>("state", 10);
+    prior = nh.advertise<topspin::BallSpin>("spin_prior", 10);
+    spin_sub = nh.subscribe<topspin::BallSpin>("spin", 50, [this](const topspin::BallSpin::ConstPtr& m) {
+      spins.push_back(*m);
+    });
+    brand_sub = nh.subscribe<topspin::BrandObservation>(
+        "brand", 50, [this](const topspin::BrandObservation::ConstPtr& m) { brands.push_back(*m); });
+  }
+  bool connected() const {
+    return image[0].getNumSubscribers() > 0 && image[1].getNumSubscribers() > 0 &&
+           state.getNumSubscribers() > 0 && prior.getNumSubscribers() > 0;
+  }
+};
+
+/// Films `frames` frames of the flight from s0; `printed` false renders a plain ball.
+void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int trajectory_id) {
+  const physics::Propagator prop(physics::preset("topspin"));
+  sim::BrandSceneConfig cfg;
+  cfg.render.brand.printed = printed;
+  std::mt19937_64 rng(3);
+  const double t0 = ros::Time::now().toSec();
+  Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  for (int i = 0; i < 2; ++i) {
+    sensor_msgs::CameraInfo ci;
+    ci.width = cfg.render.camera.width;
+    ci.height = cfg.render.camera.height;
+    ci.K = {cfg.render.camera.fx, 0, cfg.render.camera.cx, 0, cfg.render.camera.fy,
+            cfg.render.camera.cy, 0, 0, 1};
+    rig.info[i].publish(ci);
+  }
+  ros::Rate rate(60.0);  // half speed: the stamps carry the 120 fps time
+  for (int k = 0; k < frames; ++k) {
+    physics::BallState s = prop.statesAt(s0, {s0.t + k / 120.0})[0];
+    if (k > 0) q = sim::spinOrientation(q, s.w, 1 / 120.0);
+    const ros::Time stamp(t0 + k / 120.0);
+    s.t = stamp.toSec();
+    bridge::StateInfo info;
+    info.trajectory_id = trajectory_id;
+    rig.state.publish(bridge::toMsg(s, estimation::StateCovariance::Identity() * 1e-4, info));
+    bridge::Spin prior;
+    prior.t = s.t;
+    prior.w = s.w * 0.8;
+    prior.cov = Eigen::Matrix3d::Identity() * 100 * 100;
+    prior.method = topspin::BallSpin::METHOD_TRAJECTORY;
+    prior.confidence = 0.3;
+    prior.trajectory_id = trajectory_id;
+    rig.prior.publish(bridge::toMsg(prior));
+    for (int i = 0; i < 2; ++i) {
+      const vision::PanTiltKinematics& kin = cfg.heads[i];
+      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(s.p));
+      geometry_msgs::TransformStamped ts = tf2::eigenToTransform(T);
+      ts.header.stamp = stamp;
+      ts.header.frame_id = "table";
+      ts.child_frame_id = std::string(rig.names[i]) + "_optical";
+      rig.tf.sendTransform(ts);
+    }
+    ros::Duration(0.004).sleep();
+    for (int i = 0; i < 2; ++i) {
+      const vision::PanTiltKinematics& kin = cfg.heads[i];
+      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(s.p));
+      const cv::Mat img = sim::renderBrandView(cfg.render, T, {s.p, s.v, q, s.w}, &rng);
+      std_msgs::Header h;
+      h.stamp = stamp;
+      h.frame_id = std::string(rig.names[i]) + "_optical";
+      rig.image[i].publish(cv_bridge::CvImage(h, "mono8", img).toImageMsg());
+    }
+    ros::spinOnce();
+    rate.sleep();
+  }
+  for (int i = 0; i < 20; ++i) {
+    ros::spinOnce();
+    ros::Duration(0.05).sleep();
+  }
+}
+
+physics::BallState shot() {
+  physics::BallState s0;
+  s0.p = Eigen::Vector3d(1.2, 0.1, 0.3);
+  s0.v = Eigen::Vector3d(-7.0, 0.2, 1.0);
+  s0.w = Eigen::Vector3d(80, -220, 60);
+  return s0;
+}
+
+}  // namespace
+
+TEST(SpinEstimationNodelet, BrandSpinFromRenderedPanTiltViews) {
+  Rig rig;
+  for (int i = 0; i < 100 && !rig.connected(); ++i) ros::Duration(0.1).sleep();
+  ASSERT_TRUE(rig.connected()) << "SpinEstimation did not subscribe";
+  ros::Duration(0.5).sleep();  // tf listener warm-up
+  const physics::BallState s0 = shot();
+  film(rig, s0, 24, true, 1);
+  EXPECT_GT(rig.brands.size(), 5u) << "no BrandObservation";
+  for (const auto& b : rig.brands) {
+    EXPECT_NEAR(std::sqrt(b.direction.x * b.direction.x + b.direction.y * b.direction.y +
+                          b.direction.z * b.direction.z), 1.0, 1e-6);
+    EXPECT_GE(b.confidence, 0.0);
+    EXPECT_LE(b.confidence, 1.0);
+  }
+  int brand = 0;
+  const topspin::BallSpin* last = nullptr;
+  for (const auto& m : rig.spins)
+    if (m.method == topspin::BallSpin::METHOD_BRAND) ++brand, last = &m;
+  ASSERT_GT(brand, 0) << "no METHOD_BRAND spin from " << rig.brands.size() << " brand readings";
+  const Eigen::Vector3d w(last->spin.x, last->spin.y, last->spin.z);
+  EXPECT_LT(sim::rateErrorPct(w, s0.w), 5.0) << w.transpose();
+  EXPECT_LT(sim::axisErrorDeg(w, s0.w), 8.0) << w.transpose();
+}
+
+TEST(SpinEstimationNodelet, UnreadableBrandFallsBackToTheTrajectory) {
+  Rig rig;
+  for (int i = 0; i < 100 && !rig.connected(); ++i) ros::Duration(0.1).sleep();
+  ASSERT_TRUE(rig.connected());
+  ros::Duration(0.3).sleep();
+  film(rig, shot(), 12, false, 2);  // a plain ball: nothing to read
+  EXPECT_TRUE(rig.brands.empty());
+  ASSERT_FALSE(rig.spins.empty());
+  for (const auto& m : rig.spins) EXPECT_EQ(m.method, topspin::BallSpin::METHOD_TRAJECTORY);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_spin_estimation");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
