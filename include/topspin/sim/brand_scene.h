@@ -20,8 +20,8 @@ namespace sim {
 
 struct BrandSceneConfig {
   BrandRenderConfig render;
-  /// Head bases in the table frame; default: two heads beside the net, 1.8 m from the centre
-  /// line on either side, 0.45 m above the table, facing the table.
+  /// Head bases in the table frame; default: one head on each side of the table, raised and
+  /// diagonal, at (-1.3, -1.3, 1.0) and (1.3, 1.3, 1.0) m, facing the table centre.
   std::vector<vision::PanTiltKinematics> heads = defaultHeads();
   double rate_hz = 120.0;             ///< pan-tilt camera rate [Hz]
   double position_noise = 0.009;      ///< position vision error per axis [m] (001: < 0.9 cm)
