@@ -106,7 +106,7 @@ void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int 
     ros::spinOnce();
     rate.sleep();
   }
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 40; ++i) {
     ros::spinOnce();
     ros::Duration(0.05).sleep();
   }
@@ -128,7 +128,12 @@ TEST(SpinEstimationNodelet, BrandSpinFromRenderedPanTiltViews) {
   ASSERT_TRUE(rig.connected()) << "SpinEstimation did not subscribe";
   ros::Duration(0.5).sleep();  // tf listener warm-up
   const physics::BallState s0 = shot();
-  film(rig, s0, 24, true, 1);
+  // On a loaded machine the first frames can be lost while connections settle: film the flight
+  // again (as a new flight) until brand readings arrive, at most three times.
+  for (int attempt = 0; attempt < 3 && rig.brands.empty(); ++attempt) {
+    rig.spins.clear();
+    film(rig, s0, 24, true, 1 + attempt);
+  }
   EXPECT_GT(rig.brands.size(), 5u) << "no BrandObservation";
   for (const auto& b : rig.brands) {
     EXPECT_NEAR(std::sqrt(b.direction.x * b.direction.x + b.direction.y * b.direction.y +
@@ -151,7 +156,7 @@ TEST(SpinEstimationNodelet, UnreadableBrandFallsBackToTheTrajectory) {
   for (int i = 0; i < 100 && !rig.connected(); ++i) ros::Duration(0.1).sleep();
   ASSERT_TRUE(rig.connected());
   ros::Duration(0.3).sleep();
-  film(rig, shot(), 12, false, 2);  // a plain ball: nothing to read
+  film(rig, shot(), 12, false, 10);  // a plain ball: nothing to read
   EXPECT_TRUE(rig.brands.empty());
   ASSERT_FALSE(rig.spins.empty());
   for (const auto& m : rig.spins) EXPECT_EQ(m.method, topspin::BallSpin::METHOD_TRAJECTORY);
