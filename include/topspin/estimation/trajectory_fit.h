@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "topspin/estimation/estimate.h"
+#include "topspin/estimation/window_flow.h"
 #include "topspin/physics/model.h"
 
 namespace topspin {
@@ -36,7 +37,10 @@ class TrajectoryFitter {
   /// covariance (Gauss-Newton, scaled by the residual σ).
   TrajectoryEstimate fit(const Observations& obs);
   /// Forgets the warm start.
-  void reset() { has_prev_ = false; }
+  void reset() {
+    has_prev_ = false;
+    flow_ = WindowFlow();
+  }
   const TrajectoryFitConfig& config() const { return config_; }
   TrajectoryFitConfig& config() { return config_; }
 
@@ -46,6 +50,8 @@ class TrajectoryFitter {
   bool has_prev_ = false;
   double prev_t0_ = 0.0;
   Eigen::Matrix<double, 9, 1> prev_x0_ = Eigen::Matrix<double, 9, 1>::Zero();
+  WindowFlow flow_;             ///< the last window's flow, reused by the next frame
+  double flow_max_step_ = 0.0;  ///< the RK4 step flow_ was made with [s]
 };
 
 /// One-shot convenience: a fresh fitter on the observations.

@@ -7,60 +7,12 @@
 
 #include "topspin/estimation/flight_dynamics.h"
 #include "topspin/estimation/polynomial_fit.h"
+#include "topspin/estimation/window_flow.h"
 
 namespace topspin {
 namespace estimation {
 
 namespace {
-
-/// The modelled trajectory through the observation times and its Jacobians, computed once per
-/// parameter value and shared by every observation's residual block.
-class FlowCache {
- public:
-  FlowCache(const physics::Model& model, const Observations& obs, double max_step)
-      : model_(model), c_(dynamicsConstants(model.flight)), obs_(obs), max_step_(max_step),
-        p_(obs.size()), J_(obs.size()) {}
-
-  /// Evaluates the flow at (pv, w); the transition matrices only when `jacobians` (a trial
-  /// point that Ceres may reject needs the positions alone).
-  void ensure(const double* pv, const double* w, bool jacobians = true) {
-    State9 x;
-    x << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
-    if (valid_ && x == x0_ && (has_jacobians_ || !jacobians)) return;
-    x0_ = x;
-    valid_ = true;
-    has_jacobians_ = jacobians;
-    Matrix9 Phi = Matrix9::Identity();  // Φ(t_i, t_0)
-    for (size_t i = 0; i < obs_.size(); ++i) {
-      if (i > 0) {
-        Matrix9 F;
-        x = flowWithBounces(model_, c_, x, obs_.t[i] - obs_.t[i - 1], max_step_,
-                            jacobians ? &F : nullptr);
-        if (jacobians) Phi = F.lazyProduct(Phi).eval();
-      }
-      p_[i] = x.head<3>();
-      if (jacobians) J_[i] = Phi.topRows<3>();
-    }
-    x_last_ = x;
-    Phi_last_ = Phi;
-  }
-  const Eigen::Vector3d& position(size_t i) const { return p_[i]; }
-  const Eigen::Matrix<double, 3, 9>& jacobian(size_t i) const { return J_[i]; }
-  const State9& lastState() const { return x_last_; }
-  const Matrix9& lastPhi() const { return Phi_last_; }
-
- private:
-  const physics::Model& model_;
-  DynamicsConstants c_;
-  const Observations& obs_;
-  double max_step_;
-  bool valid_ = false;
-  bool has_jacobians_ = false;
-  State9 x0_, x_last_;
-  Matrix9 Phi_last_;
-  std::vector<Eigen::Vector3d> p_;
-  std::vector<Eigen::Matrix<double, 3, 9>> J_;
-};
 
 /// The whole window in one residual block (per-block overhead dominates Ceres on small
 /// problems): r_i = (p̂(t_i; x₀) - z_i) / σ for every observation (002 eq 14), each passed
@@ -69,8 +21,9 @@ class FlowCache {
 /// gradient of the robust cost, so Levenberg-Marquardt converges to the robust minimum.
 class WindowCost : public ceres::CostFunction {
  public:
-  WindowCost(FlowCache* cache, const Observations& obs, double sigma, double huber)
-      : cache_(cache), obs_(obs), inv_sigma_(1.0 / sigma), delta_(huber) {
+  WindowCost(const physics::Model& model, WindowFlow* cache, const Observations& obs,
+             double sigma, double huber)
+      : model_(model), cache_(cache), obs_(obs), inv_sigma_(1.0 / sigma), delta_(huber) {
     set_num_residuals(static_cast<int>(3 * obs.size()));
     mutable_parameter_block_sizes()->push_back(6);
     mutable_parameter_block_sizes()->push_back(3);
@@ -78,7 +31,12 @@ class WindowCost : public ceres::CostFunction {
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
     const bool jac = jacobians && (jacobians[0] || jacobians[1]);
-    cache_->ensure(params[0], params[1], jac);
+    State9 x;
+    x << params[0][0], params[0][1], params[0][2], params[0][3], params[0][4], params[0][5],
+        params[1][0], params[1][1], params[1][2];
+    // Jacobians at a trial point too: near the minimum (frame after frame) trial points are
+    // accepted, and Ceres then asks for the Jacobian at the same point.
+    cache_->ensure(model_, obs_.t, x, true);
     for (size_t i = 0; i < obs_.size(); ++i) {
       const Eigen::Vector3d r = (cache_->position(i) - obs_.p[i]) * inv_sigma_;
       const double s = r.squaredNorm();
@@ -109,7 +67,8 @@ class WindowCost : public ceres::CostFunction {
   }
 
  private:
-  FlowCache* cache_;
+  const physics::Model& model_;
+  WindowFlow* cache_;
   const Observations& obs_;
   double inv_sigma_, delta_;
 };
@@ -183,15 +142,6 @@ bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
   return true;
 }
 
-/// True when the modelled flight from x0 bounces within the window.
-bool cache_bounces(const physics::Model& model, const Observations& obs, const State9& x0,
-                   const TrajectoryFitConfig& config) {
-  int bounces = 0;
-  flowWithBounces(model, dynamicsConstants(model.flight), x0, obs.t.back() - obs.t.front(),
-                  config.max_step, nullptr, &bounces);
-  return bounces > 0;
-}
-
 struct Solved {
   bool usable = false;
   std::string message;
@@ -199,14 +149,15 @@ struct Solved {
 };
 
 /// One Levenberg-Marquardt solve of the window from *x0 (updated in place).
-Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
-                   bool has_bounce, State9* x0, FlowCache* cache, Eigen::Matrix3d* prior_info) {
+Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& config,
+                   const Observations& obs, bool has_bounce, State9* x0, WindowFlow* cache,
+                   Eigen::Matrix3d* prior_info) {
   double pv[6], w[3];
   for (int k = 0; k < 6; ++k) pv[k] = (*x0)[k];
   for (int k = 0; k < 3; ++k) w[k] = (*x0)[6 + k];
   ceres::Problem problem;
-  problem.AddResidualBlock(new WindowCost(cache, obs, config.noise_sigma, config.huber_sigmas),
-                           nullptr, pv, w);
+  problem.AddResidualBlock(
+      new WindowCost(model, cache, obs, config.noise_sigma, config.huber_sigmas), nullptr, pv, w);
   if (config.estimate_spin) {
     // The weakly seen component: along the horizontal velocity (002 eq 10 as a soft prior).
     Eigen::Vector3d u(x0->coeff(3), x0->coeff(4), 0.0);
@@ -239,7 +190,7 @@ Solved solveWindow(const TrajectoryFitConfig& config, const Observations& obs,
   out.message = summary.message;
   out.iterations = static_cast<int>(summary.iterations.size());
   *x0 << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
-  cache->ensure(pv, w);  // the cache may hold a rejected trial point
+  cache->ensure(model, obs.t, *x0, true);  // the cache may hold a rejected trial point
   return out;
 }
 
@@ -284,15 +235,20 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     // Continuation: the flight before the bounce first, so that the rebound (non-smooth in the
     // spin) starts from a spin the flight already determines.
     const Observations pre = obs.head(pre_bounce);
-    FlowCache pre_cache(model_, pre, config_.max_step);
+    WindowFlow pre_cache(model_, config_.max_step);
     Eigen::Matrix3d info;
-    const Solved s = solveWindow(config_, pre, false, &x0, &pre_cache, &info);
+    const Solved s = solveWindow(model_, config_, pre, false, &x0, &pre_cache, &info);
     iterations += s.iterations;
   }
-  FlowCache cache(model_, obs, config_.max_step);
+  // The window's flow is kept from the last frame: warm-started at the same x(t₀), the new
+  // frame's first evaluation integrates only the new interval.
+  if (cold || flow_max_step_ != config_.max_step) flow_ = WindowFlow(model_, config_.max_step);
+  flow_max_step_ = config_.max_step;
+  WindowFlow& cache = flow_;
   Eigen::Matrix3d prior_info = Eigen::Matrix3d::Zero();
-  const bool has_bounce = pre_bounce < obs.size() || cache_bounces(model_, obs, x0, config_);
-  const Solved solved = solveWindow(config_, obs, has_bounce, &x0, &cache, &prior_info);
+  cache.ensure(model_, obs.t, x0, true);
+  const bool has_bounce = pre_bounce < obs.size() || cache.bounces() > 0;
+  const Solved solved = solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info);
   iterations += solved.iterations;
   if (!solved.usable) {
     est.message = "the solver failed: " + solved.message;
