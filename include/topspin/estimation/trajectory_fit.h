@@ -24,7 +24,14 @@ struct TrajectoryFitConfig {
   /// Prior σ of the spin component along the velocity when the window has no bounce (the
   /// flight alone barely sees it) [rad/s].
   double spin_parallel_sigma = 30.0;
-  int max_iterations = 30;        ///< LM iterations per fit
+  int max_iterations = 30;        ///< LM iterations per cold-started fit
+  /// LM iterations of a fit warm-started from the previous frame's solution (0: max_iterations).
+  /// Near the minimum one Gauss-Newton step absorbs the new sample; when its cost decrease
+  /// still exceeds warm_tolerance, the fit goes on up to max_iterations.
+  int warm_iterations = 1;
+  /// Cost decrease (½ Σ |r|², r in units of σ) of the last warm step above which the fit goes
+  /// on [-]: below it the step moved the state by less than its uncertainty.
+  double warm_tolerance = 0.5;
   double max_step = 0.01;         ///< RK4 step [s]
   size_t max_window = 0;          ///< fit only the newest samples (0: all)
   bool warm_start = true;         ///< start from the previous fit when there is one

@@ -146,12 +146,14 @@ struct Solved {
   bool usable = false;
   std::string message;
   int iterations = 0;
+  /// Cost decrease of the last step when the iteration limit stopped the solver.
+  double last_decrease = 0.0;
 };
 
 /// One Levenberg-Marquardt solve of the window from *x0 (updated in place).
 Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& config,
                    const Observations& obs, bool has_bounce, State9* x0, WindowFlow* cache,
-                   Eigen::Matrix3d* prior_info) {
+                   Eigen::Matrix3d* prior_info, int max_iterations) {
   double pv[6], w[3];
   for (int k = 0; k < 6; ++k) pv[k] = (*x0)[k];
   for (int k = 0; k < 3; ++k) w[k] = (*x0)[6 + k];
@@ -175,7 +177,7 @@ Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& confi
   opt.minimizer_type = ceres::TRUST_REGION;
   opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   opt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  opt.max_num_iterations = config.max_iterations;
+  opt.max_num_iterations = max_iterations;
   opt.logging_type = ceres::SILENT;
   opt.minimizer_progress_to_stdout = false;
   opt.num_threads = 1;
@@ -187,6 +189,10 @@ Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& confi
   ceres::Solve(opt, &problem, &summary);
   Solved out;
   out.usable = summary.IsSolutionUsable();
+  if (summary.termination_type == ceres::NO_CONVERGENCE && !summary.iterations.empty()) {
+    const ceres::IterationSummary& last = summary.iterations.back();
+    out.last_decrease = last.cost_change;
+  }
   out.message = summary.message;
   out.iterations = static_cast<int>(summary.iterations.size());
   *x0 << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
@@ -237,7 +243,8 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     const Observations pre = obs.head(pre_bounce);
     WindowFlow pre_cache(model_, config_.max_step);
     Eigen::Matrix3d info;
-    const Solved s = solveWindow(model_, config_, pre, false, &x0, &pre_cache, &info);
+    const Solved s = solveWindow(model_, config_, pre, false, &x0, &pre_cache, &info,
+                                 config_.max_iterations);
     iterations += s.iterations;
   }
   // The window's flow is kept from the last frame: warm-started at the same x(t₀), the new
@@ -248,8 +255,17 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
   Eigen::Matrix3d prior_info = Eigen::Matrix3d::Zero();
   cache.ensure(model_, obs.t, x0, true);
   const bool has_bounce = pre_bounce < obs.size() || cache.bounces() > 0;
-  const Solved solved = solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info);
+  const int max_iterations =
+      !cold && config_.warm_iterations > 0 ? config_.warm_iterations : config_.max_iterations;
+  Solved solved =
+      solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info, max_iterations);
   iterations += solved.iterations;
+  if (solved.usable && max_iterations < config_.max_iterations &&
+      solved.last_decrease > config_.warm_tolerance) {
+    solved = solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info,
+                         config_.max_iterations);
+    iterations += solved.iterations;
+  }
   if (!solved.usable) {
     est.message = "the solver failed: " + solved.message;
     return est;
