@@ -194,6 +194,37 @@ TEST(TrajectoryFit, WarmStartNeedsFewerIterations) {
   EXPECT_LT((warm.state.p - cold.state.p).norm(), 1e-4);
 }
 
+// Frame after frame with one LM step per warm frame (the real-time mode, more steps when that
+// one was rejected or still lowered the cost much), the fit stays near the fully converged one
+// (a cold fit of the same samples) and ends on it, for random seeded spins and noise.
+TEST(TrajectoryFit, OneStepPerFrameTracksTheConvergedFit) {
+  const physics::Model model = physics::preset("topspin");
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int k = 0; k < 3; ++k) {
+    const physics::BallState s0 = shot(Eigen::Vector3d(50 * U(rng), -250 * U(rng), 80 * U(rng)));
+    const Sampled s = sample(model, s0, 150.0, 60, 0.002, rng());
+    TrajectoryFitter fitter(model);
+    ASSERT_EQ(fitter.config().warm_iterations, 1);
+    for (size_t n = 8; n <= s.obs.size(); ++n) {
+      const TrajectoryEstimate warm = fitter.fit(s.obs.head(n));
+      ASSERT_TRUE(warm.ok) << warm.message;
+      if (n % 13 != 0 && n != s.obs.size()) continue;
+      const TrajectoryEstimate cold = fitTrajectory(s.obs.head(n), model);
+      ASSERT_TRUE(cold.ok) << cold.message;
+      const physics::BallState& truth = s.truth[n - 1];
+      // Within a few mm of the converged fit's error while it catches up, equal at the end.
+      EXPECT_LT(warm.rms, 1.5 * cold.rms) << "shot " << k << " frame " << n;
+      EXPECT_LT((warm.state.p - truth.p).norm(), (cold.state.p - truth.p).norm() + 0.008)
+          << "shot " << k << " frame " << n;
+      if (n == s.obs.size()) {
+        EXPECT_LT((warm.state.p - cold.state.p).norm(), 1e-3) << "shot " << k;
+        EXPECT_LT((warm.state.v - cold.state.v).norm(), 0.03) << "shot " << k;
+      }
+    }
+  }
+}
+
 TEST(Estimators, RejectBadInput) {
   const physics::Model model = physics::preset("topspin");
   Observations o;

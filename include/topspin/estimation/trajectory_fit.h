@@ -26,8 +26,8 @@ struct TrajectoryFitConfig {
   double spin_parallel_sigma = 30.0;
   int max_iterations = 30;        ///< LM iterations per cold-started fit
   /// LM iterations of a fit warm-started from the previous frame's solution (0: max_iterations).
-  /// Near the minimum one Gauss-Newton step absorbs the new sample; when its cost decrease
-  /// still exceeds warm_tolerance, the fit goes on up to max_iterations.
+  /// Near the minimum one Gauss-Newton step absorbs the new sample; when that step was rejected
+  /// or its cost decrease still exceeds warm_tolerance, the fit goes on up to max_iterations.
   int warm_iterations = 1;
   /// Cost decrease (½ Σ |r|², r in units of σ) of the last warm step above which the fit goes
   /// on [-]: below it the step moved the state by less than its uncertainty.

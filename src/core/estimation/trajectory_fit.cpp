@@ -1,6 +1,7 @@
 #include "topspin/estimation/trajectory_fit.h"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -191,7 +192,9 @@ Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& confi
   out.usable = summary.IsSolutionUsable();
   if (summary.termination_type == ceres::NO_CONVERGENCE && !summary.iterations.empty()) {
     const ceres::IterationSummary& last = summary.iterations.back();
-    out.last_decrease = last.cost_change;
+    // A rejected step (the trust region shrank) has not absorbed the new sample either.
+    out.last_decrease =
+        last.step_is_successful ? last.cost_change : std::numeric_limits<double>::infinity();
   }
   out.message = summary.message;
   out.iterations = static_cast<int>(summary.iterations.size());
