@@ -38,13 +38,22 @@ const char* kUsage =
     "  --noise002 M     002 white noise sigma per axis [m] (default 0.002)\n"
     "  --shots001 N     001 trajectories (default 15; the paper used 15)\n"
     "  --shots000 N     000 trajectories (default 20)\n"
-    "  --noise001 M     001 3-D RMS localisation error [m] (default 0.009)\n"
+    "  --noise001 M     001 localisation error [m] (default 0.009, 001's \"< 0.9cm\")\n"
+    "  --noise001-reading rms|mean  M as the 3-D RMS error, sigma = M/sqrt(3) per axis\n"
+    "                   (default), or as the mean 3-D error, sigma = M/sqrt(8/pi)\n"
     "  --seed S         random seed (default 1)\n"
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n";
 
-double noise001 = 0.009;           // --noise001: 3-D RMS localisation error of 001 [m]
+double noise001 = 0.009;           // --noise001: localisation error of 001 [m]
+bool noise001_mean = false;        // --noise001-reading mean: noise001 is the mean 3-D error
+
+/// Per-axis σ of 001's localisation noise [m]: the 3-D RMS error is √3 σ, the mean 3-D error
+/// (Maxwell distribution) √(8/π) σ.
+double sigma001() {
+  return noise001 / (noise001_mean ? std::sqrt(8.0 / 3.14159265358979323846) : std::sqrt(3.0));
+}
 double g_spin_prior_sigma = 0.0;  // --spin-prior-sigma (0: the estimator's default)
 double g_ekf_accel_noise = 0.05;  // --ekf-accel-noise: the simulated flights have no process noise
 
@@ -208,7 +217,7 @@ Result001 protocol001(int shots, std::uint64_t seed) {
   sc.serve_fraction = 0.0;
   const auto initials = sim::generateShots(sc, model);
   std::mt19937_64 rng(seed + 7);
-  const double sigma = noise001 / std::sqrt(3.0);  // 0.9 cm RMS localisation error in 3-D
+  const double sigma = sigma001();
   Result001 r;
   for (size_t s = 0; s < initials.size(); ++s) {
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
@@ -313,6 +322,10 @@ int run(const std::vector<std::string>& argv) {
   g_spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   g_ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);
   noise001 = a.num("noise001", 0.009, 0.0, 0.1);
+  const std::string reading = a.str("noise001-reading", "rms");
+  if (reading != "rms" && reading != "mean")
+    throw UsageError("--noise001-reading must be rms or mean, not " + reading);
+  noise001_mean = reading == "mean";
   a.finish();
   const Result002 r2 = protocol002(cases, noise, seed);
   const Result001 r1 = protocol001(shots001, seed);
@@ -325,9 +338,10 @@ int run(const std::vector<std::string>& argv) {
   const char* p000[kMethods] = {"", "8.1/5.9/5.1", "", "", ""};
   std::printf("topspin bench accuracy (seed %llu): measured (paper)\n",
               static_cast<unsigned long long>(seed));
-  std::printf("002: %d cases, 150 fps, noise %.1f mm | 001: %d shots, 120 fps, 0.9 cm | 000: %d "
-              "shots, 25 points, 150 fps, 2 mm\n\n",
-              r2.cases, 1e3 * noise, r1.shots, r0.shots);
+  std::printf("002: %d cases, 150 fps, noise %.1f mm | 001: %d shots, 120 fps, %.1f mm as the %s "
+              "3-D error (sigma %.2f mm per axis) | 000: %d shots, 25 points, 150 fps, 2 mm\n\n",
+              r2.cases, 1e3 * noise, r1.shots, 1e3 * noise001, noise001_mean ? "mean" : "RMS",
+              1e3 * sigma001(), r0.shots);
   std::printf("%-14s | %-16s %-12s %-8s | %-22s %-22s | %-24s\n", "method", "002 success %",
               "first frame", "hit mm", "001 bounce x/y mm", "001 hit y/z mm",
               "000 MAE x/y/z mm");
