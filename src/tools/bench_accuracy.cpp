@@ -41,13 +41,17 @@ const char* kUsage =
     "  --noise001 M     001 localisation error [m] (default 0.009, 001's \"< 0.9cm\")\n"
     "  --noise001-reading rms|mean  M as the 3-D RMS error, sigma = M/sqrt(3) per axis\n"
     "                   (default), or as the mean 3-D error, sigma = M/sqrt(8/pi)\n"
+    "  --cut001 table|start  001's prediction frame: the last before the ball passes 1/4 of\n"
+    "                   the table's length from the opponent's end line (default), or before\n"
+    "                   it has flown 1/4 of the table's length from its first frame\n"
     "  --seed S         random seed (default 1)\n"
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n";
 
 double noise001 = 0.009;           // --noise001: localisation error of 001 [m]
-bool noise001_mean = false;        // --noise001-reading mean: noise001 is the mean 3-D error
+bool noise001_mean = false;
+bool cut001_from_start = false;    // --cut001 start: 1/4 table length flown from the first frame        // --noise001-reading mean: noise001 is the mean 3-D error
 
 /// Per-axis σ of 001's localisation noise [m]: the 3-D RMS error is √3 σ, the mean 3-D error
 /// (Maxwell distribution) √(8/π) σ.
@@ -224,8 +228,15 @@ Result001 protocol001(int shots, std::uint64_t seed) {
     if (!truth.has_bounce || !truth.has_hit) continue;
     ++r.shots;
     const Observations all = measureShot(truth, model, 120.0, sigma, rng, truth.hit.before.t);
-    size_t n = 0;  // frames before the ball has flown 1/4 of the table
-    while (n < all.size() && std::abs(all.p[n].x() - all.p[0].x()) < 2.74 / 4) ++n;
+    // Frames before the ball passes 1/4 of the table's length (001 section VI, Fig. 9): from the
+    // opponent's end line (default), or (--cut001 start) 1/4 length flown from the first frame.
+    const double quarter = 0.5 * model.table.halfLength();
+    size_t n = 0;
+    if (cut001_from_start) {
+      while (n < all.size() && std::abs(all.p[n].x() - all.p[0].x()) < quarter) ++n;
+    } else {
+      while (n < all.size() && all.p[n].x() > model.table.halfLength() - quarter) ++n;
+    }
     Online on(model, initials[s].w, sigma);
     for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
     for (int m = 0; m < kMethods; ++m) {
@@ -326,6 +337,10 @@ int run(const std::vector<std::string>& argv) {
   if (reading != "rms" && reading != "mean")
     throw UsageError("--noise001-reading must be rms or mean, not " + reading);
   noise001_mean = reading == "mean";
+  const std::string cut = a.str("cut001", "table");
+  if (cut != "table" && cut != "start")
+    throw UsageError("--cut001 must be table or start, not " + cut);
+  cut001_from_start = cut == "start";
   a.finish();
   const Result002 r2 = protocol002(cases, noise, seed);
   const Result001 r1 = protocol001(shots001, seed);
