@@ -3,8 +3,10 @@
 // ours (Ceres fit with spin from the trajectory) and the EKF with the true spin (001's
 // "observed spin" case).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -207,6 +209,9 @@ struct Result001 {
   int shots = 0;
   double bx[kMethods] = {}, by[kMethods] = {}, hy[kMethods] = {}, hz[kMethods] = {};
   int nb[kMethods] = {}, nh[kMethods] = {}, failed[kMethods] = {};
+  /// Per shot, per method: |Δx|, |Δy| at the bounce [m] (NaN: no bounce predicted), so every
+  /// method can be scored on the same shots.
+  std::vector<std::array<Eigen::Vector2d, kMethods>> bounce_err;
 };
 
 Result001 protocol001(int shots, std::uint64_t seed) {
@@ -239,7 +244,9 @@ Result001 protocol001(int shots, std::uint64_t seed) {
     }
     Online on(model, initials[s].w, sigma);
     for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
+    r.bounce_err.emplace_back();
     for (int m = 0; m < kMethods; ++m) {
+      r.bounce_err.back()[m].setConstant(std::numeric_limits<double>::quiet_NaN());
       const TrajectoryEstimate e =
           m == kNakashima ? estimation::nakashimaEstimate(on.obs, model) : on.estimate(m);
       if (!e.ok) {
@@ -248,6 +255,7 @@ Result001 protocol001(int shots, std::uint64_t seed) {
       }
       const auto pred = predictFrom(model, e.state);
       if (pred.has_bounce) {
+        r.bounce_err.back()[m] = (pred.bounce.p - truth.bounce.before.p).head<2>().cwiseAbs();
         r.bx[m] += std::abs(pred.bounce.p.x() - truth.bounce.before.p.x());
         r.by[m] += std::abs(pred.bounce.p.y() - truth.bounce.before.p.y());
         ++r.nb[m];
@@ -404,6 +412,25 @@ int run(const std::vector<std::string>& argv) {
                           0.010
                   ? "met"
                   : "NOT met");
+  {
+    // The same shots for every method: those where all of them predict a bounce.
+    Eigen::Vector2d sum[kMethods];
+    for (auto& v : sum) v.setZero();
+    int common = 0;
+    for (const auto& shot : r1.bounce_err) {
+      bool all = true;
+      for (int m = 0; m < kMethods; ++m) all = all && shot[m].allFinite();
+      if (!all) continue;
+      ++common;
+      for (int m = 0; m < kMethods; ++m) sum[m] += shot[m];
+    }
+    std::printf("001 bounce x/y mm on the %d of %d shots where every method predicts a bounce:",
+                common, r1.shots);
+    for (int m = 0; common > 0 && m < kMethods; ++m)
+      std::printf("  %s %s/%s", kMethodNames[m], mm(sum[m].x() / common).c_str(),
+                  mm(sum[m].y() / common).c_str());
+    std::printf("\n");
+  }
   for (int m = 0; m < kMethods; ++m)
     if (r1.failed[m] || r1.nb[m] < r1.shots)
       std::printf("note 001: %s: %d shots without an estimate, %d of %d with a predicted bounce\n",
