@@ -3,8 +3,10 @@
 // ours (Ceres fit with spin from the trajectory) and the EKF with the true spin (001's
 // "observed spin" case).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -38,13 +40,26 @@ const char* kUsage =
     "  --noise002 M     002 white noise sigma per axis [m] (default 0.002)\n"
     "  --shots001 N     001 trajectories (default 15; the paper used 15)\n"
     "  --shots000 N     000 trajectories (default 20)\n"
-    "  --noise001 M     001 3-D RMS localisation error [m] (default 0.009)\n"
+    "  --noise001 M     001 localisation error [m] (default 0.009, 001's \"< 0.9cm\")\n"
+    "  --noise001-reading rms|mean  M as the 3-D RMS error, sigma = M/sqrt(3) per axis\n"
+    "                   (default), or as the mean 3-D error, sigma = M/sqrt(8/pi)\n"
+    "  --cut001 table|start  001's prediction frame: the last before the ball passes 1/4 of\n"
+    "                   the table's length from the opponent's end line (default), or before\n"
+    "                   it has flown 1/4 of the table's length from its first frame\n"
     "  --seed S         random seed (default 1)\n"
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n";
 
-double noise001 = 0.009;           // --noise001: 3-D RMS localisation error of 001 [m]
+double noise001 = 0.009;           // --noise001: localisation error of 001 [m]
+bool noise001_mean = false;
+bool cut001_from_start = false;    // --cut001 start: 1/4 table length flown from the first frame        // --noise001-reading mean: noise001 is the mean 3-D error
+
+/// Per-axis σ of 001's localisation noise [m]: the 3-D RMS error is √3 σ, the mean 3-D error
+/// (Maxwell distribution) √(8/π) σ.
+double sigma001() {
+  return noise001 / (noise001_mean ? std::sqrt(8.0 / 3.14159265358979323846) : std::sqrt(3.0));
+}
 double g_spin_prior_sigma = 0.0;  // --spin-prior-sigma (0: the estimator's default)
 double g_ekf_accel_noise = 0.05;  // --ekf-accel-noise: the simulated flights have no process noise
 
@@ -194,6 +209,9 @@ struct Result001 {
   int shots = 0;
   double bx[kMethods] = {}, by[kMethods] = {}, hy[kMethods] = {}, hz[kMethods] = {};
   int nb[kMethods] = {}, nh[kMethods] = {}, failed[kMethods] = {};
+  /// Per shot, per method: |Δx|, |Δy| at the bounce [m] (NaN: no bounce predicted), so every
+  /// method can be scored on the same shots.
+  std::vector<std::array<Eigen::Vector2d, kMethods>> bounce_err;
 };
 
 Result001 protocol001(int shots, std::uint64_t seed) {
@@ -208,18 +226,27 @@ Result001 protocol001(int shots, std::uint64_t seed) {
   sc.serve_fraction = 0.0;
   const auto initials = sim::generateShots(sc, model);
   std::mt19937_64 rng(seed + 7);
-  const double sigma = noise001 / std::sqrt(3.0);  // 0.9 cm RMS localisation error in 3-D
+  const double sigma = sigma001();
   Result001 r;
   for (size_t s = 0; s < initials.size(); ++s) {
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
     if (!truth.has_bounce || !truth.has_hit) continue;
     ++r.shots;
     const Observations all = measureShot(truth, model, 120.0, sigma, rng, truth.hit.before.t);
-    size_t n = 0;  // frames before the ball has flown 1/4 of the table
-    while (n < all.size() && std::abs(all.p[n].x() - all.p[0].x()) < 2.74 / 4) ++n;
+    // Frames before the ball passes 1/4 of the table's length (001 section VI, Fig. 9): from the
+    // opponent's end line (default), or (--cut001 start) 1/4 length flown from the first frame.
+    const double quarter = 0.5 * model.table.halfLength();
+    size_t n = 0;
+    if (cut001_from_start) {
+      while (n < all.size() && std::abs(all.p[n].x() - all.p[0].x()) < quarter) ++n;
+    } else {
+      while (n < all.size() && all.p[n].x() > model.table.halfLength() - quarter) ++n;
+    }
     Online on(model, initials[s].w, sigma);
     for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
+    r.bounce_err.emplace_back();
     for (int m = 0; m < kMethods; ++m) {
+      r.bounce_err.back()[m].setConstant(std::numeric_limits<double>::quiet_NaN());
       const TrajectoryEstimate e =
           m == kNakashima ? estimation::nakashimaEstimate(on.obs, model) : on.estimate(m);
       if (!e.ok) {
@@ -228,6 +255,7 @@ Result001 protocol001(int shots, std::uint64_t seed) {
       }
       const auto pred = predictFrom(model, e.state);
       if (pred.has_bounce) {
+        r.bounce_err.back()[m] = (pred.bounce.p - truth.bounce.before.p).head<2>().cwiseAbs();
         r.bx[m] += std::abs(pred.bounce.p.x() - truth.bounce.before.p.x());
         r.by[m] += std::abs(pred.bounce.p.y() - truth.bounce.before.p.y());
         ++r.nb[m];
@@ -313,6 +341,14 @@ int run(const std::vector<std::string>& argv) {
   g_spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   g_ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);
   noise001 = a.num("noise001", 0.009, 0.0, 0.1);
+  const std::string reading = a.str("noise001-reading", "rms");
+  if (reading != "rms" && reading != "mean")
+    throw UsageError("--noise001-reading must be rms or mean, not " + reading);
+  noise001_mean = reading == "mean";
+  const std::string cut = a.str("cut001", "table");
+  if (cut != "table" && cut != "start")
+    throw UsageError("--cut001 must be table or start, not " + cut);
+  cut001_from_start = cut == "start";
   a.finish();
   const Result002 r2 = protocol002(cases, noise, seed);
   const Result001 r1 = protocol001(shots001, seed);
@@ -325,9 +361,10 @@ int run(const std::vector<std::string>& argv) {
   const char* p000[kMethods] = {"", "8.1/5.9/5.1", "", "", ""};
   std::printf("topspin bench accuracy (seed %llu): measured (paper)\n",
               static_cast<unsigned long long>(seed));
-  std::printf("002: %d cases, 150 fps, noise %.1f mm | 001: %d shots, 120 fps, 0.9 cm | 000: %d "
-              "shots, 25 points, 150 fps, 2 mm\n\n",
-              r2.cases, 1e3 * noise, r1.shots, r0.shots);
+  std::printf("002: %d cases, 150 fps, noise %.1f mm | 001: %d shots, 120 fps, %.1f mm as the %s "
+              "3-D error (sigma %.2f mm per axis) | 000: %d shots, 25 points, 150 fps, 2 mm\n\n",
+              r2.cases, 1e3 * noise, r1.shots, 1e3 * noise001, noise001_mean ? "mean" : "RMS",
+              1e3 * sigma001(), r0.shots);
   std::printf("%-14s | %-16s %-12s %-8s | %-22s %-22s | %-24s\n", "method", "002 success %",
               "first frame", "hit mm", "001 bounce x/y mm", "001 hit y/z mm",
               "000 MAE x/y/z mm");
@@ -375,6 +412,25 @@ int run(const std::vector<std::string>& argv) {
                           0.010
                   ? "met"
                   : "NOT met");
+  {
+    // The same shots for every method: those where all of them predict a bounce.
+    Eigen::Vector2d sum[kMethods];
+    for (auto& v : sum) v.setZero();
+    int common = 0;
+    for (const auto& shot : r1.bounce_err) {
+      bool all = true;
+      for (int m = 0; m < kMethods; ++m) all = all && shot[m].allFinite();
+      if (!all) continue;
+      ++common;
+      for (int m = 0; m < kMethods; ++m) sum[m] += shot[m];
+    }
+    std::printf("001 bounce x/y mm on the %d of %d shots where every method predicts a bounce:",
+                common, r1.shots);
+    for (int m = 0; common > 0 && m < kMethods; ++m)
+      std::printf("  %s %s/%s", kMethodNames[m], mm(sum[m].x() / common).c_str(),
+                  mm(sum[m].y() / common).c_str());
+    std::printf("\n");
+  }
   for (int m = 0; m < kMethods; ++m)
     if (r1.failed[m] || r1.nb[m] < r1.shots)
       std::printf("note 001: %s: %d shots without an estimate, %d of %d with a predicted bounce\n",

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "topspin/estimation/estimate.h"
+#include "topspin/estimation/window_flow.h"
 #include "topspin/physics/model.h"
 
 namespace topspin {
@@ -23,7 +24,14 @@ struct TrajectoryFitConfig {
   /// Prior σ of the spin component along the velocity when the window has no bounce (the
   /// flight alone barely sees it) [rad/s].
   double spin_parallel_sigma = 30.0;
-  int max_iterations = 30;        ///< LM iterations per fit
+  int max_iterations = 30;        ///< LM iterations per cold-started fit
+  /// LM iterations of a fit warm-started from the previous frame's solution (0: max_iterations).
+  /// Near the minimum one Gauss-Newton step absorbs the new sample; when that step was rejected
+  /// or its cost decrease still exceeds warm_tolerance, the fit goes on up to max_iterations.
+  int warm_iterations = 1;
+  /// Cost decrease (½ Σ |r|², r in units of σ) of the last warm step above which the fit goes
+  /// on [-]: below it the step moved the state by less than its uncertainty.
+  double warm_tolerance = 0.5;
   double max_step = 0.01;         ///< RK4 step [s]
   size_t max_window = 0;          ///< fit only the newest samples (0: all)
   bool warm_start = true;         ///< start from the previous fit when there is one
@@ -36,7 +44,10 @@ class TrajectoryFitter {
   /// covariance (Gauss-Newton, scaled by the residual σ).
   TrajectoryEstimate fit(const Observations& obs);
   /// Forgets the warm start.
-  void reset() { has_prev_ = false; }
+  void reset() {
+    has_prev_ = false;
+    flow_ = WindowFlow();
+  }
   const TrajectoryFitConfig& config() const { return config_; }
   TrajectoryFitConfig& config() { return config_; }
 
@@ -46,6 +57,8 @@ class TrajectoryFitter {
   bool has_prev_ = false;
   double prev_t0_ = 0.0;
   Eigen::Matrix<double, 9, 1> prev_x0_ = Eigen::Matrix<double, 9, 1>::Zero();
+  WindowFlow flow_;             ///< the last window's flow, reused by the next frame
+  double flow_max_step_ = 0.0;  ///< the RK4 step flow_ was made with [s]
 };
 
 /// One-shot convenience: a fresh fitter on the observations.
