@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Counts gtest/rostest JUnit results under a folder; prints failures and `N passed, N failed`.
 
 Exit status: 0 only when at least one test ran, none failed and --expect-rc is 0."""

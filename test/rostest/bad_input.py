@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: bad input to the TrajectoryPrediction nodelet. NaN fields, stamps out of
 order, a frame without tf, a bad covariance and a silent input topic each give a throttled
 warning naming the problem, publish nothing wrong, and the pipeline recovers when good input

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: the standalone node variants (each a nodelet::Loader of its nodelet) run the
 same pipeline: the simulator's observations give states, predictions with a bounce and a hit,
 and the latched rebound parameters."""

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: the demo scene through the nodelet pipeline for a few shots; the DemoScorer's
 summary must show every shot predicted and the errors within the stated bounds (bounce point
 median <= 15 mm, hit point median <= 30 mm, both 100 ms ahead of the event)."""

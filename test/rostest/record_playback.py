@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: rosbag record of the live pipeline, then rosbag play of the recorded
 observations into a second pipeline (namespace /replay): the replayed predictions equal the
 recorded ones, prediction by prediction (matched by the observation stamp)."""

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: starts rviz with rviz/topspin.rviz under Xvfb while the demo scene runs, takes
 a screenshot (imagemagick `import`) and checks that the predicted arc's colour (pure green,
 bridge::kArcColour) appears where the arc is: over the table (its dark-blue surface) and spread

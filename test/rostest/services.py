@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: /topspin/predict_trajectory and /topspin/compute_rebound, valid and invalid
 requests, on the running demo scene."""
 import math

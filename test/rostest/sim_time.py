@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest node: /use_sim_time. The test drives /clock from t = 5000 s; the BallSimulator's
 camera timer and stamps follow it, and the pipeline's states and predictions carry stamps in
 the simulated clock (not the wall clock)."""
