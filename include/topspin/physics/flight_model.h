@@ -2,6 +2,9 @@
 /// decay, wind and buoyancy. Every term switchable; presets in model.h.
 #pragma once
 
+#include <cmath>
+#include <string>
+
 #include <Eigen/Core>
 
 #include "topspin/physics/types.h"
@@ -43,7 +46,16 @@ struct AeroFactors {
 
 /// cos φ of 002 eq (5): angle between the spin's (y',z') projection and the topspin axis y'.
 /// Returns 1 (pure topspin convention) when the spin or horizontal velocity vanishes.
-double cosPhi(const Eigen::Vector3d& u, const Eigen::Vector3d& w);
+/// Sign: the paper's "topspin" axis is +y' (x' along the horizontal velocity). For a ball with
+/// velocity +x, ω = +y gives ω × v along -z, i.e. the diving (topspin) ball, so cos φ = +1.
+/// Inline: it sits in the integrator's inner loop.
+inline double cosPhi(const Eigen::Vector3d& u, const Eigen::Vector3d& w) {
+  // 002 eq (5): (u_x ω_y - u_y ω_x) / sqrt((u_x ω_y - u_y ω_x)^2 + (u_x^2 + u_y^2) ω_z^2)
+  const double num = u.x() * w.y() - u.y() * w.x();
+  const double den2 = num * num + (u.x() * u.x() + u.y() * u.y()) * w.z() * w.z();
+  if (den2 <= 1e-24) return 1.0;
+  return num / std::sqrt(den2);
+}
 
 /// Drag and lift factors for air-relative velocity u and spin w under params.
 AeroFactors aeroFactors(const FlightParams& params, const Eigen::Vector3d& u,

@@ -11,16 +11,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-double cosPhi(const Eigen::Vector3d& u, const Eigen::Vector3d& w) {
-  // 002 eq (5): cos φ = (u_x ω_y - u_y ω_x) / sqrt((u_x ω_y - u_y ω_x)^2 + (u_x^2 + u_y^2) ω_z^2)
-  // Sign: the paper's "topspin" axis is +y' (x' along the horizontal velocity). For a ball with
-  // velocity +x, ω = +y gives ω × v along -z, i.e. the diving (topspin) ball, so cos φ = +1.
-  const double num = u.x() * w.y() - u.y() * w.x();
-  const double den2 = num * num + (u.x() * u.x() + u.y() * u.y()) * w.z() * w.z();
-  if (den2 <= 1e-24) return 1.0;
-  return num / std::sqrt(den2);
-}
-
 AeroFactors aeroFactors(const FlightParams& params, const Eigen::Vector3d& u,
                         const Eigen::Vector3d& w) {
   AeroFactors f;

@@ -216,7 +216,8 @@ bool Propagator::advance(BallState* s, double h, const FlyOptions& options, int 
                (u3 - u2) * d1;
       };
       double ulo = lo / h, uhi = hi / h;
-      for (int it = 0; it < 40; ++it) {
+      // 14 halvings leave < 1e-4 of the step; Newton on the true sub-step finishes the job.
+      for (int it = 0; it < 14; ++it) {
         const double um = 0.5 * (ulo + uhi);
         (cubic(um) > 0.0 ? ulo : uhi) = um;
       }
