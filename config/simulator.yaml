@@ -20,3 +20,4 @@ gap_s: 0.4              # pause between shots (the filter restarts) [s]
 start_delay: 1.0        # wait this long before the first shot (subscribers connect) [s]
 publish_spin: false     # also publish the true spin on `spin` (METHOD_GIVEN); false = spin from the trajectory
 cameras_file: ""        # YAML of static camera frames (config/cameras.yaml) broadcast on tf2; "" = none
+render_images: false    # image mode: render and publish the stereo pair (Image + CameraInfo) instead of the observation; drives /clock (needs /use_sim_time)

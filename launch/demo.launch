@@ -1,7 +1,10 @@
 <?xml version="1.0"?>
 <!-- The simulated scene through the full pipeline: BallSimulator, TrajectoryPrediction,
      ReboundModel (and the DemoScorer when summary_json is given) in one nodelet manager.
-     rviz:=true to watch. shots:=0 flies forever. -->
+     rviz:=true to watch. shots:=0 flies forever.
+     render_images:=true: the image mode; the simulator renders the stereo pair of each frame,
+     topspin/StereoTriangulation (launch/stereo.launch, same manager) turns it into
+     /topspin/observation, and the run is on simulated time driven by the simulator. -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="shots" default="0"/>
@@ -21,12 +24,20 @@
   <arg name="summary_table" default=""/>
   <arg name="respawn" default="false"/>
   <arg name="use_rebound_parameters" default="true"/>
+  <arg name="render_images" default="false"/>
+
+  <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
   <include file="$(find topspin)/launch/pipeline.launch">
     <arg name="respawn" value="$(arg respawn)"/>
     <arg name="model" value="$(arg model)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
     <arg name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
+  </include>
+
+  <include if="$(arg render_images)" file="$(find topspin)/launch/stereo.launch">
+    <arg name="start_manager" value="false"/>
+    <arg name="respawn" value="$(arg respawn)"/>
   </include>
 
   <group ns="topspin">
@@ -44,6 +55,7 @@
       <param name="model" value="$(arg world)"/>
       <param name="start_delay" value="$(arg start_delay)"/>
       <param name="gap_s" value="$(arg gap_s)"/>
+      <param name="render_images" value="$(arg render_images)"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"

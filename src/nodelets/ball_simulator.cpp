@@ -2,7 +2,28 @@
 /// (sim::LiveScene) and publishes what the camera system would: BallObservation at the camera
 /// rate with noise, drops and outliers, the ground truth, and the static camera frames on tf2.
 /// Time is ros::Time, so it follows /use_sim_time (a /clock from rosbag or a simulator).
+/// Image mode (~render_images): each frame's stereo pair is rendered (sim::SceneRenderer, the
+/// exposure centred on the stamp) and published as Image + CameraInfo per position camera
+/// (<name>/image_raw, <name>/camera_info, what topspin/StereoTriangulation reads) instead of
+/// the observation. Rendering is slower than real time, so in image mode the simulator drives
+/// /clock itself (run with /use_sim_time): it advances the clock one frame at a time, after
+/// the pipeline has answered the frame (its prediction, or a 0.1 s wall timeout), and
+/// publishes the wall time from images published to prediction received on
+/// sim/pipeline_latency [s].
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <cv_bridge/cv_bridge.h>
+#include <image_transport/image_transport.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <std_msgs/Float64.h>
+#include <topspin/PredictedTrajectory.h>
 
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -16,14 +37,28 @@
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/stereo_params.h"
 #include "topspin/sim/live_scene.h"
+#include "topspin/sim/render.h"
+#include "topspin/vision/camera.h"
 
 namespace topspin {
 namespace nodelets {
 
 class BallSimulator : public nodelet::Nodelet {
+ public:
+  ~BallSimulator() override;
+
  private:
   void onInit() override;
+  /// Image mode: the renderer, publishers and the clock-driving thread.
+  void startImageMode();
+  void imageLoop();
+  /// Everything a frame publishes besides the measurement (truth, true state, spin,
+  /// finished); returns the frame.
+  sim::LiveFrame step(double t);
+  void publishImages(double t, const sim::LiveFrame& f);
+  void onPrediction(const topspin::PredictedTrajectory::ConstPtr& m);
   /// Reads and validates every parameter; false (with *error) on the first bad one.
   bool readParameters(std::string* error);
   void tick(const ros::TimerEvent&);
@@ -37,7 +72,32 @@ class BallSimulator : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
   bool finished_ = false;
   double first_tick_ = -1.0;  ///< time of the first tick [s]
+
+  // Image mode.
+  std::unique_ptr<sim::SceneRenderer> renderer_;
+  std::mt19937_64 render_rng_;
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  std::vector<image_transport::Publisher> image_pubs_;
+  std::vector<ros::Publisher> info_pubs_;
+  ros::Publisher clock_pub_, latency_pub_;
+  ros::Subscriber prediction_sub_;
+  std::thread loop_;
+  std::atomic<bool> stop_{false};
+  std::mutex wait_mutex_;
+  std::condition_variable predicted_;
+  std::int64_t last_predicted_us_ = -1;  ///< stamp of the last prediction received [us]
 };
+
+namespace {
+std::int64_t stampKey(double t) { return std::llround(t * 1e6); }
+constexpr double kFrameTimeout = 0.1;  ///< longest wall wait for the pipeline's answer [s]
+}  // namespace
+
+BallSimulator::~BallSimulator() {
+  stop_ = true;
+  predicted_.notify_all();
+  if (loop_.joinable()) loop_.join();
+}
 
 bool BallSimulator::readParameters(std::string* error) {
   bridge::ParamSet set;
@@ -109,10 +169,134 @@ void BallSimulator::onInit() {
     NODELET_FATAL("BallSimulator: %s", e.what());
     throw;
   }
+  if (params_.render_images) {
+    startImageMode();
+    return;
+  }
   timer_ = nh.createTimer(ros::Duration(1.0 / params_.rate_hz), &BallSimulator::tick, this);
   NODELET_INFO("BallSimulator: %s shots at %.0f Hz, noise %.1f mm, model %s",
                params_.shots > 0 ? std::to_string(params_.shots).c_str() : "endless",
                params_.rate_hz, 1e3 * params_.noise_sigma, model_.name.c_str());
+}
+
+void BallSimulator::startImageMode() {
+  const auto fail = [this](const std::string& e) {
+    NODELET_FATAL("BallSimulator: %s", e.c_str());
+    throw std::runtime_error(e);
+  };
+  if (params_.cameras_file.empty())
+    fail("parameter ~render_images needs ~cameras_file (config/cameras.yaml)");
+  if (!ros::Time::isSimTime())
+    fail("parameter ~render_images: set /use_sim_time true (the simulator drives /clock)");
+  vision::Rig rig;
+  try {
+    rig = vision::loadRig(params_.cameras_file);
+  } catch (const std::exception& e) {
+    fail(std::string("parameter ~cameras_file: ") + e.what());
+  }
+  if (rig.cameras.empty()) fail("parameter ~cameras_file: no position camera (calibration)");
+  sim::RenderConfig rc;
+  rc.ball_radius = model_.flight.ball.radius;
+  renderer_ = std::make_unique<sim::SceneRenderer>(rig.cameras, model_.table, rc);
+  render_rng_.seed(static_cast<std::uint64_t>(params_.seed) * 104729ULL + 3);
+  ros::NodeHandle& nh = getNodeHandle();
+  it_ = std::make_unique<image_transport::ImageTransport>(nh);
+  for (const vision::Camera& cam : rig.cameras) {
+    image_pubs_.push_back(it_->advertise(cam.name() + "/image_raw", 5));
+    info_pubs_.push_back(nh.advertise<sensor_msgs::CameraInfo>(cam.name() + "/camera_info", 5));
+  }
+  clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  latency_pub_ = nh.advertise<std_msgs::Float64>("sim/pipeline_latency", 500);
+  prediction_sub_ = nh.subscribe("prediction", 50, &BallSimulator::onPrediction, this,
+                                 ros::TransportHints().tcpNoDelay());
+  loop_ = std::thread(&BallSimulator::imageLoop, this);
+  NODELET_INFO("BallSimulator: image mode, %zu cameras, %s shots at %.0f Hz of simulated time, "
+               "model %s", rig.cameras.size(),
+               params_.shots > 0 ? std::to_string(params_.shots).c_str() : "endless",
+               params_.rate_hz, model_.name.c_str());
+}
+
+void BallSimulator::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
+  {
+    std::lock_guard<std::mutex> lock(wait_mutex_);
+    last_predicted_us_ = stampKey(m->header.stamp.toSec());
+  }
+  predicted_.notify_all();
+}
+
+void BallSimulator::imageLoop() {
+  // Wait (wall time) until the stereo nodelet subscribes to every camera.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
+  auto connected = [this] {
+    for (std::size_t i = 0; i < image_pubs_.size(); ++i)
+      if (image_pubs_[i].getNumSubscribers() == 0 || info_pubs_[i].getNumSubscribers() == 0)
+        return false;
+    return true;
+  };
+  while (!stop_ && ros::ok() && !connected() && ros::WallTime::now() < give_up)
+    ros::WallDuration(0.05).sleep();
+  if (!connected())
+    NODELET_WARN("BallSimulator: nobody subscribes to the camera images after 30 s; rendering "
+                 "anyway");
+  ros::WallDuration(0.5).sleep();  // the rest of the pipeline connects
+  const double t0 = 1.0;           // simulated clock at the first frame [s]
+  const double dt = 1.0 / params_.rate_hz;
+  for (long k = 0; !stop_ && ros::ok(); ++k) {
+    const double t = t0 + k * dt;
+    rosgraph_msgs::Clock c;
+    c.clock = bridge::toRosTime(t);
+    clock_pub_.publish(c);
+    if (finished_) {
+      // Keep time moving (timers of the other nodelets), without rendering.
+      ros::WallDuration(dt).sleep();
+      continue;
+    }
+    const sim::LiveFrame f = t < t0 + params_.start_delay ? sim::LiveFrame() : step(t);
+    if (f.dropped) continue;  // the camera frame is lost
+    {
+      std::lock_guard<std::mutex> lock(wait_mutex_);
+      last_predicted_us_ = -1;
+    }
+    publishImages(t, f);
+    const ros::WallTime published = ros::WallTime::now();
+    if (!f.in_shot) continue;  // no ball: nothing to wait for
+    std::unique_lock<std::mutex> lock(wait_mutex_);
+    const bool answered = predicted_.wait_for(
+        lock, std::chrono::duration<double>(kFrameTimeout),
+        [&] { return stop_ || last_predicted_us_ == stampKey(t); });
+    if (answered && !stop_) {
+      std_msgs::Float64 l;
+      l.data = (ros::WallTime::now() - published).toSec();
+      latency_pub_.publish(l);
+    }
+  }
+}
+
+void BallSimulator::publishImages(double t, const sim::LiveFrame& f) {
+  std::vector<std::vector<Eigen::Vector3d>> balls;
+  if (f.in_shot) {
+    // The ball centre across the exposure centred on the stamp (motion blur).
+    const sim::RenderConfig& rc = renderer_->config();
+    const int n = rc.exposure_samples;
+    std::vector<Eigen::Vector3d> path;
+    for (int i = 0; i < n; ++i) {
+      const double u = n == 1 ? 0.0 : static_cast<double>(i) / (n - 1) - 0.5;
+      path.push_back(scene_->stateAt(t + u * rc.exposure_s).p);
+    }
+    balls.push_back(path);
+  }
+  const std::vector<cv::Mat> images = renderer_->render(balls, render_rng_);
+  const ros::Time stamp = bridge::toRosTime(t);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const vision::Camera& cam = renderer_->cameras()[i];
+    std_msgs::Header h;
+    h.stamp = stamp;
+    h.frame_id = cam.frameId();
+    sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(bridge::toMsg(cam.info(), h.frame_id)));
+    info->header = h;
+    info_pubs_[i].publish(info);
+    image_pubs_[i].publish(cv_bridge::CvImage(h, "bgr8", images[i]).toImageMsg());
+  }
 }
 
 void BallSimulator::publishTruth() {
@@ -138,12 +322,7 @@ void BallSimulator::publishTruth() {
   truth_pub_.publish(m);
 }
 
-void BallSimulator::tick(const ros::TimerEvent&) {
-  const ros::Time now = ros::Time::now();
-  if (now.isZero()) return;  // sim time not started
-  const double t = now.toSec();
-  if (first_tick_ < 0.0) first_tick_ = t;
-  if (t < first_tick_ + params_.start_delay) return;
+sim::LiveFrame BallSimulator::step(double t) {
   const sim::LiveFrame f = scene_->frameAt(t);
   if (f.finished && !finished_) {
     finished_ = true;
@@ -152,7 +331,7 @@ void BallSimulator::tick(const ros::TimerEvent&) {
     finished_pub_.publish(n);
     NODELET_INFO("BallSimulator: all %d shots flown", n.data);
   }
-  if (!f.in_shot) return;
+  if (!f.in_shot) return f;
   if (f.new_shot) publishTruth();
   bridge::StateInfo info;
   info.trajectory_id = f.shot_index;
@@ -168,7 +347,17 @@ void BallSimulator::tick(const ros::TimerEvent&) {
     s.trajectory_id = f.shot_index;
     spin_pub_.publish(bridge::toMsg(s, params_.frame));
   }
-  if (f.dropped) return;
+  return f;
+}
+
+void BallSimulator::tick(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (now.isZero()) return;  // sim time not started
+  const double t = now.toSec();
+  if (first_tick_ < 0.0) first_tick_ = t;
+  if (t < first_tick_ + params_.start_delay) return;
+  const sim::LiveFrame f = step(t);
+  if (!f.in_shot || f.dropped) return;
   bridge::Observation o;
   o.t = t;
   o.p = f.measured;

@@ -2,6 +2,8 @@
 /// nodelet manager (sim::PredictionScorer), so the latency observation -> prediction is measured
 /// without an extra process hop. When the simulator reports it has finished (sim/finished), it
 /// writes ~summary_json and ~summary_table (the demo's output) and logs the table.
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -9,7 +11,11 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
+#include <std_msgs/Float64.h>
 #include <std_msgs/Int32.h>
+
+#include <topspin/BallObservation.h>
+#include <topspin/BallState.h>
 
 #include <topspin/PredictedTrajectory.h>
 #include <topspin/ReboundParameters.h>
@@ -22,6 +28,12 @@
 namespace topspin {
 namespace nodelets {
 
+namespace {
+/// A stamp rounded to the microsecond [us]: the stereo nodelet passes stamps through double
+/// seconds, so equal frames may differ by a nanosecond.
+std::int64_t stampKey(const ros::Time& t) { return std::llround(t.toSec() * 1e6); }
+}  // namespace
+
 class DemoScorer : public nodelet::Nodelet {
  private:
   void onInit() override;
@@ -29,6 +41,9 @@ class DemoScorer : public nodelet::Nodelet {
   void onPrediction(const topspin::PredictedTrajectory::ConstPtr& msg);
   void onFinished(const std_msgs::Int32::ConstPtr& msg);
   void onRebound(const topspin::ReboundParameters::ConstPtr& msg);
+  void onObservation(const topspin::BallObservation::ConstPtr& msg);
+  void onTrueState(const topspin::BallState::ConstPtr& msg);
+  void onLatency(const std_msgs::Float64::ConstPtr& msg);
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
@@ -39,6 +54,7 @@ class DemoScorer : public nodelet::Nodelet {
   bool finishing_ = false, written_ = false;
   ros::WallTime finish_at_;
   ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
+  ros::Subscriber obs_sub_, true_state_sub_, latency_sub_;
   ros::WallTimer timer_;
 };
 
@@ -67,6 +83,10 @@ void DemoScorer::onInit() {
                            ros::TransportHints().tcpNoDelay());
   finished_sub_ = nh.subscribe("sim/finished", 1, &DemoScorer::onFinished, this);
   rebound_sub_ = nh.subscribe("rebound/parameters", 1, &DemoScorer::onRebound, this);
+  // Triangulation RMSE: stereo observations against the simulator's truth at the same stamp.
+  obs_sub_ = nh.subscribe("observation", 500, &DemoScorer::onObservation, this);
+  true_state_sub_ = nh.subscribe("sim/true_state", 500, &DemoScorer::onTrueState, this);
+  latency_sub_ = nh.subscribe("sim/pipeline_latency", 500, &DemoScorer::onLatency, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 
@@ -103,6 +123,24 @@ void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
 void DemoScorer::onRebound(const topspin::ReboundParameters::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (m->learnt) scorer_->setRebound(m->model, m->restitution, m->friction, m->samples);
+}
+
+void DemoScorer::onObservation(const topspin::BallObservation::ConstPtr& m) {
+  if (m->source != "stereo") return;  // simulated measurements are not triangulated
+  std::lock_guard<std::mutex> lock(mutex_);
+  scorer_->addObservation(stampKey(m->header.stamp),
+                          Eigen::Vector3d(m->position.x, m->position.y, m->position.z));
+}
+
+void DemoScorer::onTrueState(const topspin::BallState::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  scorer_->addTruePosition(stampKey(m->header.stamp),
+                           Eigen::Vector3d(m->position.x, m->position.y, m->position.z));
+}
+
+void DemoScorer::onLatency(const std_msgs::Float64::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  scorer_->addPipelineLatency(m->data);
 }
 
 void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {

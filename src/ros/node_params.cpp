@@ -25,6 +25,7 @@ void declare(SimulatorParams* p, ParamSet* s) {
   s->add("publish_spin", &p->publish_spin);
   // May be empty (no camera frames); a non-empty path is checked when it is opened.
   s->add("cameras_file", &p->cameras_file, {}, true);
+  s->add("render_images", &p->render_images);
 }
 
 void declare(PredictionParams* p, ParamSet* s) {

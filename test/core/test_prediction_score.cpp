@@ -1,5 +1,7 @@
 // The demo's scoring: decision-time attribution, errors, quantiles and the contract JSON keys.
 #include <gtest/gtest.h>
+#include <cmath>
+#include <random>
 
 #include "topspin/sim/prediction_score.h"
 
@@ -82,4 +84,54 @@ TEST(PredictionScore, UnpredictedShotsAreCountedAndNull) {
   EXPECT_EQ(s.shots, 1);
   EXPECT_EQ(s.shots_tracked, 0);
   EXPECT_NE(s.toJson().find("\"bounce_error_median_m\": null"), std::string::npos);
+}
+
+TEST(PredictionScore, TriangulationRmsePairsObservationsWithTruthByStamp) {
+  // Errors of random size (seeded) at random stamps, truth and observation in either order;
+  // unmatched stamps must not count.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0.0005, 0.004);
+  sim::PredictionScorer scorer;
+  double sq = 0.0;
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    const std::int64_t ns = 1000000000LL + k * 6666667LL;
+    const Eigen::Vector3d truth(-0.5 + 0.01 * k, 0.1, 0.3);
+    const Eigen::Vector3d dir = Eigen::Vector3d::Random().normalized();
+    const double e = U(rng);
+    sq += e * e;
+    if (k % 2) {
+      scorer.addTruePosition(ns, truth);
+      scorer.addObservation(ns, truth + e * dir);
+    } else {
+      scorer.addObservation(ns, truth + e * dir);
+      scorer.addTruePosition(ns, truth);
+    }
+    scorer.addTruePosition(ns + 1, truth + Eigen::Vector3d(1, 1, 1));  // no observation
+  }
+  scorer.addObservation(5, Eigen::Vector3d(9, 9, 9));  // no truth
+  const sim::ScoreSummary s = scorer.summary();
+  ASSERT_EQ(s.triangulation_errors.size(), static_cast<std::size_t>(n));
+  EXPECT_NEAR(s.triangulationRmse(), std::sqrt(sq / n), 1e-12);
+  EXPECT_NE(s.toJson().find("\"triangulation_rmse_m\": 0.00"), std::string::npos) << s.toJson();
+  EXPECT_NE(s.table().find("triangulation error"), std::string::npos);
+}
+
+TEST(PredictionScore, PipelineLatenciesReplaceStampLatencies) {
+  sim::PredictionScorer scorer;
+  sim::TruthRecord t;
+  t.t_launch = 1.0;
+  t.t_end = 2.0;
+  scorer.addTruth(t);
+  sim::ScoredPrediction p;
+  p.t_start = 1.5;
+  p.t_received = 1.5;  // simulated time: no latency visible
+  scorer.addPrediction(p);
+  EXPECT_FALSE(scorer.summary().latency_from_images);
+  scorer.addPipelineLatency(0.003);
+  scorer.addPipelineLatency(0.001);
+  const sim::ScoreSummary s = scorer.summary();
+  EXPECT_TRUE(s.latency_from_images);
+  EXPECT_DOUBLE_EQ(sim::quantile(s.latencies, 0.5), 0.002);
+  EXPECT_NE(s.table().find("images -> prediction"), std::string::npos);
 }

@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """rostest node: the demo scene through the nodelet pipeline for a few shots; the DemoScorer's
 summary must show every shot predicted and the errors within the stated bounds (bounce point
-median <= 15 mm, hit point median <= 30 mm, both 100 ms ahead of the event)."""
+median <= 15 mm, hit point median <= 30 mm, both 100 ms ahead of the event). With
+~max_triangulation_rmse (the image mode, demo_images.test) the observations are triangulated
+from rendered images and their RMSE against the truth must be within it; without it the
+observations are simulated and triangulation_rmse_m must be null."""
 import json
 import os
 import sys
@@ -31,7 +34,14 @@ class PipelineEndToEnd(unittest.TestCase):
         self.assertLessEqual(s["bounce_error_median_m"], rospy.get_param("~max_bounce_median"))
         self.assertLessEqual(s["hit_error_median_m"], rospy.get_param("~max_hit_median"))
         self.assertIsNotNone(s["latency_p99_s"])
-        self.assertIsNone(s["triangulation_rmse_m"])
+        max_rmse = rospy.get_param("~max_triangulation_rmse", None)
+        if max_rmse is None:
+            self.assertIsNone(s["triangulation_rmse_m"])
+        else:
+            self.assertIsNotNone(s["triangulation_rmse_m"], "no triangulated observation scored")
+            self.assertLessEqual(s["triangulation_rmse_m"], max_rmse)
+            # Nearly every in-flight frame is triangulated and scored against the truth.
+            self.assertGreater(s["triangulated_observations"], 60 * shots)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,10 @@ struct SimulatorParams {
   double start_delay = 1.0;       ///< wait before the first shot [s]
   bool publish_spin = false;      ///< also publish the true spin on `spin` (METHOD_GIVEN)
   std::string cameras_file = "";  ///< config/cameras.yaml: static camera frames for tf2
+  /// Image mode: render the stereo pair of each frame (sim::SceneRenderer) and publish
+  /// Image + CameraInfo per position camera instead of the observation; the simulator then
+  /// drives /clock (run with /use_sim_time) and advances it frame by frame.
+  bool render_images = false;
 };
 void declare(SimulatorParams* p, ParamSet* set);
 

@@ -39,6 +39,9 @@ class LiveScene {
   /// End time of the current shot (last instant it is observed) [s].
   double shotEnd() const { return end_; }
   int shotsStarted() const { return index_ + 1; }
+  /// True state of the current shot at absolute time t [s] (clamped to its flight) [SI];
+  /// for the exposure path of a rendered frame. Only after a frame reported in_shot.
+  physics::BallState stateAt(double t) const { return trueStateAt(t); }
 
  private:
   void startShot(double start);

@@ -3,6 +3,8 @@
 /// prediction latency; the demo's summary table and JSON (DESIGN.md section 6, contract keys).
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,7 +51,13 @@ struct ScoreSummary {
   int predictions = 0;
   std::vector<double> bounce_errors, hit_errors;  ///< [m]
   std::vector<double> latencies;                  ///< [s]
+  bool latency_from_images = false;  ///< latencies are images published -> prediction (wall)
   std::vector<double> spin_rate_pct, spin_axis_deg;
+  /// Triangulated observation minus the simulator's true centre at the same stamp [m]
+  /// (3-D distance); empty when no triangulated observation was scored (default mode).
+  std::vector<double> triangulation_errors;
+  /// Root mean square of triangulation_errors [m]; NaN when empty.
+  double triangulationRmse() const;
   ScoringConfig config;
   /// Latest learnt rebound coefficients (ReboundModel), when any were received.
   bool has_rebound = false;
@@ -71,6 +79,15 @@ class PredictionScorer {
   void addTruth(const TruthRecord& truth);
   /// Attributed to the shot whose [t_launch, t_end] holds t_start; others are ignored (false).
   bool addPrediction(const ScoredPrediction& p);
+  /// Image mode: the pipeline's per-frame processing time measured in wall time (images
+  /// published -> prediction received) [s]. When any is given these are the summary's
+  /// latencies (under simulated time, receive stamp - observation stamp means nothing).
+  void addPipelineLatency(double seconds);
+  /// The true ball centre at a frame and a triangulated observation [m], each keyed by its
+  /// stamp as an integer (the caller's unit, e.g. [us]); each pair with equal keys gives one
+  /// triangulation error, in either order.
+  void addTruePosition(std::int64_t stamp_key, const Eigen::Vector3d& p);
+  void addObservation(std::int64_t stamp_key, const Eigen::Vector3d& p);
   /// Records the latest rebound coefficients learnt online.
   void setRebound(const std::string& model, double restitution, double friction, int samples);
   ScoreSummary summary() const;
@@ -85,7 +102,9 @@ class PredictionScorer {
   };
   ScoringConfig config_;
   std::vector<Shot> shots_;
-  std::vector<double> latencies_;
+  std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_;
+  /// Unmatched true positions and observations by stamp key (bounded, oldest dropped).
+  std::map<std::int64_t, Eigen::Vector3d> true_p_, observed_p_;
   int predictions_ = 0;
 };
 

@@ -47,6 +47,47 @@ bool PredictionScorer::addPrediction(const ScoredPrediction& p) {
   return false;
 }
 
+void PredictionScorer::addPipelineLatency(double seconds) {
+  pipeline_latencies_.push_back(seconds);
+}
+
+namespace {
+constexpr std::size_t kMaxUnmatched = 2000;
+/// Pairs `p` at `stamp` with an entry of `other` (consumed), else keeps it in `mine`.
+bool match(std::int64_t stamp, const Eigen::Vector3d& p,
+           std::map<std::int64_t, Eigen::Vector3d>* mine,
+           std::map<std::int64_t, Eigen::Vector3d>* other, Eigen::Vector3d* partner) {
+  const auto it = other->find(stamp);
+  if (it != other->end()) {
+    *partner = it->second;
+    other->erase(it);
+    return true;
+  }
+  (*mine)[stamp] = p;
+  while (mine->size() > kMaxUnmatched) mine->erase(mine->begin());
+  return false;
+}
+}  // namespace
+
+void PredictionScorer::addTruePosition(std::int64_t stamp_key, const Eigen::Vector3d& p) {
+  Eigen::Vector3d obs;
+  if (match(stamp_key, p, &true_p_, &observed_p_, &obs))
+    triangulation_errors_.push_back((obs - p).norm());
+}
+
+void PredictionScorer::addObservation(std::int64_t stamp_key, const Eigen::Vector3d& p) {
+  Eigen::Vector3d truth;
+  if (match(stamp_key, p, &observed_p_, &true_p_, &truth))
+    triangulation_errors_.push_back((p - truth).norm());
+}
+
+double ScoreSummary::triangulationRmse() const {
+  if (triangulation_errors.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double sq = 0.0;
+  for (double e : triangulation_errors) sq += e * e;
+  return std::sqrt(sq / triangulation_errors.size());
+}
+
 void PredictionScorer::setRebound(const std::string& model, double restitution,
                                   double friction, int samples) {
   rebound_.has_rebound = true;
@@ -66,7 +107,9 @@ ScoreSummary PredictionScorer::summary() const {
   out.config = config_;
   out.shots = static_cast<int>(shots_.size());
   out.predictions = predictions_;
-  out.latencies = latencies_;
+  out.latencies = pipeline_latencies_.empty() ? latencies_ : pipeline_latencies_;
+  out.latency_from_images = !pipeline_latencies_.empty();
+  out.triangulation_errors = triangulation_errors_;
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   for (const Shot& s : shots_) {
     if (s.predictions > 0) ++out.shots_predicted;
@@ -102,7 +145,8 @@ std::string ScoreSummary::toJson() const {
   std::ostringstream os;
   os << "{\n"
      << "  \"shots\": " << shots << ",\n"
-     << "  \"triangulation_rmse_m\": null,\n"
+     << "  \"triangulation_rmse_m\": " << num(triangulationRmse()) << ",\n"
+     << "  \"triangulated_observations\": " << triangulation_errors.size() << ",\n"
      << "  \"bounce_error_median_m\": " << num(quantile(bounce_errors, 0.5)) << ",\n"
      << "  \"bounce_error_p90_m\": " << num(quantile(bounce_errors, 0.9)) << ",\n"
      << "  \"hit_error_median_m\": " << num(quantile(hit_errors, 0.5)) << ",\n"
@@ -161,12 +205,25 @@ std::string ScoreSummary::table() const {
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "spin axis error (spin >= 50 rad/s) [deg]",
                 one(quantile(spin_axis_deg, 0.5)).c_str(), one(quantile(spin_axis_deg, 0.9)).c_str());
   os << line;
+  if (!triangulation_errors.empty()) {
+    std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "", "rmse", "p90");
+    os << line;
+    char rm[32];
+    std::snprintf(rm, sizeof(rm), "%.2f", 1e3 * triangulationRmse());
+    std::snprintf(label, sizeof(label), "triangulation error, %zu observations [mm]",
+                  triangulation_errors.size());
+    std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label, rm,
+                  mm(quantile(triangulation_errors, 0.9)).c_str());
+    os << line;
+  }
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "", "p50", "p99");
   os << line;
   char lat[2][32];
   std::snprintf(lat[0], sizeof(lat[0]), "%.3f", 1e3 * quantile(latencies, 0.5));
   std::snprintf(lat[1], sizeof(lat[1]), "%.3f", 1e3 * quantile(latencies, 0.99));
-  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "latency observation -> prediction [ms]",
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", 
+                latency_from_images ? "latency images -> prediction, wall [ms]"
+                                    : "latency observation -> prediction [ms]",
                 latencies.empty() ? "n/a" : lat[0], latencies.empty() ? "n/a" : lat[1]);
   os << line;
   if (has_rebound) {
