@@ -10,7 +10,9 @@
 /// the pipeline has answered the frame (its prediction, or a 0.1 s wall timeout), and
 /// publishes the wall time from images published to prediction received on
 /// sim/pipeline_latency [s].
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cmath>
 #include <condition_variable>
 #include <memory>
@@ -86,6 +88,14 @@ class BallSimulator : public nodelet::Nodelet {
   std::mutex wait_mutex_;
   std::condition_variable predicted_;
   std::int64_t last_predicted_us_ = -1;  ///< stamp of the last prediction received [us]
+  double last_compute_ = 0.0;  ///< its compute_time (EKF update + prediction) [s]
+  /// Per answered frame: latency [s], time since launch [s], prediction compute time [s];
+  /// the slowest are logged when the shots are done (where the latency tail comes from).
+  struct FrameLatency {
+    double latency, since_launch, bounce_since_launch, compute;
+  };
+  std::vector<FrameLatency> frame_latencies_;
+  void logSlowestFrames();
 };
 
 namespace {
@@ -220,6 +230,7 @@ void BallSimulator::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m
   {
     std::lock_guard<std::mutex> lock(wait_mutex_);
     last_predicted_us_ = stampKey(m->header.stamp.toSec());
+    last_compute_ = m->compute_time;
   }
   predicted_.notify_all();
 }
@@ -241,12 +252,15 @@ void BallSimulator::imageLoop() {
   ros::WallDuration(0.5).sleep();  // the rest of the pipeline connects
   const double t0 = 1.0;           // simulated clock at the first frame [s]
   const double dt = 1.0 / params_.rate_hz;
+  bool logged = false;
   for (long k = 0; !stop_ && ros::ok(); ++k) {
     const double t = t0 + k * dt;
     rosgraph_msgs::Clock c;
     c.clock = bridge::toRosTime(t);
     clock_pub_.publish(c);
     if (finished_) {
+      if (!logged) logSlowestFrames();
+      logged = true;
       // Keep time moving (timers of the other nodelets), without rendering.
       ros::WallDuration(dt).sleep();
       continue;
@@ -268,8 +282,28 @@ void BallSimulator::imageLoop() {
       std_msgs::Float64 l;
       l.data = (ros::WallTime::now() - published).toSec();
       latency_pub_.publish(l);
+      const sim::ShotTruth& truth = scene_->truth();
+      frame_latencies_.push_back({l.data, t - truth.initial.t,
+                                  truth.has_bounce ? truth.bounce.before.t - truth.initial.t : -1.0,
+                                  last_compute_});
     }
   }
+}
+
+void BallSimulator::logSlowestFrames() {
+  std::sort(frame_latencies_.begin(), frame_latencies_.end(),
+            [](const FrameLatency& a, const FrameLatency& b) { return a.latency > b.latency; });
+  std::string text;
+  char line[160];
+  for (std::size_t i = 0; i < std::min<std::size_t>(10, frame_latencies_.size()); ++i) {
+    const FrameLatency& f = frame_latencies_[i];
+    std::snprintf(line, sizeof(line),
+                  "\n  %.3f ms at %.3f s after launch (bounce at %.3f s; EKF + prediction %.3f ms)",
+                  1e3 * f.latency, f.since_launch, f.bounce_since_launch, 1e3 * f.compute);
+    text += line;
+  }
+  NODELET_INFO("BallSimulator: slowest of %zu frames, images -> prediction:%s",
+               frame_latencies_.size(), text.c_str());
 }
 
 void BallSimulator::publishImages(double t, const sim::LiveFrame& f) {
