@@ -231,6 +231,11 @@ bool Propagator::advance(BallState* s, double h, const FlyOptions& options, int 
       if (std::abs(rate) < 1e-12) break;
       const double step = f.value(shi) / rate;  // Newton step [s]
       if (std::abs(step) <= options.event_tol) {
+        // Apply the last (tiny) step to first order: the error left is O(step^2).
+        shi.t -= step;
+        shi.p -= step * shi.v;
+        shi.v -= step * accel(shi.v, shi.w);
+        tau -= step;
         converged = true;
         break;
       }
