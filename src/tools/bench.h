@@ -6,6 +6,10 @@
 
 #include "cli.h"
 
+namespace benchmark {
+class BenchmarkReporter;
+}
+
 namespace topspin {
 namespace cli {
 
@@ -15,8 +19,10 @@ struct BenchRegistrar {
 };
 
 /// Runs the registered Google Benchmarks whose names match `filter` (a regex), forwarding
-/// the --benchmark_* flags in args; returns 0 on success.
-int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string>& args);
+/// the --benchmark_* flags in args (any other flag is a UsageError), reporting to `reporter`
+/// (the console when null); returns 0 on success.
+int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string>& args,
+                        benchmark::BenchmarkReporter* reporter = nullptr);
 
 }  // namespace cli
 }  // namespace topspin

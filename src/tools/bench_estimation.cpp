@@ -158,17 +158,8 @@ int run(const std::vector<std::string>& argv) {
                   "Nelder-Mead (002) and Chen's fit (000), in one run, with the ratios.\n");
       return 0;
     }
-  std::vector<std::string> storage = {"topspin-bench", "--benchmark_filter=estimation/"};
-  for (const auto& a : argv) {
-    if (a.rfind("--benchmark_", 0) != 0) throw UsageError("unknown flag " + a);
-    storage.push_back(a);
-  }
-  std::vector<char*> cargv;
-  for (auto& s : storage) cargv.push_back(&s[0]);
-  int argc = static_cast<int>(cargv.size());
-  benchmark::Initialize(&argc, cargv.data());
   Collect rep;
-  benchmark::RunSpecifiedBenchmarks(&rep);
+  runGoogleBenchmarks("estimation/", argv, &rep);
   auto get = [&](const std::string& k) {
     for (const auto& kv : rep.us)
       if (kv.first.rfind(k, 0) == 0) return kv.second;

@@ -78,17 +78,8 @@ int run(const std::vector<std::string>& argv) {
                   "hitting-plane error of each against RK4 at 1 us.\n");
       return 0;
     }
-  std::vector<std::string> storage = {"topspin-bench", "--benchmark_filter=physics/"};
-  for (const auto& a : argv) {
-    if (a.rfind("--benchmark_", 0) != 0) throw UsageError("unknown flag " + a);
-    storage.push_back(a);
-  }
-  std::vector<char*> cargv;
-  for (auto& s : storage) cargv.push_back(&s[0]);
-  int argc = static_cast<int>(cargv.size());
-  benchmark::Initialize(&argc, cargv.data());
   Collect rep;
-  benchmark::RunSpecifiedBenchmarks(&rep);
+  runGoogleBenchmarks("physics/", argv, &rep);
 
   const physics::FlightResult ref = flyRk4(1e-6);
   if (!ref.hit() || !ref.firstBounce()) {

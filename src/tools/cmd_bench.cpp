@@ -36,7 +36,8 @@ BenchRegistrar::BenchRegistrar(const std::string& name, const std::string& summa
   suites()[name] = Command{name, summary, std::move(run)};
 }
 
-int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string>& args) {
+int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string>& args,
+                        benchmark::BenchmarkReporter* reporter) {
   std::vector<std::string> storage = {"topspin-bench", "--benchmark_filter=" + filter};
   for (const auto& a : args) {
     if (a.rfind("--benchmark_", 0) != 0) throw UsageError("unknown flag " + a);
@@ -46,7 +47,11 @@ int runGoogleBenchmarks(const std::string& filter, const std::vector<std::string
   for (auto& s : storage) cargv.push_back(&s[0]);
   int argc = static_cast<int>(cargv.size());
   benchmark::Initialize(&argc, cargv.data());
-  benchmark::RunSpecifiedBenchmarks();
+  if (reporter) {
+    benchmark::RunSpecifiedBenchmarks(reporter);
+  } else {
+    benchmark::RunSpecifiedBenchmarks();
+  }
   return 0;
 }
 

@@ -3,6 +3,7 @@
 // and a non-zero exit (NaN, duplicated or backwards time, too few samples, misspelt spin columns,
 // unknown preset, given spin without spin columns); a short trajectory is skipped by id.
 #include <gtest/gtest.h>
+#include "../tool_run.h"
 
 #include <sys/wait.h>
 
@@ -18,19 +19,10 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
+using Result = topspin::testing_tools::ToolResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(TOPSPIN_TOOL) + " predict " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return topspin::testing_tools::runTool("predict " + args);
 }
 
 int lines(const std::string& s) {

@@ -2,6 +2,7 @@
 // loads, and a report; bad input (too few flights, unknown objective or parameter, a bag
 // without the topic or not a bag, overwriting the input) is a one-line error, exit non-zero.
 #include <gtest/gtest.h>
+#include "../tool_run.h"
 
 #include <sys/wait.h>
 
@@ -21,19 +22,10 @@ using namespace topspin;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
+using Result = topspin::testing_tools::ToolResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(TOPSPIN_TOOL) + " tune " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return topspin::testing_tools::runTool("tune " + args);
 }
 
 std::string dir() {

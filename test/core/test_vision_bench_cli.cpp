@@ -2,6 +2,8 @@
 // one-shot run prints the accuracy report (times are reported by Google Benchmark, never
 // asserted).
 #include <gtest/gtest.h>
+
+#include "../tool_run.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -10,19 +12,10 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
+using Result = topspin::testing_tools::ToolResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(TOPSPIN_TOOL) + " bench vision " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return topspin::testing_tools::runTool("bench vision " + args);
 }
 
 TEST(VisionBenchCli, HelpAndBadFlags) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include "../tool_run.h"
 #include <rosbag/bag.h>
 #include <std_msgs/String.h>
 #include <topspin/BallObservation.h>
@@ -23,19 +24,10 @@ using namespace topspin;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
+using Result = topspin::testing_tools::ToolResult;
 
 Result tune(const std::string& args) {
-  const std::string cmd = std::string(TOPSPIN_TOOL) + " tune " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return topspin::testing_tools::runTool("tune " + args);
 }
 
 /// Shots with restitution e, one every 2 s (a gap splits them), 200 Hz, 1.5 mm noise.

@@ -42,6 +42,11 @@ class RecordPlayback(unittest.TestCase):
             # The `rosbag record` wrapper runs the recorder as a child: signal the whole group.
             os.killpg(rec.pid, signal.SIGINT)
             rec.wait(timeout=20)
+        # The recorder child may still be closing (run.bag.active -> run.bag) when the wrapper
+        # has exited: wait for the rename, bounded.
+        deadline = time.time() + 15.0
+        while not os.path.exists(bag_path) and time.time() < deadline:
+            time.sleep(0.1)
         self.assertTrue(os.path.exists(bag_path), "rosbag record wrote no bag")
         recorded = {}
         n_obs = 0
