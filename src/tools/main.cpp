@@ -17,10 +17,6 @@ int main(int argc, char** argv) {
   }
   const std::string name = argv[1];
   auto it = commands().find(name);
-  if (it == commands().end() && (name == "predict" || name == "audit" || name == "tune")) {
-    std::cerr << prog << ": error: '" << name << "' is not built in this version yet\n";
-    return 2;
-  }
   if (it == commands().end()) {
     std::cerr << prog << ": error: unknown subcommand '" << name << "' (see topspin --help)\n";
     return 2;
