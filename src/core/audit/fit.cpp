@@ -58,6 +58,21 @@ ceres::CostFunction* makeCost(const ModelSpec& spec, const FitData& d, size_t n_
   return cost;
 }
 
+/// Solves with the fits' common settings (tolerances 1e-9 / 1e-10, one thread, silent);
+/// returns the final sum of squares (2 x Ceres' cost).
+double solveQuietly(ceres::Problem* problem, ceres::LinearSolverType solver, int iterations) {
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = solver;
+  opt.max_num_iterations = iterations;
+  opt.function_tolerance = 1e-9;
+  opt.parameter_tolerance = 1e-10;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, problem, &summary);
+  return 2.0 * summary.final_cost;
+}
+
 void boundTheta(const ModelSpec& spec, ceres::Problem* problem, double* th) {
   problem->SetParameterLowerBound(th, 0, 0.3);  // restitution e
   problem->SetParameterUpperBound(th, 0, 1.1);
@@ -124,16 +139,7 @@ double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const 
   *x = resizeLatent(spec, *x);
   ceres::Problem problem;
   problem.AddResidualBlock(makeCost(spec, d, n_use, theta.data()), nullptr, x->data());
-  ceres::Solver::Options opt;
-  opt.linear_solver_type = ceres::DENSE_QR;
-  opt.max_num_iterations = 50;
-  opt.function_tolerance = 1e-9;
-  opt.parameter_tolerance = 1e-10;
-  opt.num_threads = 1;
-  opt.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(opt, &problem, &summary);
-  return 2.0 * summary.final_cost;
+  return solveQuietly(&problem, ceres::DENSE_QR, 50);
 }
 
 double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& theta,
@@ -171,16 +177,7 @@ double fitJoint(const ModelSpec& spec, const std::vector<FitData>& data,
                              theta->data());
   }
   boundTheta(spec, &problem, theta->data());
-  ceres::Solver::Options opt;
-  opt.linear_solver_type = ceres::DENSE_SCHUR;
-  opt.max_num_iterations = 40;
-  opt.function_tolerance = 1e-9;
-  opt.parameter_tolerance = 1e-10;
-  opt.num_threads = 1;
-  opt.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(opt, &problem, &summary);
-  return 2.0 * summary.final_cost;
+  return solveQuietly(&problem, ceres::DENSE_SCHUR, 40);
 }
 
 }  // namespace audit
