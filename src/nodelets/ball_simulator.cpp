@@ -122,12 +122,7 @@ bool BallSimulator::readParameters(std::string* error) {
     *error = "parameter ~spin_max must be >= ~spin_min";
     return false;
   }
-  try {
-    model_ = physics::loadModel(params_.model);
-  } catch (const std::exception& e) {
-    *error = std::string("parameter ~model: ") + e.what();
-    return false;
-  }
+  if (!bridge::loadModelParam(params_.model, &model_, error)) return false;
   return true;
 }
 

@@ -46,12 +46,7 @@ bool ReboundModel::readParameters(std::string* error) {
   bridge::declare(&params_, &set);
   *error = set.read(getPrivateNodeHandle());
   if (!error->empty()) return false;
-  try {
-    model_ = physics::loadModel(params_.model);
-  } catch (const std::exception& e) {
-    *error = std::string("parameter ~model: ") + e.what();
-    return false;
-  }
+  if (!bridge::loadModelParam(params_.model, &model_, error)) return false;
   rebound::parseReboundKind(params_.rebound_kind, &model_.rebound.kind);
   detector_config_.max_contact_height = params_.max_contact_height;
   detector_config_.settle_states = params_.settle_states;

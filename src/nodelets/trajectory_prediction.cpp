@@ -81,12 +81,7 @@ bool TrajectoryPrediction::readParameters(std::string* error) {
   bridge::declare(&params_, &set);
   *error = set.read(getPrivateNodeHandle());
   if (!error->empty()) return false;
-  try {
-    model_ = physics::loadModel(params_.model);
-  } catch (const std::exception& e) {
-    *error = std::string("parameter ~model: ") + e.what();
-    return false;
-  }
+  if (!bridge::loadModelParam(params_.model, &model_, error)) return false;
   return true;
 }
 

@@ -1,5 +1,7 @@
 #include "topspin/ros/node_params.h"
 
+#include <exception>
+
 namespace topspin {
 namespace bridge {
 
@@ -69,6 +71,16 @@ void declare(ScorerParams* p, ParamSet* s) {
   s->add("settle", &p->settle, 0.0, 60.0, "s");
   s->add("summary_json", &p->summary_json, {}, true);
   s->add("summary_table", &p->summary_table, {}, true);
+}
+
+bool loadModelParam(const std::string& name_or_path, physics::Model* model, std::string* error) {
+  try {
+    *model = physics::loadModel(name_or_path);
+  } catch (const std::exception& e) {
+    *error = std::string("parameter ~model: ") + e.what();
+    return false;
+  }
+  return true;
 }
 
 }  // namespace bridge

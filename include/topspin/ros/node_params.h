@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "topspin/physics/model.h"
 #include "topspin/ros/param_set.h"
 
 namespace topspin {
@@ -86,6 +87,10 @@ struct ScorerParams {
   std::string summary_table = "";  ///< summary table path ("" = none)
 };
 void declare(ScorerParams* p, ParamSet* set);
+
+/// Loads the `~model` parameter (preset name or YAML path) into *model; on failure returns
+/// false with "parameter ~model: <reason>" in *error.
+bool loadModelParam(const std::string& name_or_path, physics::Model* model, std::string* error);
 
 }  // namespace bridge
 }  // namespace topspin
