@@ -15,6 +15,7 @@
 #include "topspin/estimation/predictor.h"
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/propagator.h"
+#include "topspin/tune/spin_prior.h"
 
 namespace topspin {
 namespace cli {
@@ -31,6 +32,8 @@ const char* kUsage =
     "  --estimates FILE.csv    state at the N-th sample: trajectory,t,x,y,z,vx,vy,vz,spin_x,..\n"
     "  --spin-source S         none | given (the input's spin columns) | estimate (default)\n"
     "  --model MODEL           preset name or YAML (default topspin)\n"
+    "  --spin-prior            ours, spin estimated: use the model YAML's learnt spin_prior\n"
+    "                          (topspin tune --learn-spin-prior) as the prior on the spin\n"
     "  --method M              ours (default, Ceres fit) | ekf | chen (000) | nakashima (002)\n"
     "  --noise M               position noise sigma of the input per axis [m] (default 0.002)\n"
     "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d; the\n"
@@ -97,6 +100,27 @@ int run(const std::vector<std::string>& argv) {
     model = physics::loadModel(a.str("model", "topspin"));
   } catch (const physics::ModelError& e) {
     throw UsageError(e.what());
+  }
+  if (a.flag("spin-prior")) {
+    if (mo.method != estimation::Method::kOurs || mo.spin != estimation::SpinSource::kEstimate)
+      throw UsageError("--spin-prior needs --method ours and --spin-source estimate");
+    const std::string path = a.str("model", "topspin");
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    tune::SpinPrior prior;
+    bool found = false;
+    try {
+      found = in && tune::readSpinPrior(text.str(), path, &prior);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string("--spin-prior: ") + e.what());
+    }
+    if (!found)
+      throw UsageError("--spin-prior: model " + path + " has no spin_prior block (learn one "
+                       "with topspin tune --learn-spin-prior)");
+    mo.use_spin_prior = true;
+    mo.spin_prior_mean = prior.mean;
+    mo.spin_prior_covariance = prior.covariance;
   }
   const FrameTransform frame = parseFrame(a.str("frame-offset"));
   const std::string score_path = a.str("score");

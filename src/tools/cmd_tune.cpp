@@ -1,5 +1,6 @@
 // `topspin tune` (DESIGN.md section 6, issue 8): fit the flight and rebound parameters of a
 // model to a recording (trajectory CSV or rosbag), write the tuned model YAML and a report.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "cli.h"
 #include "frame_offset.h"
 #include "topspin/io/trajectory_csv.h"
+#include "topspin/tune/spin_prior.h"
 #include "topspin/tune/tune.h"
 
 namespace fs = std::filesystem;
@@ -31,6 +33,9 @@ const char* kUsage =
     "  --fit LIST              comma-separated: e,kd,km,mu,g,slope,table (default e,kd,km,mu;\n"
     "                          the restitution e is always fitted; km needs known spin)\n"
     "  --no-spin               ignore the spin columns: spin is a latent per flight\n"
+    "  --learn-spin-prior      also write the mean and covariance of the flights' spins (the\n"
+    "                          latent ones, or the given ones) as the model's spin_prior block\n"
+    "                          (topspin predict --spin-prior)\n"
     "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d\n"
     "  --sigma M               noise scale of the robust loss [m] (default 0.003)\n"
     "  --max-gap S             a sample gap longer than this splits a flight [s] (default 0.05)\n"
@@ -60,6 +65,7 @@ int run(const std::vector<std::string>& argv) {
     throw UsageError("unknown --objective '" + a.str("objective") + "' (lsq or minimax)");
   if (a.has("fit")) opt.fit = splitList(a.str("fit"));
   const bool no_spin = a.flag("no-spin");
+  const bool learn_prior = a.flag("learn-spin-prior");
   const FrameTransform frame = parseFrame(a.str("frame-offset"));
   opt.sigma = a.num("sigma", opt.sigma, 0.0, 1.0);
   tune::SegmentOptions seg;
@@ -133,7 +139,27 @@ int run(const std::vector<std::string>& argv) {
   } catch (const tune::TuneError& e) {
     throw UsageError(input + ": " + e.what());
   }
-  io::writeFileAtomic(out, physics::modelToYaml(r.model));
+  std::string yaml = physics::modelToYaml(r.model);
+  if (learn_prior) {
+    std::vector<Eigen::Vector3d> spins;
+    for (size_t i = 0; i < r.flights.size(); ++i) {
+      if (opt.spin_known)
+        spins.push_back(r.flights[i].data.spin);
+      else if (i < r.latents.size() && r.latents[i].size() >= 9)
+        spins.emplace_back(r.latents[i][6], r.latents[i][7], r.latents[i][8]);
+    }
+    try {
+      const tune::SpinPrior prior = tune::learnSpinPrior(spins);
+      yaml += "\n" + tune::spinPriorYaml(prior);
+      std::fprintf(stderr, "[tune] spin prior from %d flights: mean (%.1f %.1f %.1f) rad/s, sigma "
+                   "(%.1f %.1f %.1f) rad/s\n", prior.flights, prior.mean.x(), prior.mean.y(),
+                   prior.mean.z(), std::sqrt(prior.covariance(0, 0)),
+                   std::sqrt(prior.covariance(1, 1)), std::sqrt(prior.covariance(2, 2)));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(input + ": --learn-spin-prior: " + e.what());
+    }
+  }
+  io::writeFileAtomic(out, yaml);
   if (!report.empty())
     io::writeFileAtomic(report, fs::path(report).extension() == ".json" ? tune::reportJson(r)
                                                                         : tune::reportMarkdown(r));

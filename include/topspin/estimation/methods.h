@@ -25,6 +25,11 @@ struct MethodOptions {
   SpinSource spin = SpinSource::kEstimate;
   Eigen::Vector3d given_spin = Eigen::Vector3d::Zero();  ///< [rad/s] for SpinSource::kGiven
   double noise_sigma = 0.002;  ///< position noise σ per axis [m]
+  /// Optional, off by default (ours with SpinSource kEstimate): a Gaussian prior on ω with
+  /// this mean and covariance (e.g. learnt by `topspin tune --learn-spin-prior`).
+  bool use_spin_prior = false;
+  Eigen::Vector3d spin_prior_mean = Eigen::Vector3d::Zero();          ///< [rad/s]
+  Eigen::Matrix3d spin_prior_covariance = Eigen::Matrix3d::Identity();  ///< [(rad/s)^2]
 };
 
 /// Fewest samples the method needs.

@@ -24,6 +24,10 @@ struct TrajectoryFitConfig {
   /// Prior σ of the spin component along the velocity when the window has no bounce (the
   /// flight alone barely sees it) [rad/s].
   double spin_parallel_sigma = 30.0;
+  /// Optional, off by default: a full prior covariance of ω (e.g. learnt from recordings,
+  /// tune/spin_prior.h) used instead of spin_prior_sigma / spin_parallel_sigma [(rad/s)^2].
+  bool spin_prior_full = false;
+  Eigen::Matrix3d spin_prior_covariance = Eigen::Matrix3d::Identity() * 1e4;
   int max_iterations = 30;        ///< LM iterations per cold-started fit
   /// LM iterations of a fit warm-started from the previous frame's solution (0: max_iterations).
   /// Near the minimum one Gauss-Newton step absorbs the new sample; when that step was rejected

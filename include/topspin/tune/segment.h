@@ -1,6 +1,7 @@
 /// @file Splits recorded trajectories into free flights for tuning: bounces on the table stay
-/// inside a flight; a time gap, a racket hit (the horizontal velocity reverses) or the ball
-/// dropping below the table surface (it left the table) ends one.
+/// inside a flight; a time gap, a racket hit (the horizontal velocity reverses away from the
+/// net), a net hit (at the net, below its top, the ball loses most of its v_x) or the ball
+/// dropping below the table surface (it left the table: floor) ends one.
 #pragma once
 
 #include <string>
@@ -18,11 +19,13 @@ struct SegmentOptions {
   double max_gap = 0.05;       ///< a sample interval longer than this splits [s]
   double reverse_speed = 0.5;  ///< |v_x| on both sides of a reversal counted as a hit [m/s]
   double below_table = 0.03;   ///< centre this far below z = r means the ball left [m]
+  double net_margin = 0.03;    ///< |x| <= r + this counts as at the net plane [m]
+  double net_speed_ratio = 0.5;  ///< |v_x| after / before below this at the net: a net hit [-]
   size_t min_samples = 15;     ///< shorter flights are dropped [-]
 };
 
 /// Why a flight ended.
-enum class SplitReason { kEnd, kGap, kRacketHit, kLeftTable };
+enum class SplitReason { kEnd, kGap, kRacketHit, kNetHit, kLeftTable };
 const char* toString(SplitReason r);
 
 /// One flight cut out of a recording, ready for the fitting engine (table frame).

@@ -88,6 +88,11 @@ TrajectoryEstimate estimateWith(const Observations& obs, const physics::Model& m
       cfg.noise_sigma = o.noise_sigma;
       cfg.estimate_spin = o.spin == SpinSource::kEstimate;
       cfg.spin_prior = fixed;
+      if (o.use_spin_prior && cfg.estimate_spin) {
+        cfg.spin_prior = o.spin_prior_mean;
+        cfg.spin_prior_full = true;
+        cfg.spin_prior_covariance = o.spin_prior_covariance;
+      }
       return fitTrajectory(obs, model, cfg);
     }
     case Method::kEkf: {

@@ -80,11 +80,12 @@ class SpinPrior : public ceres::SizedCostFunction<3, 3> {
  public:
   SpinPrior(const Eigen::Vector3d& w0, double sigma, double sigma_parallel,
             const Eigen::Vector3d& u)
-      : w0_(w0) {
-    const Eigen::Matrix3d info = Eigen::Matrix3d::Identity() / (sigma * sigma) +
-                                 u * u.transpose() *
-                                     (1.0 / (sigma_parallel * sigma_parallel) -
-                                      1.0 / (sigma * sigma));
+      : SpinPrior(w0, Eigen::Matrix3d(Eigen::Matrix3d::Identity() / (sigma * sigma) +
+                                      u * u.transpose() *
+                                          (1.0 / (sigma_parallel * sigma_parallel) -
+                                           1.0 / (sigma * sigma)))) {}
+  /// From the information matrix (inverse covariance) of ω [1/(rad/s)^2].
+  SpinPrior(const Eigen::Vector3d& w0, const Eigen::Matrix3d& info) : w0_(w0) {
     L_ = info.llt().matrixU();
     info_ = info;
   }
@@ -165,10 +166,12 @@ Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& confi
     // The weakly seen component: along the horizontal velocity (002 eq 10 as a soft prior).
     Eigen::Vector3d u(x0->coeff(3), x0->coeff(4), 0.0);
     u = u.norm() > 1e-6 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d::UnitX();
-    auto* prior = new SpinPrior(config.spin_prior, config.spin_prior_sigma,
-                                has_bounce ? config.spin_prior_sigma
-                                           : config.spin_parallel_sigma,
-                                u);
+    auto* prior = config.spin_prior_full
+                      ? new SpinPrior(config.spin_prior, config.spin_prior_covariance.inverse())
+                      : new SpinPrior(config.spin_prior, config.spin_prior_sigma,
+                                      has_bounce ? config.spin_prior_sigma
+                                                 : config.spin_parallel_sigma,
+                                      u);
     *prior_info = prior->information();
     problem.AddResidualBlock(prior, nullptr, w);
   } else {

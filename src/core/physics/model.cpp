@@ -174,6 +174,7 @@ Model modelFromYaml(const std::string& text, const std::string& source) {
   Model m = preset(base);
   top.text("name", &m.name);
   for (const char* section : {"ball", "flight", "rebound", "table"}) top.mark(section);
+  top.mark("spin_prior");  // the estimator's optional learnt prior (tune/spin_prior.h)
   top.finish();
 
   Reader ball(root["ball"], "ball", source);

@@ -9,6 +9,7 @@ const char* toString(SplitReason r) {
   switch (r) {
     case SplitReason::kGap: return "gap";
     case SplitReason::kRacketHit: return "racket_hit";
+    case SplitReason::kNetHit: return "net_hit";
     case SplitReason::kLeftTable: return "left_table";
     default: return "end";
   }
@@ -79,14 +80,29 @@ std::vector<Flight> segmentFlights(const std::vector<io::Trajectory>& trajectori
         a = i;
         continue;
       }
-      // Racket hit: the mean v_x over 3 samples before and after i has opposite signs.
-      if (i >= a + 3 && i + 3 <= tr.size()) {
-        const double before = meanVx(tr, i - 3, i), after = meanVx(tr, i, i + 3);
-        if (before * after < 0 && std::fabs(before) > opt.reverse_speed &&
-            std::fabs(after) > opt.reverse_speed) {
-          emit(tr, a, i, SplitReason::kRacketHit, r, opt, &out, &k);
-          a = i;
-        }
+      if (i < a + 3 || i + 3 > tr.size()) continue;
+      const double before = meanVx(tr, i - 3, i), after = meanVx(tr, i, i + 3);
+      // Net hit: at the net plane, below its top, the ball loses most of its v_x (or
+      // bounces back off the net): the flight ends there.
+      const Eigen::Vector3d& q = tr.p[i];
+      const bool at_net = std::fabs(q.x()) <= r + opt.net_margin &&
+                          std::fabs(q.y()) <= model.table.halfWidth() + model.table.net_overhang &&
+                          q.z() <= surface + model.table.net_height + r;
+      if (at_net && std::fabs(before) > opt.reverse_speed &&
+          (before * after < 0 || std::fabs(after) < opt.net_speed_ratio * std::fabs(before))) {
+        emit(tr, a, i, SplitReason::kNetHit, r, opt, &out, &k);
+        // What falls from the net is no free flight from the table's side: skip it until the
+        // ball moves clearly away from the net plane again.
+        while (i + 1 < tr.size() && std::fabs(tr.p[i].x()) <= r + 2 * opt.net_margin) ++i;
+        a = i;
+        continue;
+      }
+      // Racket hit: away from the net, the mean v_x over 3 samples before and after i has
+      // opposite signs (a bounce on the table keeps the sign of v_x).
+      if (before * after < 0 && std::fabs(before) > opt.reverse_speed &&
+          std::fabs(after) > opt.reverse_speed) {
+        emit(tr, a, i, SplitReason::kRacketHit, r, opt, &out, &k);
+        a = i;
       }
     }
   }

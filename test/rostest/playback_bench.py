@@ -1,0 +1,174 @@
+#!/usr/bin/python3
+"""rostest node (issue 8): a bag of simulated observations (`topspin simulate`, default world)
+is played with --clock into two pipelines on /use_sim_time: /topspin with the world's model and
+/wrong with zhang2014. While the bag plays, dynamic_reconfigure moves /topspin's hitting plane;
+the predictions after the change carry the new plane and hit it there, those before the old.
+The run is recorded, and `topspin bench playback` scores each pipeline's recorded predictions
+against the later observations in that bag: finite, small for the matched model, larger for the
+wrong one; a missing topic is a one-line error."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import dynamic_reconfigure.client
+import roslib.packages
+import rosbag
+import rospy
+import rostest
+from topspin.msg import BallObservation, PredictedTrajectory
+
+NEW_PLANE = -1.1
+
+
+def tool():
+    found = roslib.packages.find_node("topspin", "topspin")
+    if not found:
+        raise RuntimeError("the topspin tool is not built")
+    return found[0]
+
+
+def make_input_bag(path, csv_path):
+    """Observations of every simulated shot, shots 0.5 s apart, on both pipelines' topics."""
+    rows = list(csv.DictReader(open(csv_path)))
+    shots = {}
+    for r in rows:
+        shots.setdefault(r["trajectory"], []).append(r)
+    t_next = 100.0
+    n = 0
+    with rosbag.Bag(path, "w") as bag:
+        for rs in shots.values():
+            t0 = float(rs[0]["t"])
+            for r in rs:
+                m = BallObservation()
+                stamp = rospy.Time.from_sec(t_next + float(r["t"]) - t0)
+                m.header.stamp = stamp
+                m.header.frame_id = "table"
+                m.position.x, m.position.y, m.position.z = (float(r[k]) for k in "xyz")
+                m.position_covariance = [4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 4e-6]
+                m.source = "bag"
+                bag.write("/topspin/observation", m, stamp)
+                bag.write("/wrong/observation", m, stamp)
+                n += 1
+            t_next = stamp.to_sec() + 0.5
+    return n, t_next
+
+
+def bench(bag, topic, out_json):
+    # Predictions from the filter's first 25 observations of a flight are its start-up.
+    return subprocess.run([tool(), "bench", "playback", "--bag", bag, "--prediction-topic", topic,
+                           "--min-observed", "25", "--json", out_json], capture_output=True,
+                          text=True, timeout=60)
+
+
+class PlaybackBench(unittest.TestCase):
+    def test_reconfigure_while_playing_and_bench_scores(self):
+        rospy.init_node("playback_bench_test")
+        self.assertTrue(rospy.get_param("/use_sim_time"))
+        d = tempfile.mkdtemp(prefix="topspin_playback_")
+        sim_csv, in_bag, out_bag = (os.path.join(d, f) for f in ("sim.csv", "in.bag", "run.bag"))
+        subprocess.run([tool(), "simulate", "--out", sim_csv, "--shots", "6", "--seed", "5",
+                        "--speed-min", "5", "--speed-max", "8", "--serve-fraction", "0",
+                        "--spin-max", "200"], check=True, timeout=60, stdout=subprocess.DEVNULL)
+        n_obs, t_end = make_input_bag(in_bag, sim_csv)
+        self.assertGreater(n_obs, 200)
+
+        preds = []  # (observation stamp, plane_value, has_hit, hit x) of /topspin
+        lock = threading.Lock()
+
+        def on_pred(m):
+            with lock:
+                preds.append((m.header.stamp.to_sec(), m.plane_value, m.has_hit, m.hit.position.x))
+
+        rospy.Subscriber("/topspin/prediction", PredictedTrajectory, on_pred, queue_size=5000)
+        client = dynamic_reconfigure.client.Client("/topspin/trajectory_prediction", timeout=20)
+        self.assertAlmostEqual(client.get_configuration(timeout=10)["hit_plane_value"], -1.37)
+        rec = subprocess.Popen(["rosbag", "record", "-O", out_bag, "/topspin/observation",
+                                "/topspin/prediction", "/wrong/prediction",
+                                "__name:=playback_bench_recorder"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+        time.sleep(2.0)
+        play = subprocess.Popen(["rosbag", "play", "-q", "--clock", in_bag,
+                                 "__name:=playback_bench_player"], stdout=subprocess.DEVNULL)
+        try:
+            # Halfway through the bag (simulated time), move the hitting plane.
+            half = 100.0 + 0.5 * (t_end - 100.0)
+            deadline = time.time() + 60
+            while time.time() < deadline:
+                with lock:
+                    if preds and preds[-1][0] > half:
+                        break
+                time.sleep(0.01)
+            with lock:
+                t_change = preds[-1][0] if preds else float("inf")
+            client.update_configuration({"hit_plane_value": NEW_PLANE})
+            self.assertEqual(play.wait(timeout=90), 0)
+        finally:
+            if play.poll() is None:
+                play.kill()
+            time.sleep(1.0)
+            os.killpg(rec.pid, signal.SIGINT)
+            rec.wait(timeout=20)
+        deadline = time.time() + 15.0
+        while not os.path.exists(out_bag) and time.time() < deadline:
+            time.sleep(0.1)
+        self.assertTrue(os.path.exists(out_bag), "rosbag record wrote no bag")
+
+        with lock:
+            got = list(preds)
+        self.assertLess(t_change, t_end, "no prediction reached the middle of the bag")
+        before = [p for p in got if p[0] <= t_change]
+        after = [p for p in got if p[0] > t_change + 0.05]  # the update is in flight meanwhile
+        self.assertGreater(len(before), 30)
+        self.assertGreater(len(after), 30)
+        for p in before:
+            self.assertAlmostEqual(p[1], -1.37, places=6)
+        for p in after:
+            self.assertAlmostEqual(p[1], NEW_PLANE, places=6, msg="a prediction after the change "
+                                   "still has the old plane")
+        hits_after = [p[3] for p in after if p[2]]
+        self.assertGreater(len(hits_after), 10)
+        for x in hits_after:
+            self.assertAlmostEqual(x, NEW_PLANE, delta=1e-3)
+
+        scores = {}
+        for topic in ("/topspin/prediction", "/wrong/prediction"):
+            j = os.path.join(d, topic.strip("/").replace("/", "_") + ".json")
+            r = bench(out_bag, topic, j)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn("horizon [s]", r.stdout)
+            scores[topic] = json.load(open(j))
+        good, bad = scores["/topspin/prediction"], scores["/wrong/prediction"]
+        rospy.loginfo("bench playback: matched %s", json.dumps(good))
+        rospy.loginfo("bench playback: wrong %s", json.dumps(bad))
+        self.assertGreaterEqual(good["flights"], 5)
+        self.assertGreater(good["scored"], 100)
+        for b in good["bins"]:
+            med = b["position_error_m"]["median"]
+            self.assertIsNotNone(med, "empty bin %s" % b)
+            self.assertLess(med, 0.05, "matched model error too large in bin %s" % b)
+        self.assertLess(good["bins"][1]["position_error_m"]["median"], 0.015)
+        self.assertIsNotNone(good["bounce_error_m"]["median"])
+        self.assertLess(good["bounce_error_m"]["median"], 0.025)
+        # The wrong model's arcs drift away further ahead (measured here: 1.5x at 0.2-0.3 s,
+        # 1.8x at 0.3-0.4 s).
+        self.assertGreater(bad["bins"][4]["position_error_m"]["median"],
+                           1.25 * good["bins"][4]["position_error_m"]["median"])
+        self.assertGreater(bad["bins"][5]["position_error_m"]["median"],
+                           1.4 * good["bins"][5]["position_error_m"]["median"])
+
+        r = bench(out_bag, "/nope", os.path.join(d, "x.json"))
+        self.assertEqual(r.returncode, 2)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertIn("no topic /nope", r.stderr)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("topspin", "playback_bench", PlaybackBench, sys.argv)
