@@ -1,11 +1,13 @@
 // `topspin tune` end to end on a small simulated CSV written here: it writes a model YAML that
 // loads, and a report; bad input (too few flights, unknown objective or parameter, a bag
-// without the topic or not a bag, overwriting the input) is a one-line error, exit non-zero.
+// without the topic or not a bag, overwriting the input) is a one-line error, exit non-zero;
+// the learnt spin prior through tune and predict; bench playback bad input.
 #include <gtest/gtest.h>
 #include "../tool_run.h"
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -143,5 +145,48 @@ TEST(TuneCli, PredictObservesAFractionOfEachTrajectory) {
   const Result big = predict("--input " + csv + " --observe-fraction 1.5 --out " + d + "/q.csv");
   EXPECT_NE(big.code, 0);
   EXPECT_NE(big.out.find("--observe-fraction"), std::string::npos) << big.out;
+  fs::remove_all(d);
+}
+
+// `tune --learn-spin-prior` writes the latent spins' distribution into the model YAML, which
+// still loads; `predict --spin-prior` uses it, and is a one-line error where it cannot.
+TEST(TuneCli, LearntSpinPriorIsWrittenAndUsedByPredict) {
+  const std::string d = dir();
+  const std::string csv = writeShots(d + "/shots.csv", 5, 0.9, 515);
+  const Result r = run("--input " + csv + " --out " + d + "/m.yaml --model chen2010 --fit e "
+                       "--no-spin --learn-spin-prior --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(d + "/m.yaml");
+  const std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_NE(yaml.find("spin_prior:"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("flights: 5"), std::string::npos) << yaml;
+  EXPECT_NO_THROW(physics::loadModel(d + "/m.yaml"));
+  const std::string predict = "predict --input " + csv + " --observe-fraction 0.3 --out " + d;
+  const Result ok = topspin::testing_tools::runTool(predict + "/p.csv --model " + d +
+                                                    "/m.yaml --spin-prior");
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  for (const std::string& bad : {std::string(" --model chen2010 --spin-prior"),
+                                 " --model " + d + "/m.yaml --spin-prior --spin-source none"}) {
+    const Result b = topspin::testing_tools::runTool(predict + "/q.csv" + bad);
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_NE(b.out.find("--spin-prior"), std::string::npos) << b.out;
+    EXPECT_EQ(std::count(b.out.begin(), b.out.end(), '\n'), 1) << b.out;
+    EXPECT_FALSE(fs::exists(d + "/q.csv"));
+  }
+  fs::remove_all(d);
+}
+
+// `bench playback` needs a readable bag: a missing flag or a file that is not a bag is a
+// one-line error (the scoring itself: test_playback_score, rostest playback_bench).
+TEST(TuneCli, BenchPlaybackBadInputIsAOneLineError) {
+  const std::string d = dir();
+  { std::ofstream(d + "/junk.bag") << "not a bag\n"; }
+  for (const std::string& args : {std::string("bench playback"),
+                                  "bench playback --bag " + d + "/junk.bag",
+                                  "bench playback --bag " + d + "/junk.bag --min-observed -1"}) {
+    const Result b = topspin::testing_tools::runTool(args);
+    EXPECT_EQ(b.code, 2) << args << "\n" << b.out;
+    EXPECT_EQ(std::count(b.out.begin(), b.out.end(), '\n'), 1) << b.out;
+  }
   fs::remove_all(d);
 }
