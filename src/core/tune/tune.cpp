@@ -128,6 +128,9 @@ void minimax(const audit::ModelSpec& spec, const std::vector<Flight>& f,
     o.linear_solver_type = ceres::DENSE_SCHUR;
     o.max_num_iterations = 30;
     o.function_tolerance = 1e-10;
+    // The latents (positions, velocities, spins of every flight) dominate |x|: Ceres' default
+    // relative step tolerance (1e-8) stopped the continuation before its first step.
+    o.parameter_tolerance = 1e-14;
     o.num_threads = 1;
     o.logging_type = ceres::SILENT;
     ceres::Solver::Summary sum;
