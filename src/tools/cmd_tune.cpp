@@ -21,8 +21,8 @@ namespace {
 
 const char* kUsage =
     "usage: topspin tune --input FILE.csv|FILE.bag --out FILE.yaml [options]\n"
-    "Cuts the recording into flights (bounces stay inside; gaps, racket hits and balls leaving\n"
-    "the table split), fits the model's shared parameters with per-flight latent initial\n"
+    "Cuts the recording into flights (bounces stay inside; gaps, racket hits, net hits and balls\n"
+    "leaving the table split), fits the model's shared parameters with per-flight latent initial\n"
     "states (and spins when the data carry none) with Ceres, writes the tuned model YAML.\n\n"
     "  --input FILE            trajectory CSV (DESIGN.md section 7) or rosbag\n"
     "  --topic T               bag topic of topspin/BallObservation (default /topspin/observation)\n"
