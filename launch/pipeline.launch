@@ -12,6 +12,10 @@
   <arg name="spin_topic" default="spin"/>
   <arg name="spin_as_state" default="true"/>
   <arg name="manager_threads" default="4"/>
+  <!-- SCHED_RR priority of the manager's threads (scripts/realtime; 0 = normal scheduling;
+       without permission it warns and runs normally). The pipeline then takes a core as soon
+       as a frame arrives instead of queueing behind other programs (README, latency). -->
+  <arg name="realtime_priority" default="20"/>
   <arg name="ns" default="topspin"/>
   <arg name="use_rebound_parameters" default="true"/>
   <!-- The <machine> (declared by the including file) the manager and nodelets run on;
@@ -20,7 +24,8 @@
 
   <group ns="$(arg ns)">
     <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
-          args="manager" output="screen" respawn="$(arg respawn)" machine="$(arg machine)">
+          args="manager" output="screen" respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/realtime $(arg realtime_priority)">
       <param name="num_worker_threads" value="$(arg manager_threads)"/>
     </node>
 

@@ -8,8 +8,13 @@
 /// the observation. Rendering is slower than real time, so in image mode the simulator drives
 /// /clock itself (run with /use_sim_time): it advances the clock one frame at a time, after
 /// the pipeline has answered the frame (its prediction, or a 0.1 s wall timeout), and
-/// publishes the wall time from images published to prediction received on
-/// sim/pipeline_latency [s].
+/// publishes the wall time from images available (just before their publication) to
+/// prediction received (its subscriber callback) on
+/// sim/pipeline_latency [s] (and both wall times on frame_timing, FrameTiming, while someone
+/// subscribes).
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -25,6 +30,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <std_msgs/Float64.h>
+#include <topspin/FrameTiming.h>
 #include <topspin/PredictedTrajectory.h>
 
 #include <nodelet/nodelet.h>
@@ -59,7 +65,9 @@ class BallSimulator : public nodelet::Nodelet {
   /// Everything a frame publishes besides the measurement (truth, true state, spin,
   /// finished); returns the frame.
   sim::LiveFrame step(double t);
-  void publishImages(double t, const sim::LiveFrame& f);
+  /// Renders and publishes the frame's images; returns the wall time just before the first
+  /// publish (the images available to the pipeline: where its latency starts).
+  ros::WallTime publishImages(double t, const sim::LiveFrame& f);
   void onPrediction(const topspin::PredictedTrajectory::ConstPtr& m);
   /// Reads and validates every parameter; false (with *error) on the first bad one.
   bool readParameters(std::string* error);
@@ -81,7 +89,7 @@ class BallSimulator : public nodelet::Nodelet {
   std::unique_ptr<image_transport::ImageTransport> it_;
   std::vector<image_transport::Publisher> image_pubs_;
   std::vector<ros::Publisher> info_pubs_;
-  ros::Publisher clock_pub_, latency_pub_;
+  ros::Publisher clock_pub_, latency_pub_, timing_pub_;
   ros::Subscriber prediction_sub_;
   std::thread loop_;
   std::atomic<bool> stop_{false};
@@ -89,6 +97,8 @@ class BallSimulator : public nodelet::Nodelet {
   std::condition_variable predicted_;
   std::int64_t last_predicted_us_ = -1;  ///< stamp of the last prediction received [us]
   double last_compute_ = 0.0;  ///< its compute_time (EKF update + prediction) [s]
+  /// When it arrived (in the subscriber callback, not when the render thread woke up).
+  ros::WallTime last_received_;
   /// Per answered frame: latency [s], time since launch [s], prediction compute time [s];
   /// the slowest are logged when the shots are done (where the latency tail comes from).
   struct FrameLatency {
@@ -96,6 +106,11 @@ class BallSimulator : public nodelet::Nodelet {
   };
   std::vector<FrameLatency> frame_latencies_;
   void logSlowestFrames();
+  /// true: the render thread at normal scheduling; false: back at the manager's (the
+  /// scheduling it started with, kept in transport_policy_ / transport_param_).
+  void renderPriority(bool render);
+  int transport_policy_ = SCHED_OTHER;
+  sched_param transport_param_{};
 };
 
 namespace {
@@ -212,6 +227,7 @@ void BallSimulator::startImageMode() {
   }
   clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   latency_pub_ = nh.advertise<std_msgs::Float64>("sim/pipeline_latency", 500);
+  timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
   prediction_sub_ = nh.subscribe("prediction", 50, &BallSimulator::onPrediction, this,
                                  ros::TransportHints().tcpNoDelay());
   loop_ = std::thread(&BallSimulator::imageLoop, this);
@@ -224,6 +240,7 @@ void BallSimulator::startImageMode() {
 void BallSimulator::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
   {
     std::lock_guard<std::mutex> lock(wait_mutex_);
+    last_received_ = ros::WallTime::now();
     last_predicted_us_ = stampKey(m->header.stamp.toSec());
     last_compute_ = m->compute_time;
   }
@@ -231,6 +248,10 @@ void BallSimulator::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m
 }
 
 void BallSimulator::imageLoop() {
+  // The renderer is not part of the robot: under a real-time manager (scripts/realtime) it
+  // renders at normal priority, so it cannot compete with the pipeline, and hands each frame
+  // over (publish, wait for the answer) at the manager's priority, as a camera driver would.
+  pthread_getschedparam(pthread_self(), &transport_policy_, &transport_param_);
   // Wait (wall time) until the stereo nodelet subscribes to every camera.
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
   auto connected = [this] {
@@ -260,29 +281,48 @@ void BallSimulator::imageLoop() {
       ros::WallDuration(dt).sleep();
       continue;
     }
+    renderPriority(true);
     const sim::LiveFrame f = t < t0 + params_.start_delay ? sim::LiveFrame() : step(t);
     if (f.dropped) continue;  // the camera frame is lost
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);
       last_predicted_us_ = -1;
     }
-    publishImages(t, f);
-    const ros::WallTime published = ros::WallTime::now();
+    const ros::WallTime published = publishImages(t, f);
     if (!f.in_shot) continue;  // no ball: nothing to wait for
     std::unique_lock<std::mutex> lock(wait_mutex_);
     const bool answered = predicted_.wait_for(
         lock, std::chrono::duration<double>(kFrameTimeout),
         [&] { return stop_ || last_predicted_us_ == stampKey(t); });
     if (answered && !stop_) {
+      const ros::WallTime received = last_received_;
       std_msgs::Float64 l;
-      l.data = (ros::WallTime::now() - published).toSec();
+      l.data = (received - published).toSec();
       latency_pub_.publish(l);
+      if (timing_pub_.getNumSubscribers() > 0) {
+        topspin::FrameTimingPtr timing(new topspin::FrameTiming);
+        timing->header.stamp = bridge::toRosTime(t);
+        timing->full_frame_searches = -1;
+        timing->stages = {"images_available", "prediction_received"};
+        timing->wall_times = {published.toSec(), received.toSec()};
+        timing_pub_.publish(timing);
+      }
       const sim::ShotTruth& truth = scene_->truth();
       frame_latencies_.push_back({l.data, t - truth.initial.t,
                                   truth.has_bounce ? truth.bounce.before.t - truth.initial.t : -1.0,
                                   last_compute_});
     }
   }
+}
+
+void BallSimulator::renderPriority(bool render) {
+  if (transport_policy_ == SCHED_OTHER) return;  // not under a real-time manager
+  sched_param normal{};
+  normal.sched_priority = 0;
+  if (render)
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  else
+    pthread_setschedparam(pthread_self(), transport_policy_, &transport_param_);
 }
 
 void BallSimulator::logSlowestFrames() {
@@ -301,7 +341,7 @@ void BallSimulator::logSlowestFrames() {
                frame_latencies_.size(), text.c_str());
 }
 
-void BallSimulator::publishImages(double t, const sim::LiveFrame& f) {
+ros::WallTime BallSimulator::publishImages(double t, const sim::LiveFrame& f) {
   std::vector<std::vector<Eigen::Vector3d>> balls;
   if (f.in_shot) {
     // The ball centre across the exposure centred on the stamp (motion blur).
@@ -316,16 +356,24 @@ void BallSimulator::publishImages(double t, const sim::LiveFrame& f) {
   }
   const std::vector<cv::Mat> images = renderer_->render(balls, render_rng_);
   const ros::Time stamp = bridge::toRosTime(t);
+  std::vector<sensor_msgs::CameraInfoPtr> infos;
+  std::vector<sensor_msgs::ImagePtr> msgs;
   for (std::size_t i = 0; i < images.size(); ++i) {
     const vision::Camera& cam = renderer_->cameras()[i];
     std_msgs::Header h;
     h.stamp = stamp;
     h.frame_id = cam.frameId();
-    sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(bridge::toMsg(cam.info(), h.frame_id)));
-    info->header = h;
-    info_pubs_[i].publish(info);
-    image_pubs_[i].publish(cv_bridge::CvImage(h, "bgr8", images[i]).toImageMsg());
+    infos.emplace_back(new sensor_msgs::CameraInfo(bridge::toMsg(cam.info(), h.frame_id)));
+    infos.back()->header = h;
+    msgs.push_back(cv_bridge::CvImage(h, "bgr8", images[i]).toImageMsg());
   }
+  renderPriority(false);
+  const ros::WallTime available = ros::WallTime::now();
+  for (std::size_t i = 0; i < msgs.size(); ++i) {
+    info_pubs_[i].publish(infos[i]);
+    image_pubs_[i].publish(msgs[i]);  // a shared pointer: zero copy inside the manager
+  }
+  return available;
 }
 
 void BallSimulator::publishTruth() {

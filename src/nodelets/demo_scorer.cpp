@@ -1,7 +1,9 @@
 /// @file topspin/DemoScorer: scores /topspin/prediction against /topspin/sim/truth in the same
 /// nodelet manager (sim::PredictionScorer), so the latency observation -> prediction is measured
 /// without an extra process hop. When the simulator reports it has finished (sim/finished), it
-/// writes ~summary_json and ~summary_table (the demo's output) and logs the table.
+/// writes ~summary_json and ~summary_table (the demo's output) and logs the table. It also
+/// collects the nodelets' FrameTiming messages (frame_timing) into the per-stage latency
+/// breakdown (sim::StageProfile), added to the table and as "pipeline_stages" to the JSON.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -16,6 +18,7 @@
 
 #include <topspin/BallObservation.h>
 #include <topspin/BallState.h>
+#include <topspin/FrameTiming.h>
 
 #include <topspin/PredictedTrajectory.h>
 #include <topspin/ReboundParameters.h>
@@ -24,6 +27,7 @@
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/ros/node_params.h"
 #include "topspin/sim/prediction_score.h"
+#include "topspin/sim/stage_profile.h"
 
 namespace topspin {
 namespace nodelets {
@@ -44,17 +48,19 @@ class DemoScorer : public nodelet::Nodelet {
   void onObservation(const topspin::BallObservation::ConstPtr& msg);
   void onTrueState(const topspin::BallState::ConstPtr& msg);
   void onLatency(const std_msgs::Float64::ConstPtr& msg);
+  void onTiming(const topspin::FrameTiming::ConstPtr& msg);
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
   std::unique_ptr<sim::PredictionScorer> scorer_;
+  sim::StageProfile stages_{sim::StageProfile::imagePipelineStages()};
   std::mutex mutex_;
   std::string json_path_, table_path_;
   double settle_ = 0.5;
   bool finishing_ = false, written_ = false;
   ros::WallTime finish_at_;
   ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
-  ros::Subscriber obs_sub_, true_state_sub_, latency_sub_;
+  ros::Subscriber obs_sub_, true_state_sub_, latency_sub_, timing_sub_;
   ros::WallTimer timer_;
 };
 
@@ -87,6 +93,7 @@ void DemoScorer::onInit() {
   obs_sub_ = nh.subscribe("observation", 500, &DemoScorer::onObservation, this);
   true_state_sub_ = nh.subscribe("sim/true_state", 500, &DemoScorer::onTrueState, this);
   latency_sub_ = nh.subscribe("sim/pipeline_latency", 500, &DemoScorer::onLatency, this);
+  timing_sub_ = nh.subscribe("frame_timing", 1000, &DemoScorer::onTiming, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 
@@ -143,6 +150,14 @@ void DemoScorer::onLatency(const std_msgs::Float64::ConstPtr& m) {
   scorer_->addPipelineLatency(m->data);
 }
 
+void DemoScorer::onTiming(const topspin::FrameTiming::ConstPtr& m) {
+  const std::int64_t key = stampKey(m->header.stamp);
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (std::size_t i = 0; i < m->stages.size() && i < m->wall_times.size(); ++i)
+    stages_.add(key, m->stages[i], m->wall_times[i]);
+  if (m->full_frame_searches > 0) stages_.addFullFrameSearches(key, m->full_frame_searches);
+}
+
 void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (finishing_) return;
@@ -159,10 +174,18 @@ void DemoScorer::onTimer(const ros::WallTimerEvent&) {
 void DemoScorer::write() {
   written_ = true;
   const sim::ScoreSummary s = scorer_->summary();
-  const std::string table = s.table();
+  std::string table = s.table(), json = s.toJson();
+  const sim::StageSummary st = stages_.summary();
+  if (st.frames + st.incomplete > 0) {  // image mode: the per-stage breakdown
+    table += st.table();
+    const std::size_t close = json.rfind('}');
+    if (close != std::string::npos)
+      json = json.substr(0, json.find_last_not_of(" \n", close - 1) + 1) +
+             ",\n  \"pipeline_stages\": " + st.json() + "\n}\n";
+  }
   NODELET_INFO("DemoScorer:\n%s", table.c_str());
   try {
-    if (!json_path_.empty()) io::writeFileAtomic(json_path_, s.toJson());
+    if (!json_path_.empty()) io::writeFileAtomic(json_path_, json);
     if (!table_path_.empty()) io::writeFileAtomic(table_path_, table);
   } catch (const std::exception& e) {
     NODELET_ERROR("DemoScorer: cannot write the summary: %s", e.what());

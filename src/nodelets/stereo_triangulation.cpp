@@ -5,7 +5,8 @@
 /// triangulation, covariance, gating) and publishes BallObservation in `table`. Problems
 /// (bad image, no CameraInfo, no tf, out of sync, a silent camera, two balls) are throttled
 /// warnings naming them; nothing wrong is published. Diagnostics: rate, detection ratio,
-/// latency.
+/// latency. While someone subscribes to `frame_timing`, each frame's wall times (callback
+/// entry, detected, triangulated, observation published) are published there (FrameTiming).
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <image_transport/image_transport.h>
@@ -22,6 +23,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <topspin/BallObservation.h>
+#include <topspin/FrameTiming.h>
 
 #include <algorithm>
 #include <map>
@@ -62,7 +64,7 @@ class StereoTriangulation : public nodelet::Nodelet {
   std::unique_ptr<message_filters::Synchronizer<Approx>> approx_;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Publisher pub_;
+  ros::Publisher pub_, timing_pub_;
   ros::Timer timer_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
 
@@ -103,6 +105,7 @@ bool StereoTriangulation::readParameters(std::string* error) {
   p.triangulation.max_reprojection_px = params_.max_reprojection_px;
   p.detector.roi_half_size = params_.roi_half_size;
   p.use_roi = params_.use_roi;
+  p.defer_background = true;  // updated after the observation is published (onImages)
   const std::string e = vision::validate(p);
   if (!e.empty()) {
     *error = "parameters: " + e;
@@ -121,6 +124,7 @@ void StereoTriangulation::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh);
   pub_ = nh.advertise<topspin::BallObservation>("observation", 50);
+  timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
   const auto q = static_cast<uint32_t>(params_.queue_size);
   for (std::size_t i = 0; i < 2; ++i) {
@@ -191,6 +195,7 @@ void StereoTriangulation::onArrival(std::size_t i, const Image::ConstPtr& m) {
 }
 
 void StereoTriangulation::onImages(const Image::ConstPtr& a, const Image::ConstPtr& b) {
+  const ros::WallTime entry = ros::WallTime::now();
   std::lock_guard<std::mutex> lock(mutex_);
   last_set_ = ros::WallTime::now();
   ++sets_;
@@ -227,13 +232,29 @@ void StereoTriangulation::onImages(const Image::ConstPtr& a, const Image::ConstP
     }
   }
   const double stamp = a->header.stamp.toSec();  // exposure time (the camera's stamp)
+  const ros::WallTime before = ros::WallTime::now();
   const vision::FrameResult r = pipeline_->process(stamp, images, encodings);
+  // The background update runs when this callback returns: after the observation is out.
+  struct Deferred {
+    vision::StereoPipeline* pipeline;
+    ~Deferred() { pipeline->updateBackgrounds(); }
+  } deferred{pipeline_.get()};
+  // Profiling (only while subscribed): entry, detected, triangulated, observation published.
+  topspin::FrameTimingPtr timing;
+  if (timing_pub_.getNumSubscribers() > 0) {
+    timing.reset(new topspin::FrameTiming);
+    timing->header.stamp = a->header.stamp;
+    timing->full_frame_searches = r.full_frame_searches;
+    timing->stages = {"stereo_entry", "detected"};
+    timing->wall_times = {entry.toSec(), before.toSec() + r.detect_s};
+  }
   if (r.status != vision::FrameStatus::kObservation) {
     if (r.status != vision::FrameStatus::kNoBall && r.status != vision::FrameStatus::kLearning) {
       // Throttled per kind of problem: the message up to its first number.
       const std::string what = std::string(vision::toString(r.status)) + ": " + r.message;
       problem(what.substr(0, what.find_first_of("0123456789")), what);
     }
+    if (timing) timing_pub_.publish(timing);
     return;
   }
   bridge::Observation o;
@@ -241,13 +262,21 @@ void StereoTriangulation::onImages(const Image::ConstPtr& a, const Image::ConstP
   o.p = r.observation.position;
   o.R = r.observation.covariance;
   o.frame = params_.frame;
-  topspin::BallObservation msg = bridge::toMsg(o, "stereo");
+  // A shared pointer: the nodelets of the manager get it without serialisation.
+  topspin::BallObservationPtr msg(new topspin::BallObservation(bridge::toMsg(o, "stereo")));
   for (int i : r.observation.cameras) {
-    msg.pixel_u.push_back(r.observation.pixels[i].x());
-    msg.pixel_v.push_back(r.observation.pixels[i].y());
-    msg.camera_frames.push_back(pipeline_->cameras()[i].frameId());
+    msg->pixel_u.push_back(r.observation.pixels[i].x());
+    msg->pixel_v.push_back(r.observation.pixels[i].y());
+    msg->camera_frames.push_back(pipeline_->cameras()[i].frameId());
   }
   pub_.publish(msg);
+  if (timing) {
+    timing->stages.push_back("triangulated");
+    timing->wall_times.push_back(before.toSec() + r.detect_s + r.triangulate_s);
+    timing->stages.push_back("observation_published");
+    timing->wall_times.push_back(ros::WallTime::now().toSec());
+    timing_pub_.publish(timing);
+  }
   ++observations_;
   ++window_obs_;
   latencies_.push_back((ros::Time::now() - a->header.stamp).toSec());

@@ -1,7 +1,9 @@
 /// @file topspin/TrajectoryPrediction: the EKF (estimation::BallEkf) on /topspin/observation with
 /// spin from /topspin/spin when available (or from the trajectory, spin as state); publishes
 /// /topspin/state, /topspin/prediction and /topspin/markers; serves /topspin/predict_trajectory.
-/// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::.
+/// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::. While someone
+/// subscribes to `frame_timing`, each prediction's wall times (observation callback entry,
+/// prediction published) are published there (FrameTiming, keyed by the observation's stamp).
 #include <map>
 #include <memory>
 #include <mutex>
@@ -15,6 +17,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <topspin/FrameTiming.h>
 #include <topspin/PredictTrajectory.h>
 #include <topspin/PredictionConfig.h>
 
@@ -67,7 +70,7 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   ros::WallTime stats_since_;
 
   ros::Subscriber obs_sub_, spin_sub_, rebound_sub_;
-  ros::Publisher state_pub_, pred_pub_, markers_pub_, table_pub_;
+  ros::Publisher state_pub_, pred_pub_, markers_pub_, table_pub_, timing_pub_;
   ros::ServiceServer predict_srv_;
   ros::Timer watchdog_;
   std::unique_ptr<dynamic_reconfigure::Server<topspin::PredictionConfig>> reconfigure_;
@@ -115,6 +118,7 @@ void TrajectoryPrediction::onInit() {
   state_pub_ = nh.advertise<topspin::BallState>("state", 100);
   pred_pub_ = nh.advertise<topspin::PredictedTrajectory>("prediction", 100);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers", 10);
+  timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
   table_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers/table", 1, true);
   table_pub_.publish(bridge::tableMarkers(model_.table, params_.frame));
   obs_sub_ = nh.subscribe("observation", 200, &TrajectoryPrediction::onObservation, this,
@@ -270,6 +274,14 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   const double compute = (ros::WallTime::now() - t0).toSec();
   out->compute_time = compute;
   pred_pub_.publish(out);
+  if (timing_pub_.getNumSubscribers() > 0) {
+    topspin::FrameTimingPtr timing(new topspin::FrameTiming);
+    timing->header.stamp = msg->header.stamp;
+    timing->full_frame_searches = -1;
+    timing->stages = {"prediction_entry", "prediction_published"};
+    timing->wall_times = {t0.toSec(), ros::WallTime::now().toSec()};
+    timing_pub_.publish(timing);
+  }
   ++n_pred_;
   sum_compute_ += compute;
   max_compute_ = std::max(max_compute_, compute);

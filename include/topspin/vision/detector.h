@@ -47,6 +47,7 @@ struct DetectResult {
   DetectStatus status = DetectStatus::kNone;
   std::vector<Detection> candidates;  ///< every blob that passed the checks
   bool used_roi = false;              ///< the answer came from the region of interest
+  bool full_frame = false;            ///< the whole image was searched (no ROI, or ROI empty)
   std::string message;                ///< why, when not kFound
 };
 
@@ -66,9 +67,13 @@ class BallDetector {
 
   /// Finds the ball in a BGR8 image. With `predicted`, searches the region of interest first
   /// and falls back to the full frame when it holds no candidate. Without a background, the
-  /// frame becomes the background and the status is kLearning. Updates the background
-  /// (outside the candidates) every `background_every` calls.
-  DetectResult detect(const cv::Mat& bgr, const Eigen::Vector2d* predicted = nullptr);
+  /// frame becomes the background and the status is kLearning. With `learn`, updates the
+  /// background (outside the candidates) every `background_every` calls; without, the caller
+  /// passes the image and the result to learn() later (off the latency path).
+  DetectResult detect(const cv::Mat& bgr, const Eigen::Vector2d* predicted = nullptr,
+                      bool learn = true);
+  /// The background update of a detect(..., learn = false) call: the same image, its result.
+  void learn(const cv::Mat& bgr, const DetectResult& result);
 
  private:
   std::vector<Detection> search(const cv::Mat& bgr, const cv::Rect& region) const;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "topspin/vision/camera.h"
@@ -22,6 +23,9 @@ struct PipelineParams {
   double pixel_sigma = 0.3;        ///< detection noise per axis, for the covariance [px]
   double max_track_gap_s = 0.05;   ///< predict a region of interest only this long [s]
   bool use_roi = true;
+  /// Leave the background update (every DetectorParams::background_every frames, about 1 ms
+  /// per camera) to updateBackgrounds(), called after the observation is published.
+  bool defer_background = false;
 };
 
 /// "" when fine, else a sentence naming the bad field.
@@ -54,6 +58,9 @@ struct FrameResult {
   Observation observation;      ///< valid when status == kObservation
   std::vector<DetectResult> detections;  ///< per camera
   int roi_hits = 0;             ///< cameras whose answer came from the region of interest
+  int full_frame_searches = 0;  ///< cameras that searched the whole image [-]
+  double detect_s = 0.0;        ///< wall time of the detection in every camera [s]
+  double triangulate_s = 0.0;   ///< wall time of the triangulation [s]
 };
 
 class StereoPipeline {
@@ -74,6 +81,10 @@ class StereoPipeline {
                       const std::vector<std::string>& encodings);
   /// Forgets the track (the region of interest); keeps the background models.
   void resetTrack();
+  /// With PipelineParams::defer_background: the background update of the last process()
+  /// call. Call it after process() while its images are still alive (it reads them; it does
+  /// not copy them); a later process() drops an update not applied. No-op otherwise.
+  void updateBackgrounds();
 
  private:
   bool predict(double stamp, Eigen::Vector3d* p) const;
@@ -81,6 +92,8 @@ class StereoPipeline {
   PipelineParams params_;
   std::vector<BallDetector> detectors_;
   std::vector<Observation> track_;  ///< the last two observations
+  /// Deferred background updates: per camera, the image (a header, not a copy) and its result.
+  std::vector<std::pair<cv::Mat, DetectResult>> pending_;
   double last_stamp_ = -1e300;
 };
 

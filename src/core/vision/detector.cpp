@@ -162,7 +162,15 @@ void BallDetector::updateBackground(const cv::Mat& bgr, const std::vector<Detect
   background_.convertTo(background8_, CV_8UC3);
 }
 
-DetectResult BallDetector::detect(const cv::Mat& bgr, const Eigen::Vector2d* predicted) {
+void BallDetector::learn(const cv::Mat& bgr, const DetectResult& r) {
+  // The first frame became the background; a bad image teaches nothing.
+  if (r.status == DetectStatus::kLearning || r.status == DetectStatus::kBadImage) return;
+  if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.size() != background_.size()) return;
+  if (++frames_ % params_.background_every == 0) updateBackground(bgr, r.candidates);
+}
+
+DetectResult BallDetector::detect(const cv::Mat& bgr, const Eigen::Vector2d* predicted,
+                                  bool learn_now) {
   DetectResult r;
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     r.status = DetectStatus::kBadImage;
@@ -185,7 +193,10 @@ DetectResult BallDetector::detect(const cv::Mat& bgr, const Eigen::Vector2d* pre
       r.used_roi = !r.candidates.empty();
     }
   }
-  if (r.candidates.empty()) r.candidates = search(bgr, full);  // full-frame fallback
+  if (r.candidates.empty()) {  // full-frame fallback
+    r.candidates = search(bgr, full);
+    r.full_frame = true;
+  }
   if (r.candidates.empty()) {
     r.status = DetectStatus::kNone;
     r.message = "no ball-coloured moving blob";
@@ -195,7 +206,7 @@ DetectResult BallDetector::detect(const cv::Mat& bgr, const Eigen::Vector2d* pre
   } else {
     r.status = DetectStatus::kFound;
   }
-  if (++frames_ % params_.background_every == 0) updateBackground(bgr, r.candidates);
+  if (learn_now) learn(bgr, r);
   return r;
 }
 

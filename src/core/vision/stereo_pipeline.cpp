@@ -1,5 +1,6 @@
 #include "topspin/vision/stereo_pipeline.h"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -55,6 +56,12 @@ void StereoPipeline::setBackground(std::size_t i, const cv::Mat& bgr) {
 
 void StereoPipeline::resetTrack() { track_.clear(); }
 
+void StereoPipeline::updateBackgrounds() {
+  for (std::size_t i = 0; i < pending_.size() && i < detectors_.size(); ++i)
+    if (!pending_[i].first.empty()) detectors_[i].learn(pending_[i].first, pending_[i].second);
+  pending_.clear();
+}
+
 bool StereoPipeline::predict(double stamp, Eigen::Vector3d* p) const {
   if (track_.empty() || stamp - track_.back().stamp > params_.max_track_gap_s) return false;
   const Observation& b = track_.back();
@@ -70,6 +77,7 @@ bool StereoPipeline::predict(double stamp, Eigen::Vector3d* p) const {
 FrameResult StereoPipeline::process(double stamp, const std::vector<cv::Mat>& images,
                                     const std::vector<std::string>& encodings) {
   FrameResult r;
+  pending_.clear();  // an update not applied by now may read freed images
   const std::size_t n = cameras_.size();
   r.detections.resize(n);
   if (images.size() != n || encodings.size() != n) {
@@ -93,6 +101,11 @@ FrameResult StereoPipeline::process(double stamp, const std::vector<cv::Mat>& im
     }
   }
   last_stamp_ = stamp;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  const Clock::time_point t_start = Clock::now();
   Eigen::Vector3d predicted;
   const bool have_prediction = params_.use_roi && predict(stamp, &predicted);
   std::vector<View> views;
@@ -104,9 +117,14 @@ FrameResult StereoPipeline::process(double stamp, const std::vector<cv::Mat>& im
     if (encodings[i] == "rgb8") cv::cvtColor(images[i], bgr, cv::COLOR_RGB2BGR);
     Eigen::Vector2d px;
     const bool roi = have_prediction && cameras_[i].project(predicted, &px);
-    r.detections[i] = detectors_[i].detect(bgr, roi ? &px : nullptr);
+    r.detections[i] = detectors_[i].detect(bgr, roi ? &px : nullptr, !params_.defer_background);
     const DetectResult& d = r.detections[i];
+    if (params_.defer_background) {
+      pending_.resize(n);
+      pending_[i] = {bgr, d};
+    }
     if (d.used_roi) ++r.roi_hits;
+    if (d.full_frame) ++r.full_frame_searches;
     if (d.status == DetectStatus::kLearning) ++learning;
     if (d.status == DetectStatus::kMultiple) {
       ++multiple;
@@ -120,6 +138,8 @@ FrameResult StereoPipeline::process(double stamp, const std::vector<cv::Mat>& im
     views.push_back(v);
     cams.push_back(static_cast<int>(i));
   }
+  const Clock::time_point t_detected = Clock::now();
+  r.detect_s = seconds(t_start, t_detected);
   if (learning > 0) {
     r.status = FrameStatus::kLearning;
     r.message = "learning the background model";
@@ -134,6 +154,7 @@ FrameResult StereoPipeline::process(double stamp, const std::vector<cv::Mat>& im
     return r;
   }
   const Triangulation t = triangulate(views, params_.triangulation);
+  r.triangulate_s = seconds(t_detected, Clock::now());
   if (!t.ok) {
     r.status = FrameStatus::kGated;
     r.message = "triangulation rejected: " + t.message;
