@@ -25,6 +25,8 @@
   <arg name="respawn" default="false"/>
   <arg name="use_rebound_parameters" default="true"/>
   <arg name="render_images" default="false"/>
+  <!-- SCHED_RR priority of the nodelet manager (pipeline.launch; 0 = normal scheduling). -->
+  <arg name="realtime_priority" default="20"/>
 
   <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
@@ -33,6 +35,7 @@
     <arg name="model" value="$(arg model)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
     <arg name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
+    <arg name="realtime_priority" value="$(arg realtime_priority)"/>
   </include>
 
   <include if="$(arg render_images)" file="$(find topspin)/launch/stereo.launch">
