@@ -176,7 +176,7 @@ void DemoScorer::write() {
   const sim::ScoreSummary s = scorer_->summary();
   std::string table = s.table(), json = s.toJson();
   const sim::StageSummary st = stages_.summary();
-  if (st.frames + st.incomplete > 0) {  // image mode: the per-stage breakdown
+  if (st.frames > 0) {  // image mode (every stage reported): the per-stage breakdown
     table += st.table();
     const std::size_t close = json.rfind('}');
     if (close != std::string::npos)

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -61,29 +62,42 @@ const Frames& frames() {
   return f;
 }
 
-void pipelineBench(benchmark::State& st, bool roi) {
+/// `defer`: the pipeline of StereoTriangulation, whose background update (every 4th frame)
+/// runs after the observation is published: timed apart (counter background_us, per frame).
+void pipelineBench(benchmark::State& st, bool roi, bool defer = false) {
   const Frames& f = frames();
   vision::PipelineParams p;
   p.use_roi = roi;
+  p.defer_background = defer;
   vision::StereoPipeline pipe(f.renderer->cameras(), p);
   for (std::size_t i = 0; i < f.empty.size(); ++i) pipe.setBackground(i, f.empty[i]);
   const std::vector<std::string> enc(f.empty.size(), "bgr8");
   std::size_t k = 0;
   double offset = 0.0;
   long obs = 0, n = 0;
+  double background_s = 0.0;
   for (auto _ : st) {
     const auto& fr = f.frames[k];
     const auto r = pipe.process(fr.stamp + offset, fr.images, enc);
     obs += r.status == vision::FrameStatus::kObservation;
     ++n;
+    if (defer) {
+      st.PauseTiming();
+      const auto t0 = std::chrono::steady_clock::now();
+      pipe.updateBackgrounds();
+      background_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      st.ResumeTiming();
+    }
     if (++k == f.frames.size()) {
       k = 0;
       offset += f.period;
     }
   }
   st.counters["observed"] = static_cast<double>(obs) / std::max(1L, n);
+  if (defer) st.counters["background_us"] = 1e6 * background_s / std::max(1L, n);
 }
 void BM_Roi(benchmark::State& st) { pipelineBench(st, true); }
+void BM_RoiDeferred(benchmark::State& st) { pipelineBench(st, true, true); }
 void BM_Full(benchmark::State& st) { pipelineBench(st, false); }
 void BM_Triangulate(benchmark::State& st) {
   const Frames& f = frames();
@@ -104,6 +118,8 @@ void BM_Render(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(f.renderer->render(ball, rng)[0].data);
 }
 BENCHMARK(BM_Roi)->Name("vision/detect_triangulate_pair_roi")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RoiDeferred)->Name("vision/detect_triangulate_pair_roi_background_after")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Full)->Name("vision/detect_triangulate_pair_full_frame")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Triangulate)->Name("vision/triangulate_dlt_ceres_2_views")
