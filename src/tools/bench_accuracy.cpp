@@ -1,7 +1,7 @@
 // `topspin bench accuracy`: the three papers' protocols (DESIGN.md section 9) on simulated data,
 // every method side by side with the paper's figures: no spin, Chen (000), Nakashima (002),
-// ours (Ceres fit with spin from the trajectory) and the EKF with the true spin (001's
-// "observed spin" case).
+// ours (Ceres fit with spin from the trajectory), ours and the EKF with the true spin (001's
+// "observed spin" case). 001's protocol is in accuracy_001.cpp.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "accuracy_001.h"
+#include "accuracy_common.h"
 #include "bench.h"
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/nakashima.h"
@@ -33,8 +35,9 @@ const char* kUsage =
     "  002: 84 spins, 150 fps, success = hit error < 75 mm and spin error < 100 rad/s at the\n"
     "       termination frame (p_z < 0.05 m); first frame from which a method stays successful\n"
     "  001: shots at 6-10 m/s, spin 60-200 rad/s, 120 fps, 0.9 cm localisation error; errors at\n"
-    "       the bounce (x, y) and hitting point (y, z) predicted at the last frame before the\n"
-    "       ball has flown 1/4 of the table\n"
+    "       the bounce (along, lateral) and hitting point (lateral, height) predicted at the\n"
+    "       last frame before the ball has flown 1/4 of the table, means over every shot, beside\n"
+    "       the Cramer-Rao floors (spin known; spin from the trajectory with and without prior)\n"
     "  000: 25 initial points, mean absolute error per axis over the predicted flight\n\n"
     "  --cases002 N     002 cases, the first N of the 84 (default 84)\n"
     "  --noise002 M     002 white noise sigma per axis [m] (default 0.002)\n"
@@ -49,114 +52,42 @@ const char* kUsage =
     "  --seed S         random seed (default 1)\n"
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
-    "                   the simulated flights have no process noise)\n";
+    "                   the simulated flights have no process noise)\n"
+    "  --rate000 HZ     000 camera rate (default 150; 000 does not state it)\n"
+    "  --noise000 M     000 noise sigma per axis [m] (default 0.002; 000 does not state it)\n"
+    "  --sweep000       also Chen's and our 000 errors at noise 0 to 5 mm\n"
+    "  --detail         one line per failed 002 case and per 001 shot\n"
+    "  --only 002|001|000  run one protocol\n";
 
-double noise001 = 0.009;           // --noise001: localisation error of 001 [m]
-bool noise001_mean = false;
-bool cut001_from_start = false;    // --cut001 start: 1/4 table length flown from the first frame        // --noise001-reading mean: noise001 is the mean 3-D error
+using accuracy::kMethods;
+using accuracy::kMethodNames;
+using accuracy::Online;
+using accuracy::predictFrom;
+using accuracy::measureShot;
+enum : int {
+  kNoSpin = accuracy::kNoSpin,
+  kChen = accuracy::kChen,
+  kNakashima = accuracy::kNakashima,
+  kOurs = accuracy::kOurs,
+  kOursTrueSpin = accuracy::kOursTrueSpin,
+  kEkfTrueSpin = accuracy::kEkfTrueSpin
+};
 
-/// Per-axis σ of 001's localisation noise [m]: the 3-D RMS error is √3 σ, the mean 3-D error
-/// (Maxwell distribution) √(8/π) σ.
-double sigma001() {
-  return noise001 / (noise001_mean ? std::sqrt(8.0 / 3.14159265358979323846) : std::sqrt(3.0));
-}
-double g_spin_prior_sigma = 0.0;  // --spin-prior-sigma (0: the estimator's default)
-double g_ekf_accel_noise = 0.05;  // --ekf-accel-noise: the simulated flights have no process noise
-
-enum MethodId { kNoSpin, kChen, kNakashima, kOurs, kEkfTrueSpin, kMethods };
-const char* kMethodNames[kMethods] = {"no spin", "Chen 000", "Nakashima 002", "ours",
-                                      "EKF true spin"};
-
-/// Measures a flown shot at `rate` with Gaussian noise σ per axis (no drops, no outliers).
-Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model, double rate,
-                         double sigma, std::mt19937_64& rng, double t_end) {
-  physics::Propagator prop(model);
-  std::vector<double> times;
-  for (double t = truth.initial.t; t <= t_end; t += 1.0 / rate) times.push_back(t);
-  const auto states = prop.statesAt(truth.initial, times, 0.001);
-  std::normal_distribution<double> n(0.0, sigma);
-  Observations o;
-  for (size_t i = 0; i < times.size(); ++i) {
-    o.t.push_back(times[i]);
-    o.p.push_back(states[i].p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
-  }
-  return o;
-}
-
-estimation::Prediction predictFrom(const physics::Model& model, const physics::BallState& s) {
-  estimation::PredictionRequest req;
-  req.with_covariance = false;
-  req.integration_dt = 0.005;
-  req.horizon = 2.0;
-  return estimation::predict(model, s, estimation::StateCovariance::Zero(), req);
-}
-
-/// Online per-frame estimators for one trajectory.
-struct Online {
-  const physics::Model& model;
-  Eigen::Vector3d true_spin;
-  double sigma;
-  estimation::TrajectoryFitter ours, nospin;
-  estimation::NakashimaEstimator nakashima;
-  estimation::BallEkf ekf;
-  Observations obs;
-
-  Online(const physics::Model& m, const Eigen::Vector3d& w, double s)
-      : model(m), true_spin(w), sigma(s), ours(m, cfg(s, true)), nospin(m, cfg(s, false)),
-        nakashima(m), ekf(m, ekfConfig()) {
-    ekf.setSpin(w, Eigen::Matrix3d::Zero());
-  }
-  static estimation::TrajectoryFitConfig cfg(double s, bool spin) {
-    estimation::TrajectoryFitConfig c;
-    c.noise_sigma = s;
-    c.estimate_spin = spin;
-    if (g_spin_prior_sigma > 0) c.spin_prior_sigma = g_spin_prior_sigma;
-    return c;
-  }
-  static estimation::EkfConfig ekfConfig() {
-    estimation::EkfConfig c;
-    if (g_ekf_accel_noise > 0) c.accel_noise = g_ekf_accel_noise;
-    return c;
-  }
-  void add(double t, const Eigen::Vector3d& p) {
-    obs.t.push_back(t);
-    obs.p.push_back(p);
-    nakashima.addObservation(t, p);
-    ekf.addObservation(t, p, Eigen::Matrix3d::Identity() * sigma * sigma);
-  }
-  /// The estimate of method m from the frames so far.
-  TrajectoryEstimate estimate(int m) {
-    TrajectoryEstimate e;
-    switch (m) {
-      case kNoSpin:
-        return obs.size() >= 3 ? nospin.fit(obs) : e;
-      case kOurs:
-        return obs.size() >= 5 ? ours.fit(obs) : e;
-      case kChen: {
-        const size_t n = obs.size(), w = std::min<size_t>(n, 25);
-        Observations tail;
-        tail.t.assign(obs.t.end() - w, obs.t.end());
-        tail.p.assign(obs.p.end() - w, obs.p.end());
-        return estimation::chenEstimate(tail, model);
-      }
-      case kNakashima:
-        return nakashima.estimateAt(obs.t.back());
-      case kEkfTrueSpin:
-        e.ok = ekf.initialized() && obs.size() >= 3;
-        e.state = ekf.state();
-        return e;
-    }
-    return e;
-  }
+struct Case002 {
+  int i = 0, j = 0;
+  double hit_err = NAN, spin_err = NAN;  ///< at the termination frame [m], [rad/s]
+  Eigen::Vector3d spin, estimated;
 };
 
 struct Result002 {
-  int cases = 0, success[kMethods] = {}, first_frame_sum[kMethods] = {};
+  int cases = 0, success[kMethods] = {};
   std::vector<int> first_frames[kMethods];
   double hit_err_sum[kMethods] = {};
+  std::vector<Case002> failed[kMethods];  ///< the cases a method fails at its last frame
 };
 
-Result002 protocol002(int cases, double sigma, std::uint64_t seed) {
+Result002 protocol002(int cases, double sigma, std::uint64_t seed,
+                      const accuracy::Settings& settings) {
   const physics::Model model = physics::preset("nakashima2014");
   std::mt19937_64 rng(seed);
   Result002 r;
@@ -171,30 +102,40 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed) {
     if (!truth.has_hit) continue;
     ++r.cases;
     const Observations obs = measureShot(truth, model, 150.0, sigma, rng, truth.hit.before.t);
-    Online on(model, s0.w, sigma);
+    Online on(model, s0.w, sigma, settings);
     std::vector<bool> ok_at[kMethods];
     std::vector<double> hit_err_at[kMethods];
+    Case002 last_case[kMethods];
     for (size_t k = 0; k < obs.size(); ++k) {
       on.add(obs.t[k], obs.p[k]);
       for (int m = 0; m < kMethods; ++m) {
         const TrajectoryEstimate e = on.estimate(m);
         bool ok = false;
-        double herr = NAN;
+        Case002 cs;
+        cs.i = i;
+        cs.j = j;
+        cs.spin = s0.w;
         if (e.ok) {
+          cs.estimated = e.state.w;
+          cs.spin_err = (e.state.w - s0.w).norm();
           const auto pred = predictFrom(model, e.state);
           if (pred.has_hit) {
-            herr = (pred.hit.p - truth.hit.before.p).norm();
-            ok = herr < 0.075 && (e.state.w - s0.w).norm() < 100.0;
+            cs.hit_err = (pred.hit.p - truth.hit.before.p).norm();
+            ok = cs.hit_err < 0.075 && cs.spin_err < 100.0;
           }
         }
         ok_at[m].push_back(ok);
-        hit_err_at[m].push_back(herr);
+        hit_err_at[m].push_back(cs.hit_err);
+        last_case[m] = cs;
       }
       if (obs.p[k].z() - model.table.surface_z < 0.05) break;  // 002's termination
     }
     const size_t last = ok_at[0].size() - 1;
     for (int m = 0; m < kMethods; ++m) {
-      if (!ok_at[m][last]) continue;
+      if (!ok_at[m][last]) {
+        r.failed[m].push_back(last_case[m]);
+        continue;
+      }
       ++r.success[m];
       size_t first = last;
       while (first > 0 && ok_at[m][first - 1]) --first;
@@ -205,78 +146,19 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed) {
   return r;
 }
 
-struct Result001 {
-  int shots = 0;
-  double bx[kMethods] = {}, by[kMethods] = {}, hy[kMethods] = {}, hz[kMethods] = {};
-  int nb[kMethods] = {}, nh[kMethods] = {}, failed[kMethods] = {};
-  /// Per shot, per method: |Δx|, |Δy| at the bounce [m] (NaN: no bounce predicted), so every
-  /// method can be scored on the same shots.
-  std::vector<std::array<Eigen::Vector2d, kMethods>> bounce_err;
-};
-
-Result001 protocol001(int shots, std::uint64_t seed) {
-  const physics::Model model = physics::preset("zhang2014");
-  sim::ShotConfig sc;
-  sc.shots = shots;
-  sc.seed = seed;
-  sc.speed_min = 6.0;
-  sc.speed_max = 10.0;
-  sc.spin_min = 60.0;
-  sc.spin_max = 200.0;
-  sc.serve_fraction = 0.0;
-  const auto initials = sim::generateShots(sc, model);
-  std::mt19937_64 rng(seed + 7);
-  const double sigma = sigma001();
-  Result001 r;
-  for (size_t s = 0; s < initials.size(); ++s) {
-    const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
-    if (!truth.has_bounce || !truth.has_hit) continue;
-    ++r.shots;
-    const Observations all = measureShot(truth, model, 120.0, sigma, rng, truth.hit.before.t);
-    // Frames before the ball passes 1/4 of the table's length (001 section VI, Fig. 9): from the
-    // opponent's end line (default), or (--cut001 start) 1/4 length flown from the first frame.
-    const double quarter = 0.5 * model.table.halfLength();
-    size_t n = 0;
-    if (cut001_from_start) {
-      while (n < all.size() && std::abs(all.p[n].x() - all.p[0].x()) < quarter) ++n;
-    } else {
-      while (n < all.size() && all.p[n].x() > model.table.halfLength() - quarter) ++n;
-    }
-    Online on(model, initials[s].w, sigma);
-    for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
-    r.bounce_err.emplace_back();
-    for (int m = 0; m < kMethods; ++m) {
-      r.bounce_err.back()[m].setConstant(std::numeric_limits<double>::quiet_NaN());
-      const TrajectoryEstimate e =
-          m == kNakashima ? estimation::nakashimaEstimate(on.obs, model) : on.estimate(m);
-      if (!e.ok) {
-        ++r.failed[m];
-        continue;
-      }
-      const auto pred = predictFrom(model, e.state);
-      if (pred.has_bounce) {
-        r.bounce_err.back()[m] = (pred.bounce.p - truth.bounce.before.p).head<2>().cwiseAbs();
-        r.bx[m] += std::abs(pred.bounce.p.x() - truth.bounce.before.p.x());
-        r.by[m] += std::abs(pred.bounce.p.y() - truth.bounce.before.p.y());
-        ++r.nb[m];
-      }
-      if (pred.has_hit) {
-        r.hy[m] += std::abs(pred.hit.p.y() - truth.hit.before.p.y());
-        r.hz[m] += std::abs(pred.hit.p.z() - truth.hit.before.p.z());
-        ++r.nh[m];
-      }
-    }
-  }
-  return r;
-}
-
 struct Result000 {
   int shots = 0;
-  Eigen::Vector3d mae[kMethods];
+  double rate = 150.0, sigma = 0.002;
+  Eigen::Vector3d mae[kMethods];       ///< against the true flight [m]
+  Eigen::Vector3d mae_data[kMethods];  ///< against the measured samples (000's reading) [m]
   int n[kMethods] = {};
 };
 
-Result000 protocol000(int shots, std::uint64_t seed) {
+/// 000 section V: the first 25 measured points of a shot are the input, the rest of the
+/// recorded flight (through the bounce, to the hitting plane) is predicted; mean absolute error
+/// per axis against the true flight and against the measured samples (000's Table II reading).
+Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
+                      const accuracy::Settings& settings) {
   const physics::Model model = physics::preset("chen2010");
   sim::ShotConfig sc;
   sc.shots = shots;
@@ -287,18 +169,19 @@ Result000 protocol000(int shots, std::uint64_t seed) {
   sc.serve_fraction = 0.0;
   const auto initials = sim::generateShots(sc, model);
   std::mt19937_64 rng(seed + 11);
-  const double sigma = 0.002;
   Result000 r;
+  r.rate = rate;
+  r.sigma = sigma;
   for (auto& m : r.mae) m.setZero();
+  for (auto& m : r.mae_data) m.setZero();
   physics::Propagator prop(model);
-  std::vector<double> count(kMethods, 0.0);
   for (size_t s = 0; s < initials.size(); ++s) {
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
     if (!truth.has_hit) continue;
-    const Observations all = measureShot(truth, model, 150.0, sigma, rng, truth.hit.before.t);
+    const Observations all = measureShot(truth, model, rate, sigma, rng, truth.hit.before.t);
     if (all.size() < 30) continue;
     ++r.shots;
-    Online on(model, initials[s].w, sigma);
+    Online on(model, initials[s].w, std::max(sigma, 1e-4), settings);
     for (size_t k = 0; k < 25; ++k) on.add(all.t[k], all.p[k]);
     const std::vector<double> later(all.t.begin() + 25, all.t.end());
     const auto truth_later = prop.statesAt(truth.initial, later, 0.001);
@@ -307,21 +190,22 @@ Result000 protocol000(int shots, std::uint64_t seed) {
                                                    : on.estimate(m);
       if (!e.ok) continue;
       const auto pred = prop.statesAt(e.state, later, 0.002);
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (size_t i = 0; i < later.size(); ++i)
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_data = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < later.size(); ++i) {
         sum += (pred[i].p - truth_later[i].p).cwiseAbs();
+        sum_data += (pred[i].p - all.p[25 + i]).cwiseAbs();
+      }
       r.mae[m] += sum / later.size();
+      r.mae_data[m] += sum_data / later.size();
       ++r.n[m];
     }
   }
   for (int m = 0; m < kMethods; ++m)
-    if (r.n[m]) r.mae[m] /= r.n[m];
+    if (r.n[m]) {
+      r.mae[m] /= r.n[m];
+      r.mae_data[m] /= r.n[m];
+    }
   return r;
-}
-
-int median(std::vector<int> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? -1 : v[v.size() / 2];
 }
 
 std::string mm(double v) {
@@ -330,111 +214,114 @@ std::string mm(double v) {
   return b;
 }
 
+void print002(const Result002& r, double noise, bool detail) {
+  std::printf("002 verification: %d cases, 150 fps, noise %.1f mm per axis; success = hit error < "
+              "75 mm and spin error < 100 rad/s at the termination frame (paper in brackets)\n",
+              r.cases, 1e3 * noise);
+  std::printf("  %-16s | %-14s %-14s %-8s\n", "method", "success %", "first frame", "hit mm");
+  for (int m = 0; m < kMethods; ++m) {
+    char s002[64], f002[64], h002[32];
+    const double rate = r.cases ? 100.0 * r.success[m] / r.cases : NAN;
+    std::vector<int> ff = r.first_frames[m];
+    std::sort(ff.begin(), ff.end());
+    const bool paper = m == kNakashima;
+    std::snprintf(s002, sizeof s002, "%.1f%s", rate, paper ? " (91.1)" : "");
+    if (ff.empty())
+      std::snprintf(f002, sizeof f002, "-");
+    else
+      std::snprintf(f002, sizeof f002, "%d%s", ff[ff.size() / 2], paper ? " (~60)" : "");
+    std::snprintf(h002, sizeof h002, "%s",
+                  r.success[m] ? mm(r.hit_err_sum[m] / r.success[m]).c_str() : "-");
+    std::printf("  %-16s | %-14s %-14s %-8s\n", kMethodNames[m], s002, f002, h002);
+  }
+  for (int m = 0; detail && m < kMethods; ++m)
+    for (const Case002& c : r.failed[m])
+      std::printf("  002 %s fails case i=%d j=%d (spin %.0f %.0f %.0f rad/s): hit error %.1f mm, "
+                  "spin error %.1f rad/s (estimate %.0f %.0f %.0f)\n",
+                  kMethodNames[m], c.i, c.j, c.spin.x(), c.spin.y(), c.spin.z(),
+                  1e3 * c.hit_err, c.spin_err, c.estimated.x(), c.estimated.y(),
+                  c.estimated.z());
+  std::vector<int> ff = r.first_frames[kOurs];
+  std::sort(ff.begin(), ff.end());
+  std::printf("  target: success >= 99 %% before frame 60: ours %s\n\n",
+              r.cases && 100.0 * r.success[kOurs] / r.cases >= 99.0 && !ff.empty() &&
+                      ff[ff.size() / 2] < 60
+                  ? "met"
+                  : "NOT met");
+}
+
+std::string mm3(const Eigen::Vector3d& v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f / %.1f / %.1f", 1e3 * v.x(), 1e3 * v.y(), 1e3 * v.z());
+  return b;
+}
+
+void print000(const Result000& r) {
+  std::printf("000 Table II: %d shots (4-8 m/s, spin 0-300 rad/s), the first 25 points at %.0f fps "
+              "with %.2f mm noise per axis as input; mean absolute error x / y / z over the rest "
+              "of the flight (paper in brackets, in our axes: 000's X is across the table, our y,\n"
+              "  its Y along, our x; 000 states neither rate, noise nor spin, and scores against its\n"
+              "  vision data)\n",
+              r.shots, r.rate, 1e3 * r.sigma);
+  std::printf("  %-16s | %-24s | %s\n", "method", "vs the true flight mm",
+              "vs the measured samples mm (000's reading)");
+  for (int m = 0; m < kMethods; ++m)
+    std::printf("  %-16s | %-24s | %s%s\n", kMethodNames[m], mm3(r.mae[m]).c_str(),
+                mm3(r.mae_data[m]).c_str(), m == kChen ? " (5.9 / 8.1 / 5.1)" : "");
+}
+
+/// Chen's method (and ours) against the noise: where 000's figures become possible.
+void sweep000(int shots, std::uint64_t seed, double rate, const accuracy::Settings& settings) {
+  std::printf("  noise sweep at %.0f fps, MAE x / y / z vs the measured samples [mm]:\n", rate);
+  for (double sigma : {0.0, 0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005}) {
+    const Result000 r = protocol000(shots, seed, rate, sigma, settings);
+    std::printf("    sigma %.2f mm: Chen %s, ours %s, ours true spin %s\n", 1e3 * sigma,
+                mm3(r.mae_data[kChen]).c_str(), mm3(r.mae_data[kOurs]).c_str(),
+                mm3(r.mae_data[kOursTrueSpin]).c_str());
+  }
+}
+
 int run(const std::vector<std::string>& argv) {
   Args a(argv, kUsage);
   if (a.help()) return 0;
   const int cases = a.integer("cases002", 84, 1, 84);
   const double noise = a.num("noise002", 0.002, 0.0, 0.05);
-  const int shots001 = a.integer("shots001", 15, 1, 1000);
   const int shots000 = a.integer("shots000", 20, 1, 1000);
-  const std::uint64_t seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1 << 30));
-  g_spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
-  g_ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);
-  noise001 = a.num("noise001", 0.009, 0.0, 0.1);
+  const double rate000 = a.num("rate000", 150.0, 30.0, 2000.0);
+  const double noise000 = a.num("noise000", 0.002, 0.0, 0.05);
+  const bool sweep = a.flag("sweep000");
+  accuracy::Options001 o1;
+  o1.shots = a.integer("shots001", 15, 1, 1000);
+  o1.seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1 << 30));
+  accuracy::Settings settings;
+  settings.spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
+  settings.ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);
+  o1.noise = a.num("noise001", 0.009, 0.0, 0.1);
   const std::string reading = a.str("noise001-reading", "rms");
   if (reading != "rms" && reading != "mean")
     throw UsageError("--noise001-reading must be rms or mean, not " + reading);
-  noise001_mean = reading == "mean";
+  o1.noise_is_mean = reading == "mean";
   const std::string cut = a.str("cut001", "table");
   if (cut != "table" && cut != "start")
     throw UsageError("--cut001 must be table or start, not " + cut);
-  cut001_from_start = cut == "start";
+  o1.cut_from_start = cut == "start";
+  o1.detail = a.flag("detail");
+  const std::string only = a.str("only", "");
+  if (!only.empty() && only != "002" && only != "001" && only != "000")
+    throw UsageError("--only must be 002, 001 or 000, not " + only);
   a.finish();
-  const Result002 r2 = protocol002(cases, noise, seed);
-  const Result001 r1 = protocol001(shots001, seed);
-  const Result000 r0 = protocol000(shots000, seed);
-
-  // Paper figures beside ours (blank where the paper has none for that method).
-  const char* p002[kMethods][2] = {{"", ""}, {"", ""}, {"91.1", "~60"}, {"", ""}, {"", ""}};
-  const char* p001b[kMethods] = {"65.9/78.6", "", "", "35.6/36.4", "13.2/21.6"};
-  const char* p001h[kMethods] = {"141.7/29.4", "", "", "46.6/39.1", "18.6/20.6"};
-  const char* p000[kMethods] = {"", "8.1/5.9/5.1", "", "", ""};
-  std::printf("topspin bench accuracy (seed %llu): measured (paper)\n",
-              static_cast<unsigned long long>(seed));
-  std::printf("002: %d cases, 150 fps, noise %.1f mm | 001: %d shots, 120 fps, %.1f mm as the %s "
-              "3-D error (sigma %.2f mm per axis) | 000: %d shots, 25 points, 150 fps, 2 mm\n\n",
-              r2.cases, 1e3 * noise, r1.shots, 1e3 * noise001, noise001_mean ? "mean" : "RMS",
-              1e3 * sigma001(), r0.shots);
-  std::printf("%-14s | %-16s %-12s %-8s | %-22s %-22s | %-24s\n", "method", "002 success %",
-              "first frame", "hit mm", "001 bounce x/y mm", "001 hit y/z mm",
-              "000 MAE x/y/z mm");
-  for (int m = 0; m < kMethods; ++m) {
-    char s002[64], f002[64], h002[32], b001[64], h001[64], m000[64];
-    const double rate = r2.cases ? 100.0 * r2.success[m] / r2.cases : NAN;
-    std::vector<int> ff = r2.first_frames[m];
-    std::sort(ff.begin(), ff.end());
-    std::snprintf(s002, sizeof s002, "%.1f%s%s%s", rate, *p002[m][0] ? " (" : "", p002[m][0],
-                  *p002[m][0] ? ")" : "");
-    if (ff.empty())
-      std::snprintf(f002, sizeof f002, "-");
-    else
-      std::snprintf(f002, sizeof f002, "%d%s%s%s", ff[ff.size() / 2], *p002[m][1] ? " (" : "",
-                    p002[m][1], *p002[m][1] ? ")" : "");
-    std::snprintf(h002, sizeof h002, "%s",
-                  r2.success[m] ? mm(r2.hit_err_sum[m] / r2.success[m]).c_str() : "-");
-    const int nb = std::max(1, r1.nb[m]), nh = std::max(1, r1.nh[m]);
-    std::snprintf(b001, sizeof b001, "%s/%s%s%s%s", r1.nb[m] ? mm(r1.bx[m] / nb).c_str() : "-",
-                  r1.nb[m] ? mm(r1.by[m] / nb).c_str() : "-", *p001b[m] ? " (" : "", p001b[m],
-                  *p001b[m] ? ")" : "");
-    std::snprintf(h001, sizeof h001, "%s/%s%s%s%s", r1.nh[m] ? mm(r1.hy[m] / nh).c_str() : "-",
-                  r1.nh[m] ? mm(r1.hz[m] / nh).c_str() : "-", *p001h[m] ? " (" : "", p001h[m],
-                  *p001h[m] ? ")" : "");
-    std::snprintf(m000, sizeof m000, "%s/%s/%s%s%s%s", mm(r0.mae[m].x()).c_str(),
-                  mm(r0.mae[m].y()).c_str(), mm(r0.mae[m].z()).c_str(), *p000[m] ? " (" : "",
-                  p000[m], *p000[m] ? ")" : "");
-    std::printf("%-14s | %-16s %-12s %-8s | %-22s %-22s | %-24s\n", kMethodNames[m], s002, f002,
-                h002, b001, h001, m000);
-  }
-  std::printf("\n(paper) beside each figure: 002 -> Nakashima; 001 Method 1/2/3 -> no spin / ours "
-              "(spin from the trajectory) / EKF true spin; 000 Table II -> Chen.\n");
-  std::printf("targets: 002 success >= 99 %% before frame 60 (ours: %s); 001 bounce <= 20 mm with "
-              "spin from the trajectory (ours: %s), <= 10 mm with observed spin (EKF: %s)\n",
-              r2.cases && 100.0 * r2.success[kOurs] / r2.cases >= 99.0 &&
-                      !r2.first_frames[kOurs].empty() &&
-                      median(r2.first_frames[kOurs]) < 60
-                  ? "met"
-                  : "NOT met",
-              r1.nb[kOurs] && std::max(r1.bx[kOurs], r1.by[kOurs]) / r1.nb[kOurs] <= 0.020
-                  ? "met"
-                  : "NOT met",
-              r1.nb[kEkfTrueSpin] &&
-                      std::max(r1.bx[kEkfTrueSpin], r1.by[kEkfTrueSpin]) / r1.nb[kEkfTrueSpin] <=
-                          0.010
-                  ? "met"
-                  : "NOT met");
-  {
-    // The same shots for every method: those where all of them predict a bounce.
-    Eigen::Vector2d sum[kMethods];
-    for (auto& v : sum) v.setZero();
-    int common = 0;
-    for (const auto& shot : r1.bounce_err) {
-      bool all = true;
-      for (int m = 0; m < kMethods; ++m) all = all && shot[m].allFinite();
-      if (!all) continue;
-      ++common;
-      for (int m = 0; m < kMethods; ++m) sum[m] += shot[m];
-    }
-    std::printf("001 bounce x/y mm on the %d of %d shots where every method predicts a bounce:",
-                common, r1.shots);
-    for (int m = 0; common > 0 && m < kMethods; ++m)
-      std::printf("  %s %s/%s", kMethodNames[m], mm(sum[m].x() / common).c_str(),
-                  mm(sum[m].y() / common).c_str());
+  std::printf("topspin bench accuracy (seed %llu): measured (paper)\n\n",
+              static_cast<unsigned long long>(o1.seed));
+  if (only.empty() || only == "002")
+    print002(protocol002(cases, noise, o1.seed, settings), noise, o1.detail);
+  if (only.empty() || only == "001") {
+    accuracy::runProtocol001(o1, settings);
     std::printf("\n");
   }
-  for (int m = 0; m < kMethods; ++m)
-    if (r1.failed[m] || r1.nb[m] < r1.shots)
-      std::printf("note 001: %s: %d shots without an estimate, %d of %d with a predicted bounce\n",
-                  kMethodNames[m], r1.failed[m], r1.nb[m], r1.shots);
+  if (only.empty() || only == "000") {
+    print000(protocol000(shots000, o1.seed, rate000, noise000, settings));
+    if (sweep) sweep000(shots000, o1.seed, rate000, settings);
+  }
   return 0;
 }
 

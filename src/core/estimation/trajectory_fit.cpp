@@ -106,6 +106,22 @@ class SpinPrior : public ceres::SizedCostFunction<3, 3> {
   Eigen::Matrix3d info_;
 };
 
+/// Spin guess from 000 eq (32) with a fit's (mean) acceleration: the part ⊥ v,
+/// ω = v × (a + k_d |v| v + g ẑ) / (k_m |v|²), at the mean drag/lift factors, at most 800 rad/s.
+bool spinFromAcceleration(const PolynomialFit& fit, const physics::Model& model,
+                          Eigen::Vector3d* w) {
+  const DynamicsConstants c = dynamicsConstants(model.flight);
+  const double k_d = c.spin_axis_dependent ? c.drag_scale * c.a_D : c.k_d;
+  const double k_m = c.spin_axis_dependent ? c.lift_scale * c.a_M : c.k_m;
+  const Eigen::Vector3d u = fit.v - model.flight.wind;
+  if (!(c.magnus && k_m > 0.0 && u.norm() > 0.5)) return false;
+  const Eigen::Vector3d rhs =
+      fit.a + (c.drag ? k_d : 0.0) * u.norm() * u + Eigen::Vector3d(0, 0, c.gravity);
+  *w = u.cross(rhs) / (k_m * u.squaredNorm());
+  if (w->norm() > 800.0) *w *= 800.0 / w->norm();
+  return w->allFinite();
+}
+
 /// Initial guess: quadratic fit of the samples before the first bounce seen in the data;
 /// *pre_bounce receives the number of samples before that bounce (obs.size() if none).
 bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
@@ -127,26 +143,26 @@ bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
   x0->setZero();
   x0->head<3>() = fit.p;
   x0->segment<3>(3) = fit.v;
-  // Spin guess from 000 eq (32) with the fit's (mean) acceleration: the part ⊥ v,
-  // ω = v × (a + k_d |v| v + g ẑ) / (k_m |v|²), at the mean drag/lift factors.
-  const DynamicsConstants c = dynamicsConstants(model.flight);
-  const double k_d = c.spin_axis_dependent ? c.drag_scale * c.a_D : c.k_d;
-  const double k_m = c.spin_axis_dependent ? c.lift_scale * c.a_M : c.k_m;
-  const Eigen::Vector3d u = fit.v - model.flight.wind;
-  if (pre.size() >= 5 && c.magnus && k_m > 0.0 && u.norm() > 0.5) {
-    const Eigen::Vector3d rhs =
-        fit.a + (c.drag ? k_d : 0.0) * u.norm() * u + Eigen::Vector3d(0, 0, c.gravity);
-    Eigen::Vector3d w = u.cross(rhs) / (k_m * u.squaredNorm());
-    if (w.norm() > 800.0) w *= 800.0 / w.norm();
-    x0->tail<3>() = w;
-  }
+  Eigen::Vector3d w;
+  if (pre.size() >= 5 && spinFromAcceleration(fit, model, &w)) x0->tail<3>() = w;
   return true;
+}
+
+/// Spin from 000 eq (32) with a quadratic's (mean) acceleration over the samples before the
+/// first bounce, evaluated at their middle, where velocity and mean acceleration are best
+/// determined: a start for the fit that does not depend on the previous frames.
+bool spinFromWindow(const Observations& pre, const physics::Model& model, Eigen::Vector3d* w) {
+  if (pre.size() < 8) return false;
+  PolynomialFit fit;
+  if (!fitPolynomial(pre, 2, 0.5 * (pre.t.front() + pre.t.back()), &fit)) return false;
+  return spinFromAcceleration(fit, model, w);
 }
 
 struct Solved {
   bool usable = false;
   std::string message;
   int iterations = 0;
+  double cost = 0.0;  ///< final ½ Σ ρ(|r|²) including the prior [-]
   /// Cost decrease of the last step when the iteration limit stopped the solver.
   double last_decrease = 0.0;
 };
@@ -197,6 +213,7 @@ Solved solveWindow(const physics::Model& model, const TrajectoryFitConfig& confi
         last.step_is_successful ? last.cost_change : std::numeric_limits<double>::infinity();
   }
   out.message = summary.message;
+  out.cost = summary.final_cost;
   out.iterations = static_cast<int>(summary.iterations.size());
   *x0 << pv[0], pv[1], pv[2], pv[3], pv[4], pv[5], w[0], w[1], w[2];
   cache->ensure(model, obs.t, *x0, true);  // the cache may hold a rejected trial point
@@ -263,8 +280,10 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
   Solved solved =
       solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info, max_iterations);
   iterations += solved.iterations;
+  bool full_solve = max_iterations == config_.max_iterations;
   if (solved.usable && max_iterations < config_.max_iterations &&
       solved.last_decrease > config_.warm_tolerance) {
+    full_solve = true;
     solved = solveWindow(model_, config_, obs, has_bounce, &x0, &cache, &prior_info,
                          config_.max_iterations);
     iterations += solved.iterations;
@@ -272,6 +291,30 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
   if (!solved.usable) {
     est.message = "the solver failed: " + solved.message;
     return est;
+  }
+  // A full solve (cold, or a warm frame the one step did not settle) may have ended in a
+  // wrong basin: with 002's spin-axis-dependent coefficients the cost is discontinuous where
+  // the spin ⊥ v vanishes, and the fit can slide there and trade the spin along v for the
+  // drag. A second start with the spin of eq (32) from the whole pre-bounce window; the lower
+  // cost wins.
+  if (config_.estimate_spin && config_.second_start && full_solve && !has_bounce) {
+    Eigen::Vector3d w_alt;
+    if (spinFromWindow(obs, model_, &w_alt) &&
+        (w_alt - x0.tail<3>()).norm() > config_.second_start_distance) {
+      State9 x_alt = x0;
+      x_alt.tail<3>() = w_alt;
+      WindowFlow alt(model_, config_.max_step);
+      Eigen::Matrix3d alt_info = Eigen::Matrix3d::Zero();
+      const Solved s = solveWindow(model_, config_, obs, has_bounce, &x_alt, &alt, &alt_info,
+                                   config_.max_iterations);
+      iterations += s.iterations;
+      if (s.usable && s.cost < solved.cost) {
+        x0 = x_alt;
+        cache = alt;
+        prior_info = alt_info;
+        solved = s;
+      }
+    }
   }
   const State9 sol = x0;
   // Gauss-Newton covariance at t₀: (Σ JᵢᵀJᵢ/σ² + prior)⁻¹, then Φ P₀ Φᵀ at the last sample.

@@ -1,0 +1,58 @@
+/// @file What the protocols of `topspin bench accuracy` share: the methods compared, their
+/// settings, the simulated measurement and the online per-frame estimators of one trajectory.
+#pragma once
+
+#include <random>
+
+#include <Eigen/Core>
+
+#include "topspin/estimation/ekf.h"
+#include "topspin/estimation/estimate.h"
+#include "topspin/estimation/nakashima.h"
+#include "topspin/estimation/predictor.h"
+#include "topspin/estimation/trajectory_fit.h"
+#include "topspin/sim/scene.h"
+
+namespace topspin {
+namespace cli {
+namespace accuracy {
+
+enum MethodId { kNoSpin, kChen, kNakashima, kOurs, kOursTrueSpin, kEkfTrueSpin, kMethods };
+extern const char* const kMethodNames[kMethods];
+
+/// Settings shared by the protocols (command-line options).
+struct Settings {
+  double spin_prior_sigma = 0.0;  ///< our estimator's prior σ of ω [rad/s] (0: its default)
+  double ekf_accel_noise = 0.05;  ///< EKF acceleration noise [m/s²/√Hz] (no process noise here)
+};
+
+/// Measures a flown shot at `rate` [Hz] with Gaussian noise `sigma` [m] per axis up to `t_end`
+/// [s] (no drops, no outliers).
+estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
+                                     double rate, double sigma, std::mt19937_64& rng,
+                                     double t_end);
+
+/// The prediction from state s (hitting plane x = -1.37; `to_table_height`: no hitting plane,
+/// so the first crossing of the table's contact height is found on or off the table).
+estimation::Prediction predictFrom(const physics::Model& model, const physics::BallState& s,
+                                   bool to_table_height = false);
+
+/// Online per-frame estimators of one trajectory.
+struct Online {
+  const physics::Model& model;
+  Eigen::Vector3d true_spin;
+  double sigma;
+  estimation::TrajectoryFitter ours, ours_true_spin, nospin;
+  estimation::NakashimaEstimator nakashima;
+  estimation::BallEkf ekf;
+  estimation::Observations obs;
+
+  Online(const physics::Model& m, const Eigen::Vector3d& w, double s, const Settings& settings);
+  void add(double t, const Eigen::Vector3d& p);
+  /// The estimate of method m from the frames so far.
+  estimation::TrajectoryEstimate estimate(int m);
+};
+
+}  // namespace accuracy
+}  // namespace cli
+}  // namespace topspin
