@@ -87,6 +87,28 @@ void BM_OursPerFrame(benchmark::State& st) {
 BENCHMARK(BM_OursPerFrame)->Arg(20)->Arg(40)->Arg(60)->Name("estimation/ours_fit_predict_frame")
     ->Unit(benchmark::kMicrosecond);
 
+/// Our estimator over a whole flight from a cold start, frames 5..60 (the cold first frames and
+/// every warm frame whose one step did not settle included), + the full prediction per frame;
+/// Arg: the second start from eq (32) on (1) or off (0). Reported per iteration (56 frames).
+void BM_OursWholeFlight(benchmark::State& st) {
+  const Flight& f = flight();
+  estimation::TrajectoryFitConfig cfg;
+  cfg.second_start = st.range(0) != 0;
+  estimation::PredictionRequest req;
+  std::vector<Observations> heads;
+  for (size_t k = 5; k <= 60; ++k) heads.push_back(f.obs.head(k));
+  for (auto _ : st) {
+    estimation::TrajectoryFitter fitter(f.model, cfg);
+    for (const Observations& obs : heads) {
+      const auto e = fitter.fit(obs);
+      const auto p = estimation::predict(f.model, e.state, e.cov, req);
+      benchmark::DoNotOptimize(p.hit.p.x());
+    }
+  }
+}
+BENCHMARK(BM_OursWholeFlight)->Arg(0)->Arg(1)->Name("estimation/ours_flight_56_frames")
+    ->Unit(benchmark::kMicrosecond);
+
 /// The prediction alone (arc, bounce, hit, linearised covariances).
 void BM_Predict(benchmark::State& st) {
   const Flight& f = flight();
@@ -184,6 +206,10 @@ int run(const std::vector<std::string>& argv) {
                 "%5.1fx (target <= 100 us; 002 must fit in 6.7 ms)\n",
                 n, ours, nm, nm / ours);
   }
+  for (int on : {0, 1})
+    std::printf("  whole flight, frames 5-60 from a cold start, second start %s: %6.1f us per frame "
+                "(mean)\n",
+                on ? "on " : "off", get("estimation/ours_flight_56_frames/" + std::to_string(on)) / 56.0);
   return 0;
 }
 

@@ -32,9 +32,12 @@ struct TrajectoryFitConfig {
   /// Cost decrease (½ Σ |r|², r in units of σ) of the last warm step above which the fit goes
   /// on [-]: below it the step moved the state by less than its uncertainty.
   double warm_tolerance = 0.5;
-  /// After a full solve without a bounce in the window, also start from the spin of 000 eq (32)
-  /// fitted over the whole window, and keep the lower cost (escapes a wrong basin).
+  /// After a full solve without a bounce in the window whose spin has less than
+  /// second_start_below ⊥ the horizontal velocity (where 002's cos φ is undefined and the cost
+  /// of spin-axis-dependent coefficients discontinuous), also start from the spin of 000 eq (32)
+  /// fitted over the whole window, and keep the lower cost (escapes that wrong basin).
   bool second_start = true;
+  double second_start_below = 25.0;  ///< [rad/s]
   /// The second start runs only when its spin differs from the solution's by more [rad/s].
   double second_start_distance = 20.0;
   double max_step = 0.01;         ///< RK4 step [s]

@@ -152,7 +152,7 @@ bool coldStart(const Observations& obs, const physics::Model& model, State9* x0,
 /// first bounce, evaluated at their middle, where velocity and mean acceleration are best
 /// determined: a start for the fit that does not depend on the previous frames.
 bool spinFromWindow(const Observations& pre, const physics::Model& model, Eigen::Vector3d* w) {
-  if (pre.size() < 8) return false;
+  if (pre.size() < 15) return false;
   PolynomialFit fit;
   if (!fitPolynomial(pre, 2, 0.5 * (pre.t.front() + pre.t.back()), &fit)) return false;
   return spinFromAcceleration(fit, model, w);
@@ -293,11 +293,18 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     return est;
   }
   // A full solve (cold, or a warm frame the one step did not settle) may have ended in a
-  // wrong basin: with 002's spin-axis-dependent coefficients the cost is discontinuous where
-  // the spin ⊥ v vanishes, and the fit can slide there and trade the spin along v for the
-  // drag. A second start with the spin of eq (32) from the whole pre-bounce window; the lower
-  // cost wins.
-  if (config_.estimate_spin && config_.second_start && full_solve && !has_bounce) {
+  // wrong basin: with 002's spin-axis-dependent coefficients (eq 3-5) the cost is discontinuous
+  // where cos φ is undefined, the spin having no part ⊥ the horizontal velocity; the fit can
+  // slide there and trade the spin along the flight for the drag. When the solution is near
+  // that set, a second start with the spin of eq (32) from the whole window; the lower cost wins.
+  const Eigen::Vector3d w_sol = x0.tail<3>();
+  Eigen::Vector3d u_h(x0[3], x0[4], 0.0);
+  u_h = u_h.norm() > 1e-6 ? Eigen::Vector3d(u_h.normalized()) : Eigen::Vector3d::UnitX();
+  const bool near_undefined_axis =
+      dynamicsConstants(model_.flight).spin_axis_dependent &&
+      (w_sol - w_sol.dot(u_h) * u_h).norm() < config_.second_start_below;
+  if (config_.estimate_spin && config_.second_start && full_solve && !has_bounce &&
+      near_undefined_axis) {
     Eigen::Vector3d w_alt;
     if (spinFromWindow(obs, model_, &w_alt) &&
         (w_alt - x0.tail<3>()).norm() > config_.second_start_distance) {
