@@ -19,9 +19,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// How a method's bounce was scored on one shot.
 enum BounceKind { kOnTable, kOffTable, kLowestPoint, kNoEstimate };
 
-/// The three floors: spin known; spin from the trajectory with our estimator's prior; spin from
-/// the trajectory without any prior.
-enum FloorId { kFloorSpinKnown, kFloorPrior, kFloorNoPrior, kFloors };
+/// The floors: spin known; spin from the trajectory with our estimator's prior, with a zero-mean
+/// isotropic Gaussian prior of the protocol's spin population's covariance (Bayesian bounds for
+/// spins drawn from that Gaussian), and without any prior.
+enum FloorId { kFloorSpinKnown, kFloorPrior, kFloorPopulation, kFloorNoPrior, kFloors };
+
+/// Per-axis RMS [rad/s] of spins of uniform magnitude in [lo, hi] about uniform axes:
+/// E|ω|² = (hi³ - lo³) / (3 (hi - lo)), a third of it per axis.
+double populationSigma(double lo, double hi) {
+  return std::sqrt((hi * hi * hi - lo * lo * lo) / (3.0 * (hi - lo)) / 3.0);
+}
 
 struct Shot001 {
   int frames = 0;
@@ -53,7 +60,7 @@ Eigen::Vector2d bounceError(const physics::Model& model, const physics::BallStat
 /// Floors of one shot's window from the true initial state.
 void floors(const physics::Model& model, const estimation::Observations& obs,
             const physics::BallState& initial, double sigma, const Settings& settings,
-            Shot001* shot) {
+            double population_sigma, Shot001* shot) {
   const estimation::WindowInformation info =
       estimation::windowInformation(model, obs.t, estimation::toState9(initial), sigma);
   // Our estimator's prior (trajectory_fit.cpp SpinPrior, no bounce in the window): isotropic σ,
@@ -70,11 +77,13 @@ void floors(const physics::Model& model, const estimation::Observations& obs,
   req.integration_dt = 0.005;
   req.horizon = 2.0;
   for (int f = 0; f < kFloors; ++f) {
-    const estimation::Matrix9 bound =
-        f == kFloorSpinKnown ? estimation::stateBound(info, true)
-                             : estimation::stateBound(info, false,
-                                                      f == kFloorPrior ? prior
-                                                                       : Eigen::Matrix3d::Zero());
+    Eigen::Matrix3d prior_f = Eigen::Matrix3d::Zero();
+    if (f == kFloorPrior) prior_f = prior;
+    if (f == kFloorPopulation)
+      prior_f = Eigen::Matrix3d::Identity() / (population_sigma * population_sigma);
+    const estimation::Matrix9 bound = f == kFloorSpinKnown
+                                          ? estimation::stateBound(info, true)
+                                          : estimation::stateBound(info, false, prior_f);
     const estimation::Prediction p = estimation::predictionBound(model, info, bound, req);
     shot->floor_bounce[f] = Eigen::Vector2d(estimation::meanAbsoluteFloor(p.bounce_cov(0, 0)),
                                             estimation::meanAbsoluteFloor(p.bounce_cov(1, 1)));
@@ -144,7 +153,8 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
       if (pred.has_hit)
         shot.hit[m] = (pred.hit.p - truth.hit.before.p).tail<2>().cwiseAbs();
     }
-    floors(model, on.obs, truth.initial, sigma, settings, &shot);
+    floors(model, on.obs, truth.initial, sigma, settings,
+           populationSigma(sc.spin_min, sc.spin_max), &shot);
     shots.push_back(shot);
   }
 
@@ -163,7 +173,7 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
               frames.empty() ? 0 : frames[frames.size() / 2]);
   std::printf("  (001's frame: the ball flies along +y, so its bounce x/y is our lateral/along "
               "and its hit x/z our lateral/height; paper's Method 1/2/3 in brackets)\n");
-  std::printf("  %-44s | %-30s | %-28s | %s\n", "method", "bounce along / lateral mm",
+  std::printf("  %-54s | %-30s | %-28s | %s\n", "method", "bounce along / lateral mm",
               "hit lateral / height mm", "bounce scored");
   const char* paper_b[kMethods] = {"M1 78.6 / 65.9", "", "", "M2 36.4 / 35.6", "M3 21.6 / 13.2",
                                    "M3 21.6 / 13.2"};
@@ -193,16 +203,20 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
     std::snprintf(k, sizeof k, "%d on table, %d off, %d lowest point, %d no estimate; hit %d/%zu",
                   count[kOnTable], count[kOffTable], count[kLowestPoint], count[kNoEstimate], nh,
                   shots.size());
-    std::printf("  %-44s | %-30s | %-28s | %s\n", kMethodNames[m], b, h, k);
+    std::printf("  %-54s | %-30s | %-28s | %s\n", kMethodNames[m], b, h, k);
   }
   const estimation::TrajectoryFitConfig fit;
   char prior_name[96];
   std::snprintf(prior_name, sizeof prior_name,
-                "floor: spin from trajectory, prior %.0f/%.0f rad/s",
+                "floor: spin from trajectory, prior %.0f/%.0f rad/s (ours)",
                 settings.spin_prior_sigma > 0 ? settings.spin_prior_sigma : fit.spin_prior_sigma,
                 fit.spin_parallel_sigma);
+  char population_name[96];
+  std::snprintf(population_name, sizeof population_name,
+                "floor: spin from trajectory, prior %.0f rad/s (spins)",
+                populationSigma(sc.spin_min, sc.spin_max));
   const char* floor_names[kFloors] = {"floor: spin known (Cramer-Rao bound)", prior_name,
-                                      "floor: spin from trajectory, no prior"};
+                                      population_name, "floor: spin from trajectory, no prior"};
   Eigen::Vector2d floor_b[kFloors];
   for (int f = 0; f < kFloors; ++f) {
     Eigen::Vector2d sb = Eigen::Vector2d::Zero(), sh = Eigen::Vector2d::Zero();
@@ -215,25 +229,28 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
       }
     }
     floor_b[f] = shots.empty() ? Eigen::Vector2d(kNaN, kNaN) : Eigen::Vector2d(sb / shots.size());
-    std::printf("  %-44s | %-30s | %-28s | sqrt(2/pi) sigma of the bound, mean over shots\n",
+    std::printf("  %-54s | %-30s | %-28s | sqrt(2/pi) sigma of the bound, mean over shots\n",
                 floor_names[f], mm2(floor_b[f]).c_str(), nh ? mm2(sh / nh).c_str() : "-");
   }
   if (o.detail) {
     std::printf("  per shot: frames, speed m/s, spin rad/s | bounce along/lateral mm: ours, ours "
-                "true spin, EKF | floors: spin known, prior, no prior\n");
+                "true spin, EKF | floors: spin known, our prior, spins' prior, no prior\n");
     for (size_t i = 0; i < shots.size(); ++i) {
       const Shot001& s = shots[i];
-      std::printf("  %2zu %3d %5.2f %5.1f | %s, %s, %s | %s, %s, %s\n", i, s.frames, s.speed,
-                  s.spin, mm2(s.bounce[kOurs]).c_str(), mm2(s.bounce[kOursTrueSpin]).c_str(),
-                  mm2(s.bounce[kEkfTrueSpin]).c_str(), mm2(s.floor_bounce[0]).c_str(),
-                  mm2(s.floor_bounce[1]).c_str(), mm2(s.floor_bounce[2]).c_str());
+      std::printf("  %2zu %3d %5.2f %5.1f | %s, %s, %s | %s, %s, %s, %s\n", i, s.frames,
+                  s.speed, s.spin, mm2(s.bounce[kOurs]).c_str(),
+                  mm2(s.bounce[kOursTrueSpin]).c_str(), mm2(s.bounce[kEkfTrueSpin]).c_str(),
+                  mm2(s.floor_bounce[0]).c_str(), mm2(s.floor_bounce[1]).c_str(),
+                  mm2(s.floor_bounce[2]).c_str(), mm2(s.floor_bounce[3]).c_str());
     }
   }
   const bool ours_met = mean_b[kOurs].maxCoeff() <= 0.020;
   const bool observed_met = mean_b[kOursTrueSpin].maxCoeff() <= 0.010;
   std::printf("  targets (means over all shots): spin from the trajectory <= 20 mm: ours %s (floor "
-              "%s); observed spin <= 10 mm: ours true spin %s, EKF %s (floor %s)\n",
-              ours_met ? "met" : "NOT met", mm2(floor_b[kFloorPrior]).c_str(),
+              "%s with the spins' prior, %s without); observed spin <= 10 mm: ours true spin %s, "
+              "EKF %s (floor %s)\n",
+              ours_met ? "met" : "NOT met", mm2(floor_b[kFloorPopulation]).c_str(),
+              mm2(floor_b[kFloorNoPrior]).c_str(),
               observed_met ? "met" : "NOT met",
               mean_b[kEkfTrueSpin].maxCoeff() <= 0.010 ? "met" : "NOT met",
               mm2(floor_b[kFloorSpinKnown]).c_str());
