@@ -33,4 +33,11 @@
       spin (BallSpin, METHOD_BRAND, or the spin_prior trajectory estimate when the brand
       cannot be read).</description>
   </class>
+  <class name="topspin/PanTiltTracker" type="topspin::nodelets::PanTiltTracker"
+         base_class_type="nodelet::Nodelet">
+    <description>One pan-tilt head's tracker: ball disc in the long-lens image, ViSP vpServo
+      image-based servoing plus feed-forward from the predicted trajectory (latency), pointing
+      at the prediction before the ball is in view; joint velocity commands, TrackingStatus,
+      diagnostics (tracking error, mode, joint limits).</description>
+  </class>
 </library>

@@ -12,3 +12,5 @@ alpha: 0.5                # background update rate of 001 eq (6) at 120 fps [-]
 min_confidence: 0.55      # brand readings below this confidence are dropped [-]
 min_frames: 3             # brand frames before a spin is estimated [-]
 max_rate: 700.0           # largest spin rate searched (aliases beyond are ignored) [rad/s]
+prior_from_state: false   # also take the trajectory prior from the state's spin (state from a filter with spin as state)
+tf_wait: 0.02            # longest wait for the camera's tf at an image's stamp (moving pan-tilt heads) [s]

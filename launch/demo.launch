@@ -4,17 +4,21 @@
      rviz:=true to watch. shots:=0 flies forever.
      render_images:=true: the image mode; the simulator renders the stereo pair of each frame,
      topspin/StereoTriangulation (launch/stereo.launch, same manager) turns it into
-     /topspin/observation, and the run is on simulated time driven by the simulator. -->
+     /topspin/observation, and the run is on simulated time driven by the simulator.
+     brand:=true: spin from the brand (001): the simulator's two pan-tilt heads
+     (render_pantilt), their trackers and SpinEstimation (launch/pantilt.launch); implies the
+     image mode at 120 Hz, the EKF takes /topspin/spin as input. -->
 <launch>
   <arg name="rviz" default="false"/>
   <arg name="shots" default="0"/>
   <arg name="seed" default="1"/>
-  <arg name="rate_hz" default="150"/>
+  <arg name="brand" default="false"/>
+  <arg name="rate_hz" default="$(eval 120 if brand else 150)"/>
   <arg name="noise_sigma" default="0.002"/>
   <arg name="drop_prob" default="0.0"/>
   <arg name="outlier_prob" default="0.0"/>
   <arg name="publish_spin" default="false"/>
-  <arg name="spin_as_state" default="true"/>
+  <arg name="spin_as_state" default="$(eval not brand)"/>
   <arg name="model" default="topspin"/>
   <!-- The simulated world's model (what the pipeline must discover); default: the same. -->
   <arg name="world" default="$(arg model)"/>
@@ -24,7 +28,7 @@
   <arg name="summary_table" default=""/>
   <arg name="respawn" default="false"/>
   <arg name="use_rebound_parameters" default="true"/>
-  <arg name="render_images" default="false"/>
+  <arg name="render_images" default="$(arg brand)"/>
 
   <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
@@ -33,6 +37,12 @@
     <arg name="model" value="$(arg model)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
     <arg name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
+  </include>
+
+  <include if="$(arg brand)" file="$(find topspin)/launch/pantilt.launch">
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="rate_hz" value="$(arg rate_hz)"/>
   </include>
 
   <include if="$(arg render_images)" file="$(find topspin)/launch/stereo.launch">
@@ -56,6 +66,8 @@
       <param name="start_delay" value="$(arg start_delay)"/>
       <param name="gap_s" value="$(arg gap_s)"/>
       <param name="render_images" value="$(arg render_images)"/>
+      <param name="render_pantilt" value="$(arg brand)"/>
+      <rosparam command="load" ns="pantilt" file="$(find topspin)/config/pan_tilt_heads.yaml"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"

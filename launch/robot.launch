@@ -10,7 +10,10 @@
   <arg name="model" default="topspin"/>
   <arg name="observation_topic" default="/topspin/observation"/>
   <arg name="spin_topic" default="/topspin/spin"/>
-  <arg name="spin_as_state" default="true"/>
+  <!-- pantilt:=true: the robot has the two pan-tilt heads (001): their trackers and brand-mode
+       SpinEstimation (launch/pantilt.launch); the EKF then takes /topspin/spin as input. -->
+  <arg name="pantilt" default="false"/>
+  <arg name="spin_as_state" default="$(eval not pantilt)"/>
   <arg name="cameras" default="$(find topspin)/config/cameras.yaml"/>
   <arg name="rviz" default="false"/>
   <arg name="machines" default=""/>
@@ -24,6 +27,13 @@
     <arg name="observation_topic" value="$(arg observation_topic)"/>
     <arg name="spin_topic" value="$(arg spin_topic)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
+    <arg name="machine" value="$(arg machine)"/>
+  </include>
+
+  <include if="$(arg pantilt)" file="$(find topspin)/launch/pantilt.launch">
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="observation_topic" value="$(arg observation_topic)"/>
     <arg name="machine" value="$(arg machine)"/>
   </include>
 

@@ -39,6 +39,7 @@
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/pan_tilt_heads.h"
 #include "topspin/ros/stereo_params.h"
 #include "topspin/sim/live_scene.h"
 #include "topspin/sim/render.h"
@@ -96,6 +97,10 @@ class BallSimulator : public nodelet::Nodelet {
   };
   std::vector<FrameLatency> frame_latencies_;
   void logSlowestFrames();
+
+  /// ~render_pantilt: the two simulated pan-tilt heads (src/ros/pan_tilt_heads.cpp).
+  std::unique_ptr<bridge::PanTiltHeadsSim> heads_;
+  void stepHeads(double t, const sim::LiveFrame& f);
 };
 
 namespace {
@@ -173,6 +178,15 @@ void BallSimulator::onInit() {
   } catch (const std::exception& e) {
     NODELET_FATAL("BallSimulator: %s", e.what());
     throw;
+  }
+  if (params_.render_pantilt) {
+    try {
+      heads_ = std::make_unique<bridge::PanTiltHeadsSim>(nh, getPrivateNodeHandle(), params_.frame,
+                                                         static_cast<std::uint64_t>(params_.seed));
+    } catch (const std::exception& e) {
+      NODELET_FATAL("BallSimulator: %s", e.what());
+      throw;
+    }
   }
   if (params_.render_images) {
     startImageMode();
@@ -261,6 +275,7 @@ void BallSimulator::imageLoop() {
       continue;
     }
     const sim::LiveFrame f = t < t0 + params_.start_delay ? sim::LiveFrame() : step(t);
+    stepHeads(t, f);
     if (f.dropped) continue;  // the camera frame is lost
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);
@@ -268,6 +283,7 @@ void BallSimulator::imageLoop() {
     }
     publishImages(t, f);
     const ros::WallTime published = ros::WallTime::now();
+    if (heads_) heads_->waitForCommands(t);
     if (!f.in_shot) continue;  // no ball: nothing to wait for
     std::unique_lock<std::mutex> lock(wait_mutex_);
     const bool answered = predicted_.wait_for(
@@ -379,13 +395,19 @@ sim::LiveFrame BallSimulator::step(double t) {
   return f;
 }
 
+void BallSimulator::stepHeads(double t, const sim::LiveFrame& f) {
+  if (!heads_) return;
+  const physics::BallState truth = f.in_shot ? scene_->stateAt(t) : physics::BallState();
+  heads_->frame(t, f.in_shot ? &truth : nullptr);
+}
+
 void BallSimulator::tick(const ros::TimerEvent&) {
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // sim time not started
   const double t = now.toSec();
   if (first_tick_ < 0.0) first_tick_ = t;
-  if (t < first_tick_ + params_.start_delay) return;
-  const sim::LiveFrame f = step(t);
+  const sim::LiveFrame f = t < first_tick_ + params_.start_delay ? sim::LiveFrame() : step(t);
+  stepHeads(t, f);
   if (!f.in_shot || f.dropped) return;
   bridge::Observation o;
   o.t = t;

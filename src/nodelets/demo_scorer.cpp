@@ -15,7 +15,9 @@
 #include <std_msgs/Int32.h>
 
 #include <topspin/BallObservation.h>
+#include <topspin/BallSpin.h>
 #include <topspin/BallState.h>
+#include <topspin/TrackingStatus.h>
 
 #include <topspin/PredictedTrajectory.h>
 #include <topspin/ReboundParameters.h>
@@ -55,6 +57,9 @@ class DemoScorer : public nodelet::Nodelet {
   ros::WallTime finish_at_;
   ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
   ros::Subscriber obs_sub_, true_state_sub_, latency_sub_;
+  /// Brand mode: the spin's method and the pan-tilt trackers' errors.
+  ros::Subscriber spin_sub_;
+  std::vector<ros::Subscriber> tracking_subs_;
   ros::WallTimer timer_;
 };
 
@@ -87,6 +92,17 @@ void DemoScorer::onInit() {
   obs_sub_ = nh.subscribe("observation", 500, &DemoScorer::onObservation, this);
   true_state_sub_ = nh.subscribe("sim/true_state", 500, &DemoScorer::onTrueState, this);
   latency_sub_ = nh.subscribe("sim/pipeline_latency", 500, &DemoScorer::onLatency, this);
+  spin_sub_ = nh.subscribe<topspin::BallSpin>("spin", 100, [this](const topspin::BallSpin::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
+  });
+  for (const char* head : {"pantilt_left", "pantilt_right"})
+    tracking_subs_.push_back(nh.subscribe<topspin::TrackingStatus>(
+        std::string(head) + "/tracking", 100, [this](const topspin::TrackingStatus::ConstPtr& m) {
+          if (m->mode != topspin::TrackingStatus::MODE_SERVO) return;
+          std::lock_guard<std::mutex> lock(mutex_);
+          scorer_->addTrackingError(m->error_px);
+        }));
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 

@@ -160,6 +160,15 @@ void SpinEstimation::onState(const topspin::BallState::ConstPtr& msg) {
   state_ = s;
   state_info_ = info;
   have_state_ = true;
+  if (params_.prior_from_state && info.spin_valid) {
+    // The trajectory filter's spin and its covariance block (spin as state).
+    prior_ = bridge::Spin();
+    prior_.t = s.t;
+    prior_.w = s.w;
+    prior_.cov = cov.block<3, 3>(estimation::kWx, estimation::kWx);
+    prior_.trajectory_id = info.trajectory_id;
+    have_prior_ = true;
+  }
 }
 
 void SpinEstimation::onPrior(const topspin::BallSpin::ConstPtr& msg) {
@@ -198,6 +207,12 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
     NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no recent ball state for the %s image", c.name.c_str());
   } else {
     Eigen::Isometry3d T_table_cam;
+    // A moving head's tf for this stamp may still be on its way: wait a little, in wall time
+    // (under simulated time the clock may stand still meanwhile).
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.tf_wait);
+    while (!tf_buffer_->canTransform(params_.frame, msg->header.frame_id, msg->header.stamp) &&
+           ros::WallTime::now() < give_up)
+      ros::WallDuration(0.001).sleep();
     try {
       T_table_cam = tf2::transformToEigen(
           tf_buffer_->lookupTransform(params_.frame, msg->header.frame_id, msg->header.stamp));

@@ -28,6 +28,7 @@ void declare(SimulatorParams* p, ParamSet* s) {
   // May be empty (no camera frames); a non-empty path is checked when it is opened.
   s->add("cameras_file", &p->cameras_file, {}, true);
   s->add("render_images", &p->render_images);
+  s->add("render_pantilt", &p->render_pantilt);
 }
 
 void declare(PredictionParams* p, ParamSet* s) {

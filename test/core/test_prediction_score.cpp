@@ -135,3 +135,22 @@ TEST(PredictionScore, PipelineLatenciesReplaceStampLatencies) {
   EXPECT_DOUBLE_EQ(sim::quantile(s.latencies, 0.5), 0.002);
   EXPECT_NE(s.table().find("images -> prediction"), std::string::npos);
 }
+
+TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
+  sim::PredictionScorer none;
+  EXPECT_NE(none.summary().toJson().find("\"tracking_error_median_px\": null"), std::string::npos);
+  EXPECT_NE(none.summary().toJson().find("\"spin_brand_share\": null"), std::string::npos);
+  sim::PredictionScorer s;
+  for (double px : {1.0, 2.0, 3.0, 9.0, std::nan("")}) s.addTrackingError(px);
+  s.addSpinMessage(true);
+  s.addSpinMessage(true);
+  s.addSpinMessage(false);
+  s.addSpinMessage(true);
+  const sim::ScoreSummary r = s.summary();
+  EXPECT_EQ(r.tracking_errors_px.size(), 4u);  // the NaN is not a measurement
+  const std::string json = r.toJson();
+  EXPECT_NE(json.find("\"tracking_error_median_px\": 2.5,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"tracking_error_max_px\": 9,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"spin_brand_share\": 0.75,"), std::string::npos) << json;
+  EXPECT_NE(r.table().find("3 of 4"), std::string::npos) << r.table();
+}

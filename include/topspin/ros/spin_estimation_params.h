@@ -22,6 +22,10 @@ struct SpinEstimationParams {
   double min_confidence = 0.55;       ///< brand readings below this are dropped [-]
   int min_frames = 3;                 ///< brand frames before a spin [-]
   double max_rate = 700.0;            ///< largest spin rate searched [rad/s]
+  /// Take the trajectory prior from the ball state's spin (a filter with spin as state) as
+  /// well as from `spin_prior`.
+  bool prior_from_state = false;
+  double tf_wait = 0.02;              ///< longest wait for the camera's tf at an image's stamp [s]
 };
 void declare(SpinEstimationParams* p, ParamSet* set);
 

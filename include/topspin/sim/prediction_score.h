@@ -53,6 +53,10 @@ struct ScoreSummary {
   std::vector<double> latencies;                  ///< [s]
   bool latency_from_images = false;  ///< latencies are images published -> prediction (wall)
   std::vector<double> spin_rate_pct, spin_axis_deg;
+  /// Brand mode: the pan-tilt trackers' measured ball-to-image-centre distance on the frames
+  /// they servo on the ball [px]; spin messages received and how many came from the brand.
+  std::vector<double> tracking_errors_px;
+  int spin_messages = 0, spin_brand_messages = 0;
   /// Triangulated observation minus the simulator's true centre at the same stamp [m]
   /// (3-D distance); empty when no triangulated observation was scored (default mode).
   std::vector<double> triangulation_errors;
@@ -90,6 +94,9 @@ class PredictionScorer {
   void addObservation(std::int64_t stamp_key, const Eigen::Vector3d& p);
   /// Records the latest rebound coefficients learnt online.
   void setRebound(const std::string& model, double restitution, double friction, int samples);
+  /// Brand mode: one tracker frame's tracking error [px]; one spin message (brand or not).
+  void addTrackingError(double px);
+  void addSpinMessage(bool brand);
   ScoreSummary summary() const;
 
  private:
@@ -102,7 +109,8 @@ class PredictionScorer {
   };
   ScoringConfig config_;
   std::vector<Shot> shots_;
-  std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_;
+  std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_, tracking_px_;
+  int spin_messages_ = 0, spin_brand_ = 0;
   /// Unmatched true positions and observations by stamp key (bounded, oldest dropped).
   std::map<std::int64_t, Eigen::Vector3d> true_p_, observed_p_;
   int predictions_ = 0;

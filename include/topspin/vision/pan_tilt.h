@@ -62,6 +62,10 @@ class PanTiltHead {
   /// Sends a joint velocity command [rad/s] at time t [s]; non-finite commands are refused
   /// (returns false, nothing changes).
   bool command(double t, const Eigen::Vector2d& qdot);
+  /// Takes the measured joint state q [rad], qdot [rad/s] at time t [s] (a tracker's model of
+  /// a real head): commands in flight that have acted by t become the target, later ones stay
+  /// pending; a joint on a limit (within 1e-6 rad) reads as at the limit.
+  void sync(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& qdot);
   /// Advances the joints to time t [s] in steps of at most `dt` [s].
   void advanceTo(double t, double dt = 1e-3);
   double time() const { return t_; }

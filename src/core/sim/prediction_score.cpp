@@ -129,7 +129,19 @@ ScoreSummary PredictionScorer::summary() const {
     if (s.hit_set) out.hit_errors.push_back((s.hit_decision.hit_p - s.truth.hit_p).norm());
     if (s.bounce_set && s.hit_set) ++out.shots_tracked;
   }
+  out.tracking_errors_px = tracking_px_;
+  out.spin_messages = spin_messages_;
+  out.spin_brand_messages = spin_brand_;
   return out;
+}
+
+void PredictionScorer::addTrackingError(double px) {
+  if (std::isfinite(px) && px >= 0 && tracking_px_.size() < 1000000) tracking_px_.push_back(px);
+}
+
+void PredictionScorer::addSpinMessage(bool brand) {
+  ++spin_messages_;
+  if (brand) ++spin_brand_;
 }
 
 namespace {
@@ -155,6 +167,12 @@ std::string ScoreSummary::toJson() const {
      << "  \"latency_p99_s\": " << num(quantile(latencies, 0.99)) << ",\n"
      << "  \"spin_rate_error_median_pct\": " << num(quantile(spin_rate_pct, 0.5)) << ",\n"
      << "  \"spin_axis_error_median_deg\": " << num(quantile(spin_axis_deg, 0.5)) << ",\n"
+     << "  \"tracking_error_median_px\": " << num(quantile(tracking_errors_px, 0.5)) << ",\n"
+     << "  \"tracking_error_p90_px\": " << num(quantile(tracking_errors_px, 0.9)) << ",\n"
+     << "  \"tracking_error_max_px\": " << num(quantile(tracking_errors_px, 1.0)) << ",\n"
+     << "  \"tracking_frames\": " << tracking_errors_px.size() << ",\n"
+     << "  \"spin_brand_share\": "
+     << num(spin_messages > 0 ? double(spin_brand_messages) / spin_messages : NAN) << ",\n"
      << "  \"shots_predicted\": " << shots_predicted << ",\n"
      << "  \"shots_tracked\": " << shots_tracked << ",\n"
      << "  \"predictions\": " << predictions << ",\n"
@@ -205,6 +223,19 @@ std::string ScoreSummary::table() const {
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "spin axis error (spin >= 50 rad/s) [deg]",
                 one(quantile(spin_axis_deg, 0.5)).c_str(), one(quantile(spin_axis_deg, 0.9)).c_str());
   os << line;
+  if (!tracking_errors_px.empty()) {
+    std::snprintf(label, sizeof(label), "pan-tilt tracking error, %zu frames [px] (max %.1f)",
+                  tracking_errors_px.size(), quantile(tracking_errors_px, 1.0));
+    std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
+                  one(quantile(tracking_errors_px, 0.5)).c_str(),
+                  one(quantile(tracking_errors_px, 0.9)).c_str());
+    os << line;
+  }
+  if (spin_messages > 0) {
+    std::snprintf(line, sizeof(line), "  spin messages from the brand: %d of %d (%.0f %%)\n",
+                  spin_brand_messages, spin_messages, 100.0 * spin_brand_messages / spin_messages);
+    os << line;
+  }
   if (!triangulation_errors.empty()) {
     std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "", "rmse", "p90");
     os << line;

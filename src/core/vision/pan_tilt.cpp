@@ -161,6 +161,22 @@ void PanTiltHead::advanceTo(double t, double dt) {
   }
 }
 
+void PanTiltHead::sync(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& qdot) {
+  if (!std::isfinite(t) || !q.allFinite() || !qdot.allFinite()) return;
+  while (!pending_.empty() && pending_.front().t_apply <= t + 1e-12) {
+    target_ = pending_.front().qdot;
+    pending_.pop_front();
+  }
+  const double lo[2] = {limits_.pan_min, limits_.tilt_min};
+  const double hi[2] = {limits_.pan_max, limits_.tilt_max};
+  for (int j = 0; j < kPanTiltJoints; ++j) {
+    q_(j) = std::clamp(q(j), lo[j], hi[j]);
+    at_limit_[j] = q_(j) <= lo[j] + 1e-6 || q_(j) >= hi[j] - 1e-6;
+  }
+  qdot_ = qdot;
+  t_ = t;
+}
+
 Eigen::Vector2d PanTiltHead::predictQ(double t) const {
   PanTiltHead copy = *this;
   copy.advanceTo(t);

@@ -1,0 +1,26 @@
+# topspin/PanTiltTracker (one per pan-tilt head). Defaults; every key is checked against the
+# code and the core (vision::PanTiltServoConfig, vision::PanTiltLimits) by
+# test/ros/test_pan_tilt_params.cpp.
+head: "pantilt_left"      # the head's namespace: <head>/joint_states, <head>/image_raw, <head>/camera_info in, <head>/command, <head>/tracking out
+frame: "table"            # frame of the prediction; the head's base is looked up on tf2 as <head>_base
+model: "topspin"          # flight model that extends the prediction's start state (preset or YAML)
+rate_hz: 120.0            # camera and control rate: a command holds 1/rate_hz [Hz]
+lambda: 60.0              # image-based servo gain (vpServo) [1/s]
+pointing_gain: 60.0       # gain toward the predicted position while the ball is not in view [1/s]
+lost_after: 0.1           # no image point for this long: ball lost [s]
+pan_min: -2.6             # the head's joint limits (the tracker's model of the head) [rad]
+pan_max: 2.6
+tilt_min: -1.0
+tilt_max: 1.2
+velocity_max: 12.0        # joint velocity limit [rad/s]
+acceleration_max: 300.0   # joint acceleration limit [rad/s^2]
+latency: 0.008            # the head's command latency (cancelled by the feed-forward) [s]
+prediction_timeout: 0.2   # a prediction whose start is older than this is not used [s]
+max_velocity_sigma: 0.3   # a state or prediction whose velocity sigma (largest axis) exceeds this is not used: a filter just (re)started [m/s]
+home_after: 0.3           # look at home after this long without a usable prediction (between shots); before that, hold [s]
+search_px: 120.0          # half-size of the ball search window around the predicted image point; full frame when not found there [px]
+ball_radius: 0.02         # ball radius [m]
+home_x: 0.0               # where the head looks with no prediction, table frame [m]
+home_y: 0.0
+home_z: 0.25
+max_error_px: 10.0        # diagnostics warn above this tracking error [px]

@@ -1,0 +1,96 @@
+/// @file The ROS side of the simulated pan-tilt heads (sim::PanTiltRig) inside topspin/BallSimulator:
+/// per head `<name>/joint_states` (sensor_msgs/JointState, pan and tilt), commands in on
+/// `<name>/command` (sensor_msgs/JointState, `velocity` = (pan, tilt) [rad/s], validated: wrong
+/// size, non-finite or stale commands get a throttled warning and are ignored), the dynamic tf2
+/// chain `table` -> `<name>_base` -> `<name>_pan` -> `<name>_tilt` -> `<name>_optical`, and the
+/// long-lens view (`<name>/image_raw` mono8 + `<name>/camera_info`, stamped at the middle of the
+/// exposure) rendered with the true ball orientation when the ball is in the camera's view.
+/// Parameters under `~pantilt/` (config/pan_tilt_heads.yaml, PanTiltHeadsParams); the limit
+/// keys under `~pantilt/<name>/` override them for one head.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "topspin/physics/types.h"
+#include "topspin/ros/param_set.h"
+#include "topspin/sim/pan_tilt_rig.h"
+
+namespace topspin {
+namespace bridge {
+
+/// Parameters of the simulated heads (config/pan_tilt_heads.yaml); the member initialisers
+/// are the defaults and equal the core's (a test checks both).
+struct PanTiltHeadsParams {
+  std::string heads = "pantilt_left,pantilt_right";  ///< head names (namespaces), comma-separated
+  int every = 1;                 ///< render the long-lens views every N-th simulator frame [-]
+  double pan_min = -2.6;         ///< [rad]
+  double pan_max = 2.6;          ///< [rad]
+  double tilt_min = -1.0;        ///< [rad] (positive looks down)
+  double tilt_max = 1.2;         ///< [rad]
+  double velocity_max = 12.0;    ///< per joint [rad/s]
+  double acceleration_max = 300.0;  ///< per joint [rad/s^2]
+  double latency = 0.008;        ///< command to motion delay [s]
+  double command_timeout = 0.05; ///< commands stamped longer ago are stale [s]
+  double exposure = 0.3e-3;      ///< shutter time [s]
+  double noise_sigma = 2.0;      ///< sensor noise [grey levels]
+  double wait_commands = 0.05;   ///< image mode: longest wall wait for the trackers' commands [s]
+  double occlusion_prob = 0.0;   ///< probability a head's view of the ball is blocked (no image) [-]
+};
+void declare(PanTiltHeadsParams* p, ParamSet* set);
+/// The core configuration these parameters describe ("" or a sentence in *error).
+sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* error);
+
+/// The tf2 chain of one head at joint angles q (pan, tilt) [rad]: table -> base -> pan -> tilt
+/// -> optical; composed, they equal PanTiltKinematics::cameraPose(q).
+std::vector<geometry_msgs::TransformStamped> headTransforms(
+    const vision::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
+    const std::string& table_frame, const ros::Time& stamp);
+
+/// Checks a command message: "" or the reason; on success *qdot holds (pan, tilt) [rad/s].
+std::string parseHeadCommand(const sensor_msgs::JointState& m, std::vector<double>* qdot);
+
+class PanTiltHeadsSim {
+ public:
+  /// Reads `~pantilt/*` from `pnh` and advertises under `nh`; throws std::runtime_error naming
+  /// the bad parameter.
+  PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& table_frame,
+                  std::uint64_t seed);
+  /// One simulator frame at t [s] with the ball's true state (nullptr: none in flight):
+  /// advances the heads, publishes the views of the heads that see the ball (every N-th frame),
+  /// then every head's joint state and tf.
+  void frame(double t, const physics::BallState* ball);
+  /// Image mode: waits (wall time, at most ~pantilt/wait_commands) until every head with a
+  /// connected tracker has sent a command stamped t.
+  void waitForCommands(double t);
+
+ private:
+  void onCommand(std::size_t h, const sensor_msgs::JointState::ConstPtr& m);
+  PanTiltHeadsParams params_;
+  std::string frame_;
+  std::unique_ptr<sim::PanTiltRig> rig_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  std::vector<image_transport::Publisher> image_pubs_;
+  std::vector<ros::Publisher> info_pubs_, joint_pubs_;
+  std::vector<ros::Subscriber> command_subs_;
+  tf2_ros::TransformBroadcaster tf_;
+  std::mutex mutex_;
+  std::condition_variable commanded_;
+  std::vector<double> last_command_stamp_;
+  long frames_ = 0;
+};
+
+}  // namespace bridge
+}  // namespace topspin

@@ -1,0 +1,48 @@
+/// @file Parameters of topspin/PanTiltTracker (config/pan_tilt_tracker.yaml): the member
+/// initialisers are the defaults (the one place they live), declare() binds them with ranges.
+/// The servo defaults equal vision::PanTiltServoConfig's and the head model's equal
+/// vision::PanTiltLimits' (test/ros/test_pan_tilt_params.cpp).
+#pragma once
+
+#include <string>
+
+#include "topspin/ros/param_set.h"
+#include "topspin/vision/pan_tilt.h"
+#include "topspin/vision/pan_tilt_servo.h"
+
+namespace topspin {
+namespace bridge {
+
+struct PanTiltTrackerParams {
+  std::string head = "pantilt_left";  ///< the head's namespace: <head>/joint_states, /command, ...
+  std::string frame = "table";        ///< frame of the prediction and of the head's base
+  std::string model = "topspin";      ///< flight model that extends the prediction: preset or YAML
+  double rate_hz = 120.0;             ///< camera and control rate (a command holds 1/rate) [Hz]
+  double lambda = 60.0;               ///< servo gain [1/s]
+  double pointing_gain = 60.0;        ///< gain toward the predicted position [1/s]
+  double lost_after = 0.1;            ///< no image point for this long: ball lost [s]
+  double pan_min = -2.6;              ///< the head's joint limits [rad]
+  double pan_max = 2.6;
+  double tilt_min = -1.0;
+  double tilt_max = 1.2;
+  double velocity_max = 12.0;         ///< joint velocity limit [rad/s]
+  double acceleration_max = 300.0;    ///< joint acceleration limit [rad/s^2]
+  double latency = 0.008;             ///< the head's command latency [s]
+  double prediction_timeout = 0.2;    ///< a prediction older than this is not used [s]
+  /// A state or prediction whose velocity σ (largest axis) exceeds this is not used (a filter
+  /// just restarted) [m/s].
+  double max_velocity_sigma = 0.3;
+  double home_after = 0.3;            ///< look at ~home after this long without a usable prediction [s]
+  double search_px = 120.0;           ///< half-size of the ball search window around the prediction [px]
+  double ball_radius = 0.02;          ///< r [m]
+  double home_x = 0.0;                ///< where to look with no prediction, table frame [m]
+  double home_y = 0.0;
+  double home_z = 0.25;
+  double max_error_px = 10.0;         ///< diagnostics warn above this tracking error [px]
+};
+void declare(PanTiltTrackerParams* p, ParamSet* set);
+vision::PanTiltServoConfig servoConfig(const PanTiltTrackerParams& p);
+vision::PanTiltLimits headLimits(const PanTiltTrackerParams& p);
+
+}  // namespace bridge
+}  // namespace topspin

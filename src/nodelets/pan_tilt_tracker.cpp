@@ -1,0 +1,348 @@
+/// @file topspin/PanTiltTracker: one pan-tilt head's tracking loop. Inputs: the head's
+/// `<head>/joint_states`, its long-lens `<head>/image_raw` + `<head>/camera_info`, the predicted
+/// trajectory `prediction` (PredictedTrajectory) and the filter's `state` (BallState, published
+/// every frame, also while a prediction is held back), the newer of the two extended with the
+/// flight model, and tf2 for the head's base (`<head>_base`). Each camera frame: the ball's disc is located (vision::locateBall,
+/// around the predicted image point, else the full frame) and vision::PanTiltServo (ViSP vpServo
+/// IBVS on the image point + feed-forward from the prediction over the command latency) gives
+/// the joint velocity command on `<head>/command` (sensor_msgs/JointState velocity). Without an
+/// image (ball not in view) the joint state drives the cycle and the head points at the
+/// predicted position; with no usable prediction it holds, and looks at ~home after ~home_after. Reports every cycle on
+/// `<head>/tracking` (TrackingStatus) and the tracking error, mode and joint limits on
+/// diagnostics. All logic is in core (vision/pan_tilt*.h); this file converts and routes.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <cv_bridge/cv_bridge.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <topspin/BallState.h>
+#include <topspin/PredictedTrajectory.h>
+#include <topspin/TrackingStatus.h>
+
+#include "topspin/physics/propagator.h"
+#include "topspin/ros/converters.h"
+#include "topspin/ros/node_params.h"
+#include "topspin/ros/pan_tilt_tracker_params.h"
+#include "topspin/vision/brand_recognition.h"
+#include "topspin/vision/pan_tilt_servo.h"
+
+namespace topspin {
+namespace nodelets {
+
+class PanTiltTracker : public nodelet::Nodelet {
+ private:
+  void onInit() override;
+  bool readParameters(std::string* error);
+  void onJointState(const sensor_msgs::JointState::ConstPtr& m);
+  void onInfo(const sensor_msgs::CameraInfo::ConstPtr& m);
+  void onImage(const sensor_msgs::Image::ConstPtr& m);
+  void onPrediction(const topspin::PredictedTrajectory::ConstPtr& m);
+  void onState(const topspin::BallState::ConstPtr& m);
+  /// A start state (prediction or filter state) in; the newest usable one drives the prediction.
+  void takeStart(const topspin::BallState& m, const std::string& frame, const char* what);
+  void onTimer(const ros::WallTimerEvent&);
+  /// One control cycle at t [s] with the ball's image point (nullopt: not seen).
+  void cycle(double t, const std::optional<Eigen::Vector2d>& px);
+  bool haveHead();
+  std::optional<Eigen::Vector3d> predicted(double t) const;
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  bridge::PanTiltTrackerParams params_;
+  physics::Model model_;
+  std::unique_ptr<physics::Propagator> prop_;
+  vision::LongLensIntrinsics K_;
+  bool have_info_ = false;
+  std::unique_ptr<vision::PanTiltHead> head_;   ///< the tracker's model of the head
+  std::unique_ptr<vision::PanTiltServo> servo_;
+  bool have_joints_ = false;
+  double last_cycle_ = -1e300;
+  // The latest prediction's start state.
+  bool have_prediction_ = false;
+  physics::BallState pred_start_;
+  double last_usable_ = -1e300;  ///< time of the last usable start state [s]
+  ros::Subscriber joint_sub_, info_sub_, image_sub_, pred_sub_, state_sub_;
+  ros::Publisher command_pub_, status_pub_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<diagnostic_updater::Updater> updater_;
+  ros::WallTimer timer_;
+  std::mutex mutex_;
+  // Diagnostics since the last update.
+  std::vector<double> errors_;
+  int cycles_ = 0, servo_cycles_ = 0, limit_cycles_ = 0, bad_inputs_ = 0;
+  std::string last_mode_ = "none", last_message_;
+};
+
+bool PanTiltTracker::readParameters(std::string* error) {
+  bridge::ParamSet set;
+  bridge::declare(&params_, &set);
+  *error = set.read(getPrivateNodeHandle());
+  if (error->empty()) *error = bridge::servoConfig(params_).validate();
+  if (error->empty()) *error = bridge::headLimits(params_).validate();
+  if (!error->empty()) return false;
+  return bridge::loadModelParam(params_.model, &model_, error);
+}
+
+void PanTiltTracker::onInit() {
+  std::string error;
+  if (!readParameters(&error)) {
+    NODELET_FATAL("PanTiltTracker: %s", error.c_str());
+    throw std::runtime_error(error);
+  }
+  prop_ = std::make_unique<physics::Propagator>(model_);
+  // Pointing needs no intrinsics; the servo takes the camera's from its first camera_info.
+  servo_ = std::make_unique<vision::PanTiltServo>(K_, bridge::servoConfig(params_));
+  // getNodeHandle(): this nodelet's callbacks run one at a time, in the order published.
+  ros::NodeHandle& nh = getNodeHandle();
+  const std::string& h = params_.head;
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  command_pub_ = nh.advertise<sensor_msgs::JointState>(h + "/command", 10);
+  status_pub_ = nh.advertise<topspin::TrackingStatus>(h + "/tracking", 50);
+  const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
+  joint_sub_ = nh.subscribe(h + "/joint_states", 20, &PanTiltTracker::onJointState, this, fast);
+  info_sub_ = nh.subscribe(h + "/camera_info", 2, &PanTiltTracker::onInfo, this);
+  image_sub_ = nh.subscribe(h + "/image_raw", 5, &PanTiltTracker::onImage, this, fast);
+  pred_sub_ = nh.subscribe("prediction", 20, &PanTiltTracker::onPrediction, this, fast);
+  state_sub_ = nh.subscribe("state", 20, &PanTiltTracker::onState, this, fast);
+  updater_ = std::make_unique<diagnostic_updater::Updater>(nh, getPrivateNodeHandle(), getName());
+  updater_->setHardwareID(h);
+  updater_->add("pan-tilt tracking " + h, this, &PanTiltTracker::diagnose);
+  timer_ = nh.createWallTimer(ros::WallDuration(1.0), &PanTiltTracker::onTimer, this);
+  NODELET_INFO("PanTiltTracker: head %s at %.0f Hz, latency %.1f ms", h.c_str(), params_.rate_hz,
+               1e3 * params_.latency);
+}
+
+bool PanTiltTracker::haveHead() {
+  if (head_) return true;
+  if (!have_joints_ && !have_info_) return false;
+  try {
+    const Eigen::Isometry3d T = tf2::transformToEigen(
+        tf_buffer_->lookupTransform(params_.frame, params_.head + "_base", ros::Time(0)));
+    head_ = std::make_unique<vision::PanTiltHead>(vision::PanTiltKinematics(T),
+                                                  bridge::headLimits(params_));
+  } catch (const std::exception& e) {
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: no tf %s -> %s_base yet: %s", params_.frame.c_str(),
+                          params_.head.c_str(), e.what());
+    return false;
+  }
+  return true;
+}
+
+void PanTiltTracker::onInfo(const sensor_msgs::CameraInfo::ConstPtr& m) {
+  vision::LongLensIntrinsics K;
+  K.fx = m->K[0];
+  K.fy = m->K[4];
+  K.cx = m->K[2];
+  K.cy = m->K[5];
+  K.width = static_cast<int>(m->width);
+  K.height = static_cast<int>(m->height);
+  const std::string err = K.validate();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!err.empty()) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s/camera_info dropped: %s", params_.head.c_str(),
+                          err.c_str());
+    return;
+  }
+  if (!have_info_ || K.fx != K_.fx || K.cx != K_.cx || K.cy != K_.cy || K.width != K_.width) {
+    K_ = K;
+    servo_ = std::make_unique<vision::PanTiltServo>(K_, bridge::servoConfig(params_));
+  }
+  have_info_ = true;
+}
+
+void PanTiltTracker::onJointState(const sensor_msgs::JointState::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double t = bridge::toSec(m->header.stamp);
+  const bool named = m->name.empty() || (m->name.size() == 2 && m->name[0] == "pan" && m->name[1] == "tilt");
+  if (m->position.size() != 2 || !named || !std::isfinite(t) ||
+      !std::isfinite(m->position[0]) || !std::isfinite(m->position[1])) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s/joint_states dropped: expected finite "
+                          "position [pan, tilt]", params_.head.c_str());
+    return;
+  }
+  have_joints_ = true;
+  if (!haveHead()) return;
+  Eigen::Vector2d qdot = Eigen::Vector2d::Zero();
+  if (m->velocity.size() == 2 && std::isfinite(m->velocity[0]) && std::isfinite(m->velocity[1]))
+    qdot = Eigen::Vector2d(m->velocity[0], m->velocity[1]);
+  head_->sync(t, Eigen::Vector2d(m->position[0], m->position[1]), qdot);
+  // No image this frame (ball not in view): the joint state drives the cycle.
+  if (t - last_cycle_ >= 0.75 / params_.rate_hz) cycle(t, std::nullopt);
+}
+
+void PanTiltTracker::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
+  takeStart(m->start, m->header.frame_id, "prediction");
+}
+
+void PanTiltTracker::onState(const topspin::BallState::ConstPtr& m) {
+  takeStart(*m, m->header.frame_id, "state");
+}
+
+void PanTiltTracker::takeStart(const topspin::BallState& m, const std::string& frame,
+                               const char* what) {
+  physics::BallState s;
+  estimation::StateCovariance cov;
+  bridge::StateInfo info;
+  std::string err = bridge::fromMsg(m, &s, &cov, &info);
+  if (err.empty() && frame != params_.frame) err = "frame is '" + frame + "', not " + params_.frame;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!err.empty()) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s dropped: %s", what, err.c_str());
+    return;
+  }
+  if (have_prediction_ && s.t < pred_start_.t) return;  // older than the one in use
+  const double sigma_v = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
+  if (!(sigma_v <= params_.max_velocity_sigma)) {
+    // A filter that just (re)started: its velocity is not known well enough to lead the head.
+    have_prediction_ = false;
+    return;
+  }
+  if (!info.spin_valid) s.w.setZero();
+  pred_start_ = s;
+  have_prediction_ = true;
+  last_usable_ = s.t;
+}
+
+std::optional<Eigen::Vector3d> PanTiltTracker::predicted(double t) const {
+  if (!have_prediction_ || t - pred_start_.t > params_.prediction_timeout || t < pred_start_.t - 0.05)
+    return std::nullopt;
+  const Eigen::Vector3d p = prop_->statesAt(pred_start_, {std::max(t, pred_start_.t)})[0].p;
+  if (!p.allFinite()) return std::nullopt;
+  return p;
+}
+
+void PanTiltTracker::onImage(const sensor_msgs::Image::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double t = bridge::toSec(m->header.stamp);
+  if (!have_info_ || !haveHead()) {
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s image before camera_info, joint state and tf",
+                          params_.head.c_str());
+    return;
+  }
+  cv_bridge::CvImageConstPtr img;
+  try {
+    img = cv_bridge::toCvShare(m, "mono8");
+  } catch (const std::exception& e) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s image dropped: %s", params_.head.c_str(), e.what());
+    return;
+  }
+  if (t < head_->time() - 1.0 / params_.rate_hz) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s image older than the joint state, dropped",
+                          params_.head.c_str());
+    return;
+  }
+  if (t > head_->time()) head_->advanceTo(t);
+  // Where the prediction puts the ball in this image, then the disc itself.
+  vision::BallImage guess{K_.cx, K_.cy, 10.0, 1.0}, found;
+  double search = std::max(K_.width, K_.height);
+  if (const auto p = predicted(t)) {
+    const Eigen::Vector3d pc = head_->cameraPose().inverse() * *p;
+    if (pc.z() > 3 * params_.ball_radius) {
+      const Eigen::Vector2d uv = K_.project(pc);
+      guess = {uv.x(), uv.y(), K_.fx * params_.ball_radius / pc.z(), 1.0};
+      search = params_.search_px + 2 * guess.radius;
+    }
+  }
+  bool ok = vision::locateBall(img->image, guess, search, &found);
+  if (!ok && search < std::max(K_.width, K_.height))
+    ok = vision::locateBall(img->image, {K_.cx, K_.cy, 10.0, 1.0}, std::max(K_.width, K_.height), &found);
+  cycle(t, ok ? std::optional<Eigen::Vector2d>(Eigen::Vector2d(found.u, found.v)) : std::nullopt);
+}
+
+void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
+  if (!head_ || !servo_) return;
+  last_cycle_ = t;
+  vision::BallPredictor predict = [this](double tq) { return predicted(tq); };
+  const bool have_pred = predicted(t).has_value();
+  const Eigen::Vector3d home(params_.home_x, params_.home_y, params_.home_z);
+  const bool go_home = !have_pred && !px && t - last_usable_ > params_.home_after;
+  if (go_home) predict = [home](double) { return std::optional<Eigen::Vector3d>(home); };
+  vision::ServoOutput out = servo_->update(t, px, *head_, predict);
+  if (go_home) {
+    out.mode = vision::TrackingMode::kLost;
+    out.message = "ball lost and no prediction: looking at home";
+  }
+  head_->command(t, out.qdot);
+  sensor_msgs::JointStatePtr cmd(new sensor_msgs::JointState);
+  cmd->header.stamp = bridge::toRosTime(t);
+  cmd->name = {"pan", "tilt"};
+  cmd->velocity = {out.qdot(vision::kPan), out.qdot(vision::kTilt)};
+  command_pub_.publish(cmd);
+  topspin::TrackingStatusPtr st(new topspin::TrackingStatus);
+  st->header.stamp = cmd->header.stamp;
+  st->header.frame_id = params_.head + "_optical";
+  st->head = params_.head;
+  st->mode = out.mode == vision::TrackingMode::kServo      ? topspin::TrackingStatus::MODE_SERVO
+             : out.mode == vision::TrackingMode::kPointing ? topspin::TrackingStatus::MODE_POINTING
+                                                           : topspin::TrackingStatus::MODE_LOST;
+  st->error_px = out.error_px;
+  st->at_joint_limit = out.at_joint_limit;
+  st->command = {out.qdot(vision::kPan), out.qdot(vision::kTilt)};
+  st->message = out.message;
+  status_pub_.publish(st);
+  ++cycles_;
+  if (out.mode == vision::TrackingMode::kServo) ++servo_cycles_, errors_.push_back(out.error_px);
+  if (out.at_joint_limit) {
+    ++limit_cycles_;
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s at a joint limit (pan %.3f, tilt %.3f rad): "
+                          "the ball may be out of reach", params_.head.c_str(),
+                          head_->q()(vision::kPan), head_->q()(vision::kTilt));
+  }
+  last_mode_ = vision::toString(out.mode);
+  last_message_ = out.message;
+}
+
+void PanTiltTracker::onTimer(const ros::WallTimerEvent&) { updater_->update(); }
+
+void PanTiltTracker::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  double median = -1, worst = -1;
+  if (!errors_.empty()) {
+    std::vector<double> e = errors_;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    median = e[e.size() / 2];
+    worst = *std::max_element(errors_.begin(), errors_.end());
+  }
+  stat.add("mode", last_mode_);
+  stat.add("cycles", cycles_);
+  stat.add("cycles tracking the ball (servo)", servo_cycles_);
+  stat.add("tracking error median [px]", median);
+  stat.add("tracking error max [px]", worst);
+  stat.add("cycles at a joint limit", limit_cycles_);
+  stat.add("bad inputs dropped", bad_inputs_);
+  stat.add("last message", last_message_);
+  if (!head_ || !have_info_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for joint states, camera_info and tf");
+  else if (limit_cycles_ > 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "head at a joint limit");
+  else if (worst > params_.max_error_px)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "tracking error above max_error_px");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, last_mode_);
+  errors_.clear();
+  cycles_ = servo_cycles_ = limit_cycles_ = bad_inputs_ = 0;
+}
+
+}  // namespace nodelets
+}  // namespace topspin
+
+PLUGINLIB_EXPORT_CLASS(topspin::nodelets::PanTiltTracker, nodelet::Nodelet)

@@ -1,0 +1,208 @@
+#include "topspin/ros/pan_tilt_heads.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <cv_bridge/cv_bridge.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include "topspin/ros/converters.h"
+
+namespace topspin {
+namespace bridge {
+
+void declare(PanTiltHeadsParams* p, ParamSet* s) {
+  s->add("heads", &p->heads);
+  s->add("every", &p->every, 1, 1000);
+  s->add("pan_min", &p->pan_min, -M_PI, M_PI, "rad");
+  s->add("pan_max", &p->pan_max, -M_PI, M_PI, "rad");
+  s->add("tilt_min", &p->tilt_min, -M_PI / 2, M_PI / 2, "rad");
+  s->add("tilt_max", &p->tilt_max, -M_PI / 2, M_PI / 2, "rad");
+  s->add("velocity_max", &p->velocity_max, 0.01, 100.0, "rad/s");
+  s->add("acceleration_max", &p->acceleration_max, 0.1, 1e4, "rad/s^2");
+  s->add("latency", &p->latency, 0.0, 0.5, "s");
+  s->add("command_timeout", &p->command_timeout, 1e-3, 10.0, "s");
+  s->add("exposure", &p->exposure, 1e-5, 0.02, "s");
+  s->add("noise_sigma", &p->noise_sigma, 0.0, 50.0, "grey levels");
+  s->add("wait_commands", &p->wait_commands, 0.0, 1.0, "s");
+  s->add("occlusion_prob", &p->occlusion_prob, 0.0, 1.0, "-");
+}
+
+sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* error) {
+  sim::PanTiltRigConfig c;
+  c.names.clear();
+  std::stringstream ss(p.heads);
+  std::string name;
+  while (std::getline(ss, name, ','))
+    if (!name.empty()) c.names.push_back(name);
+  // The default heads: one on each side of the table (001); more names than heads is an error.
+  if (c.names.size() > c.heads.size()) {
+    *error = "parameter ~pantilt/heads: at most " + std::to_string(c.heads.size()) + " heads";
+    return c;
+  }
+  c.heads.erase(c.heads.begin() + static_cast<long>(c.names.size()), c.heads.end());
+  c.limits.pan_min = p.pan_min;
+  c.limits.pan_max = p.pan_max;
+  c.limits.tilt_min = p.tilt_min;
+  c.limits.tilt_max = p.tilt_max;
+  c.limits.velocity_max = p.velocity_max;
+  c.limits.acceleration_max = p.acceleration_max;
+  c.limits.latency = p.latency;
+  c.command_timeout = p.command_timeout;
+  c.render.exposure = p.exposure;
+  c.render.noise_sigma = p.noise_sigma;
+  const std::string e = c.validate();
+  *error = e.empty() ? "" : "parameter ~pantilt: " + e;
+  return c;
+}
+
+std::vector<geometry_msgs::TransformStamped> headTransforms(
+    const vision::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
+    const std::string& table_frame, const ros::Time& stamp) {
+  Eigen::Isometry3d pan = Eigen::Isometry3d::Identity(), tilt = Eigen::Isometry3d::Identity();
+  pan.linear() = Eigen::AngleAxisd(q(vision::kPan), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  tilt.linear() = Eigen::AngleAxisd(q(vision::kTilt), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  // The optical link from the chain itself, so that the composition equals cameraPose(q).
+  const Eigen::Isometry3d optical = (kin.base() * pan * tilt).inverse() * kin.cameraPose(q);
+  const std::string frames[5] = {table_frame, head + "_base", head + "_pan", head + "_tilt",
+                                 head + "_optical"};
+  const Eigen::Isometry3d links[4] = {kin.base(), pan, tilt, optical};
+  std::vector<geometry_msgs::TransformStamped> out;
+  for (int i = 0; i < 4; ++i) {
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(links[i]);
+    t.header.stamp = stamp;
+    t.header.frame_id = frames[i];
+    t.child_frame_id = frames[i + 1];
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::string parseHeadCommand(const sensor_msgs::JointState& m, std::vector<double>* qdot) {
+  if (m.velocity.size() != 2)
+    return "velocity has " + std::to_string(m.velocity.size()) + " entries, expected 2 (pan, tilt)";
+  if (!m.name.empty() && (m.name.size() != 2 || m.name[0] != "pan" || m.name[1] != "tilt"))
+    return "name must be empty or [pan, tilt]";
+  if (!std::isfinite(m.velocity[0]) || !std::isfinite(m.velocity[1]))
+    return "velocity is not finite";
+  *qdot = m.velocity;
+  return "";
+}
+
+PanTiltHeadsSim::PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh,
+                                 const std::string& table_frame, std::uint64_t seed)
+    : frame_(table_frame), rng_(seed * 7919ULL + 11) {
+  ParamSet set;
+  declare(&params_, &set);
+  std::string error = set.read(ros::NodeHandle(pnh, "pantilt"));
+  if (!error.empty()) throw std::runtime_error(error);
+  sim::PanTiltRigConfig config = toRigConfig(params_, &error);
+  if (!error.empty()) throw std::runtime_error(error);
+  // Per-head limits: the same keys under ~pantilt/<head>/ override the common ones.
+  for (const std::string& n : config.names) {
+    PanTiltHeadsParams own = params_;
+    ParamSet own_set;
+    declare(&own, &own_set);
+    error = own_set.read(ros::NodeHandle(pnh, "pantilt/" + n));
+    const sim::PanTiltRigConfig c = error.empty() ? toRigConfig(own, &error) : config;
+    if (!error.empty()) throw std::runtime_error(n + ": " + error);
+    config.head_limits.push_back(c.limits);
+  }
+  error = config.validate();
+  if (!error.empty()) throw std::runtime_error("parameter ~pantilt: " + error);
+  rig_ = std::make_unique<sim::PanTiltRig>(config);
+  it_ = std::make_unique<image_transport::ImageTransport>(nh);
+  last_command_stamp_.assign(rig_->size(), -1.0);
+  for (std::size_t h = 0; h < rig_->size(); ++h) {
+    const std::string& n = config.names[h];
+    image_pubs_.push_back(it_->advertise(n + "/image_raw", 5));
+    info_pubs_.push_back(nh.advertise<sensor_msgs::CameraInfo>(n + "/camera_info", 5));
+    joint_pubs_.push_back(nh.advertise<sensor_msgs::JointState>(n + "/joint_states", 20));
+    command_subs_.push_back(nh.subscribe<sensor_msgs::JointState>(
+        n + "/command", 10,
+        [this, h](const sensor_msgs::JointState::ConstPtr& m) { onCommand(h, m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+}
+
+void PanTiltHeadsSim::onCommand(std::size_t h, const sensor_msgs::JointState::ConstPtr& m) {
+  const std::string& name = rig_->config().names[h];
+  std::vector<double> qdot;
+  std::string error = parseHeadCommand(*m, &qdot);
+  const double t_stamp = toSec(m->header.stamp);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error.empty()) error = rig_->command(h, toSec(ros::Time::now()), t_stamp, qdot);
+    if (error.empty()) last_command_stamp_[h] = t_stamp;
+  }
+  if (!error.empty()) {
+    ROS_WARN_THROTTLE(2.0, "BallSimulator: %s/command ignored: %s", name.c_str(), error.c_str());
+    return;
+  }
+  commanded_.notify_all();
+}
+
+void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
+  const ros::Time stamp = toRosTime(t);
+  const bool render_now = frames_++ % params_.every == 0;
+  std::vector<cv::Mat> images(rig_->size());
+  std::vector<Eigen::Vector2d> q(rig_->size()), qdot(rig_->size());
+  std::vector<vision::PanTiltKinematics> kin;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rig_->advanceTo(t, ball);
+    for (std::size_t h = 0; h < rig_->size(); ++h) {
+      q[h] = rig_->head(h).q();
+      qdot[h] = rig_->head(h).qdot();
+      kin.push_back(rig_->head(h).kinematics());
+      const bool wanted = image_pubs_[h].getNumSubscribers() > 0;
+      const bool blocked = std::uniform_real_distribution<double>(0, 1)(rng_) < params_.occlusion_prob;
+      if (render_now && wanted && !blocked && rig_->inView(h)) images[h] = rig_->render(h, &rng_);
+    }
+  }
+  const vision::LongLensIntrinsics& K = rig_->config().render.camera;
+  for (std::size_t h = 0; h < rig_->size(); ++h) {
+    const std::string& n = rig_->config().names[h];
+    // tf, then the image, then the joint state: a tracker in the same manager sees the image
+    // before the joint state of the same frame (and cycles once per frame).
+    tf_.sendTransform(headTransforms(kin[h], q[h], n, frame_, stamp));
+    if (!images[h].empty()) {
+      std_msgs::Header hd;
+      hd.stamp = stamp;
+      hd.frame_id = n + "_optical";
+      sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo);
+      info->header = hd;
+      info->width = K.width;
+      info->height = K.height;
+      info->distortion_model = "plumb_bob";
+      info->D.assign(5, 0.0);
+      info->K = {K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1};
+      info->R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+      info->P = {K.fx, 0, K.cx, 0, 0, K.fy, K.cy, 0, 0, 0, 1, 0};
+      info_pubs_[h].publish(info);
+      image_pubs_[h].publish(cv_bridge::CvImage(hd, "mono8", images[h]).toImageMsg());
+    }
+    sensor_msgs::JointStatePtr js(new sensor_msgs::JointState);
+    js->header.stamp = stamp;
+    js->name = {"pan", "tilt"};
+    js->position = {q[h](vision::kPan), q[h](vision::kTilt)};
+    js->velocity = {qdot[h](vision::kPan), qdot[h](vision::kTilt)};
+    joint_pubs_[h].publish(js);
+  }
+}
+
+void PanTiltHeadsSim::waitForCommands(double t) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  commanded_.wait_for(lock, std::chrono::duration<double>(params_.wait_commands), [&] {
+    for (std::size_t h = 0; h < rig_->size(); ++h)
+      if (command_subs_[h].getNumPublishers() > 0 && last_command_stamp_[h] < t - 1e-7)
+        return false;
+    return true;
+  });
+}
+
+}  // namespace bridge
+}  // namespace topspin

@@ -1,0 +1,125 @@
+// The simulated pan-tilt heads (sim::PanTiltRig): commands are validated (size, finite, stale,
+// future) and act after the latency within the limits; the ball's orientation follows the true
+// spin; the long-lens view shows the ball where the head's pose projects it; a tracker's model
+// of the head (PanTiltHead::sync) follows a measured joint state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "topspin/sim/pan_tilt_rig.h"
+#include "topspin/vision/brand_recognition.h"
+
+using namespace topspin;
+
+namespace {
+physics::BallState ballAt(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& w) {
+  physics::BallState s;
+  s.t = t;
+  s.p = p;
+  s.v = Eigen::Vector3d(-5, 0, 0);
+  s.w = w;
+  return s;
+}
+}  // namespace
+
+TEST(PanTiltRig, CommandsAreValidated) {
+  sim::PanTiltRig rig{sim::PanTiltRigConfig()};
+  ASSERT_EQ(rig.size(), 2u);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(rig.command(0, 1.0, 1.0, {1.0}), "");
+  EXPECT_NE(rig.command(0, 1.0, 1.0, {1.0, nan}), "");
+  EXPECT_NE(rig.command(0, 1.0, 0.5, {1.0, 0.0}).find("stale"), std::string::npos);
+  EXPECT_NE(rig.command(0, 1.0, 2.0, {1.0, 0.0}).find("future"), std::string::npos);
+  EXPECT_NE(rig.command(5, 1.0, 1.0, {1.0, 0.0}), "");
+  // None of them moved the head.
+  const Eigen::Vector2d q0 = rig.head(0).q();
+  rig.advanceTo(1.5, nullptr);
+  EXPECT_LT((rig.head(0).q() - q0).norm(), 1e-12);
+}
+
+TEST(PanTiltRig, CommandActsAfterTheLatencyWithinTheLimits) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> U(0.5, 3.0);
+  sim::PanTiltRigConfig c;
+  c.limits.latency = 0.005 + 0.01 * std::uniform_real_distribution<double>(0, 1)(rng);
+  sim::PanTiltRig rig(c);
+  const double rate = U(rng);  // [rad/s]
+  rig.advanceTo(1.0, nullptr);
+  const Eigen::Vector2d q0 = rig.head(1).q();
+  ASSERT_EQ(rig.command(1, 1.0, 1.0, {rate, 0.0}), "");
+  rig.advanceTo(1.0 + 0.9 * c.limits.latency, nullptr);
+  EXPECT_LT((rig.head(1).q() - q0).norm(), 1e-12) << "moved before the latency";
+  rig.advanceTo(1.2, nullptr);
+  // Accelerates at the limit to `rate`, then holds it.
+  const double ramp = rate / c.limits.acceleration_max;
+  const double expect = rate * (0.2 - c.limits.latency - ramp) + 0.5 * rate * ramp;
+  EXPECT_NEAR(rig.head(1).q()(vision::kPan) - q0(vision::kPan), expect, 2e-3);
+  EXPECT_NEAR(rig.head(1).qdot()(vision::kPan), rate, 1e-9);
+  // Far too fast a command is held to the velocity limit; a joint stops at its limit.
+  ASSERT_EQ(rig.command(1, 1.2, 1.2, {0.0, 1e3}), "");
+  rig.advanceTo(1.6, nullptr);
+  EXPECT_NEAR(rig.head(1).q()(vision::kTilt), c.limits.tilt_max, 1e-12);
+  EXPECT_TRUE(rig.head(1).atLimit(vision::kTilt));
+  EXPECT_TRUE(rig.head(1).q().allFinite());
+}
+
+TEST(PanTiltRig, BallOrientationFollowsTheTrueSpin) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0, 1);
+  const Eigen::Vector3d w = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * 200.0;
+  sim::PanTiltRig rig{sim::PanTiltRigConfig()};
+  const double dt = 1.0 / 120;
+  for (int k = 0; k <= 12; ++k) {
+    const physics::BallState s = ballAt(1.0 + k * dt, Eigen::Vector3d(0, 0, 0.3), w);
+    rig.advanceTo(s.t, &s);
+  }
+  const Eigen::Quaterniond expected(Eigen::AngleAxisd(w.norm() * 12 * dt, w.normalized()));
+  EXPECT_LT(rig.ballOrientation().angularDistance(expected), 1e-9);
+}
+
+TEST(PanTiltRig, ViewShowsTheBallWhereTheHeadPointsIt) {
+  sim::PanTiltRig rig{sim::PanTiltRigConfig()};
+  std::mt19937_64 rng(9);
+  const physics::BallState s = ballAt(1.0, Eigen::Vector3d(0, 0, 0.25), Eigen::Vector3d(0, -100, 0));
+  rig.advanceTo(1.0, &s);  // the heads start aimed at (0, 0, 0.25)
+  for (size_t h = 0; h < rig.size(); ++h) {
+    ASSERT_TRUE(rig.inView(h));
+    const Eigen::Vector2d px = *rig.ballPixel(h);
+    EXPECT_LT((px - rig.config().render.camera.centre()).norm(), 1e-6);
+    const cv::Mat img = rig.render(h, &rng);
+    vision::BallImage found;
+    ASSERT_TRUE(vision::locateBall(img, {px.x() + 15, px.y() - 10, 20.0, 1.0}, 100, &found));
+    EXPECT_LT(std::hypot(found.u - px.x(), found.v - px.y()), 1.5);
+  }
+  // A ball behind a head, or far to the side, is not in its view.
+  const physics::BallState off = ballAt(1.1, Eigen::Vector3d(0, 3.0, 0.25), Eigen::Vector3d::Zero());
+  rig.advanceTo(1.1, &off);
+  EXPECT_FALSE(rig.inView(0));
+  EXPECT_FALSE(rig.inView(1));
+  rig.advanceTo(1.2, nullptr);
+  EXPECT_FALSE(rig.inView(0));
+  EXPECT_FALSE(rig.ballPixel(0).has_value());
+}
+
+TEST(PanTiltHeadSync, FollowsTheMeasuredStateAndKeepsCommandsInFlight) {
+  const vision::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
+  vision::PanTiltLimits lim;
+  vision::PanTiltHead real(kin, lim), model(kin, lim);
+  real.command(0.0, Eigen::Vector2d(2.0, -1.0));
+  model.command(0.0, Eigen::Vector2d(2.0, -1.0));
+  real.advanceTo(0.05);
+  model.sync(0.05, real.q(), real.qdot());
+  real.command(0.05, Eigen::Vector2d(-1.0, 0.5));
+  model.command(0.05, Eigen::Vector2d(-1.0, 0.5));
+  const Eigen::Vector2d predicted = model.predictQ(0.1);
+  real.advanceTo(0.1);
+  EXPECT_LT((predicted - real.q()).norm(), 1e-9);
+  // A measurement beyond a limit is clamped and reads as at the limit.
+  model.sync(0.2, Eigen::Vector2d(0.0, lim.tilt_max + 0.1), Eigen::Vector2d::Zero());
+  EXPECT_TRUE(model.atLimit(vision::kTilt));
+  EXPECT_DOUBLE_EQ(model.q()(vision::kTilt), lim.tilt_max);
+}
