@@ -9,7 +9,9 @@
 /// image (ball not in view) the joint state drives the cycle and the head points at the
 /// predicted position; with no usable prediction it holds, and looks at ~home after ~home_after. Reports every cycle on
 /// `<head>/tracking` (TrackingStatus) and the tracking error, mode and joint limits on
-/// diagnostics. All logic is in core (vision/pan_tilt*.h); this file converts and routes.
+/// diagnostics. When the prediction disagrees with the image (a filter that missed a bounce or
+/// restarted) or is missing, the head is led by the camera's own line of sight
+/// (vision::SightLinePredictor). All logic is in core (vision/pan_tilt*.h); this file converts and routes.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -38,6 +40,7 @@
 #include "topspin/ros/pan_tilt_tracker_params.h"
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/pan_tilt_servo.h"
+#include "topspin/vision/sight_line_predictor.h"
 
 namespace topspin {
 namespace nodelets {
@@ -56,6 +59,10 @@ class PanTiltTracker : public nodelet::Nodelet {
   void onTimer(const ros::WallTimerEvent&);
   /// One control cycle at t [s] with the ball's image point (nullopt: not seen).
   void cycle(double t, const std::optional<Eigen::Vector2d>& px);
+  vision::SightLinePredictor sight_;
+  bool trust_prediction_ = true;   ///< the last image agreed with the prediction
+  double last_image_t_ = -1e300;   ///< [s]
+  int sight_cycles_ = 0;
   bool haveHead();
   std::optional<Eigen::Vector3d> predicted(double t) const;
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -262,17 +269,41 @@ void PanTiltTracker::onImage(const sensor_msgs::Image::ConstPtr& m) {
       search = params_.search_px + 2 * guess.radius;
     }
   }
+  const bool have_guess = search < std::max(K_.width, K_.height);
   bool ok = vision::locateBall(img->image, guess, search, &found);
-  if (!ok && search < std::max(K_.width, K_.height))
+  if (!ok && have_guess)
     ok = vision::locateBall(img->image, {K_.cx, K_.cy, 10.0, 1.0}, std::max(K_.width, K_.height), &found);
-  cycle(t, ok ? std::optional<Eigen::Vector2d>(Eigen::Vector2d(found.u, found.v)) : std::nullopt);
+  if (!ok) {
+    cycle(t, std::nullopt);
+    return;
+  }
+  const Eigen::Vector2d px(found.u, found.v);
+  // Depth along the ray from the prediction, else the last one, else a table-sized guess.
+  double depth = sight_.lastDepth().value_or(2.0);
+  if (const auto p = predicted(t)) depth = (*p - head_->cameraPose().translation()).norm();
+  sight_.add(t, head_->cameraPose(), K_, px, depth);
+  trust_prediction_ =
+      !have_guess || (px - Eigen::Vector2d(guess.u, guess.v)).norm() <= params_.max_prediction_px;
+  last_image_t_ = t;
+  cycle(t, px);
 }
 
 void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
   if (!head_ || !servo_) return;
   last_cycle_ = t;
   vision::BallPredictor predict = [this](double tq) { return predicted(tq); };
-  const bool have_pred = predicted(t).has_value();
+  bool have_pred = predicted(t).has_value();
+  // Lead with the line of sight where the prediction is missing or disagrees with the image.
+  const bool trust = trust_prediction_ || t - last_image_t_ > params_.lost_after;
+  const bool use_sight = (!have_pred || !trust) && sight_.predict(t).has_value();
+  if (use_sight) {
+    predict = [this](double tq) { return sight_.predict(tq); };
+    have_pred = true;
+    ++sight_cycles_;
+  } else if (!trust) {
+    predict = nullptr;
+    have_pred = false;
+  }
   const Eigen::Vector3d home(params_.home_x, params_.home_y, params_.home_z);
   const bool go_home = !have_pred && !px && t - last_usable_ > params_.home_after;
   if (go_home) predict = [home](double) { return std::optional<Eigen::Vector3d>(home); };
@@ -280,6 +311,10 @@ void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
   if (go_home) {
     out.mode = vision::TrackingMode::kLost;
     out.message = "ball lost and no prediction: looking at home";
+  } else if (use_sight) {
+    out.message += std::string(out.message.empty() ? "" : "; ") +
+                   (trust ? "no prediction" : "prediction disagrees with the image") +
+                   ": led by the line of sight";
   }
   head_->command(t, out.qdot);
   sensor_msgs::JointStatePtr cmd(new sensor_msgs::JointState);
@@ -328,6 +363,7 @@ void PanTiltTracker::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("tracking error median [px]", median);
   stat.add("tracking error max [px]", worst);
   stat.add("cycles at a joint limit", limit_cycles_);
+  stat.add("cycles led by the line of sight", sight_cycles_);
   stat.add("bad inputs dropped", bad_inputs_);
   stat.add("last message", last_message_);
   if (!head_ || !have_info_)
@@ -339,7 +375,7 @@ void PanTiltTracker::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, last_mode_);
   errors_.clear();
-  cycles_ = servo_cycles_ = limit_cycles_ = bad_inputs_ = 0;
+  cycles_ = servo_cycles_ = limit_cycles_ = bad_inputs_ = sight_cycles_ = 0;
 }
 
 }  // namespace nodelets

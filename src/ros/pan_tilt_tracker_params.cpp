@@ -22,6 +22,7 @@ void declare(PanTiltTrackerParams* p, ParamSet* s) {
   s->add("latency", &p->latency, 0.0, 0.5, "s");
   s->add("prediction_timeout", &p->prediction_timeout, 1e-3, 10.0, "s");
   s->add("max_velocity_sigma", &p->max_velocity_sigma, 1e-3, 100.0, "m/s");
+  s->add("max_prediction_px", &p->max_prediction_px, 1.0, 5000.0, "px");
   s->add("home_after", &p->home_after, 0.0, 100.0, "s");
   s->add("search_px", &p->search_px, 5.0, 5000.0, "px");
   s->add("ball_radius", &p->ball_radius, 0.005, 0.1, "m");

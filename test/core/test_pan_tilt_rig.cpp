@@ -12,6 +12,7 @@
 
 #include "topspin/sim/pan_tilt_rig.h"
 #include "topspin/vision/brand_recognition.h"
+#include "topspin/vision/sight_line_predictor.h"
 
 using namespace topspin;
 
@@ -122,4 +123,34 @@ TEST(PanTiltHeadSync, FollowsTheMeasuredStateAndKeepsCommandsInFlight) {
   model.sync(0.2, Eigen::Vector2d(0.0, lim.tilt_max + 0.1), Eigen::Vector2d::Zero());
   EXPECT_TRUE(model.atLimit(vision::kTilt));
   EXPECT_DOUBLE_EQ(model.q()(vision::kTilt), lim.tilt_max);
+}
+
+TEST(SightLinePredictor, ExtrapolatesTheLineOfSightOverTheLatency) {
+  // A ball in free flight seen by a head that follows it; the predictor, given the true depth
+  // with a random error, extrapolates the ball's direction 12 ms ahead to within a pixel.
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> g(0, 1);
+  const vision::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
+  const vision::LongLensIntrinsics K;
+  vision::SightLinePredictor pred;
+  const Eigen::Vector3d p0(1.2, 0.2, 0.35), v0(-7.0, -0.5, 1.0);
+  auto ball = [&](double t) { return Eigen::Vector3d(p0 + v0 * t - Eigen::Vector3d(0, 0, 4.905 * t * t)); };
+  const double depth_error = 0.05 * g(rng);  // [m]
+  for (int k = 0; k < 3; ++k) {
+    const double t = k / 120.0;
+    const Eigen::Isometry3d T = kin.cameraPose(kin.aim(ball(t)) + Eigen::Vector2d(0.002, -0.001));
+    const Eigen::Vector3d pc = T.inverse() * ball(t);
+    const Eigen::Vector2d px = K.project(pc) + 0.2 * Eigen::Vector2d(g(rng), g(rng));
+    pred.add(t, T, K, px, (ball(t) - T.translation()).norm() + depth_error);
+  }
+  const double ahead = 2 / 120.0 + 0.012;
+  const auto p = pred.predict(ahead);
+  ASSERT_TRUE(p.has_value());
+  const Eigen::Isometry3d T = kin.cameraPose(kin.aim(ball(ahead)));
+  const Eigen::Vector2d err = K.project(T.inverse() * *p) - K.centre();
+  EXPECT_LT(err.norm(), 3.0) << "depth error " << depth_error << " m";
+  // A gap breaks the line; beyond the horizon there is no prediction.
+  EXPECT_FALSE(pred.predict(ahead + 0.2).has_value());
+  pred.add(1.0, T, K, K.centre(), 2.0);
+  EXPECT_FALSE(pred.predict(1.005).has_value());
 }

@@ -32,6 +32,9 @@ struct PanTiltTrackerParams {
   /// A state or prediction whose velocity σ (largest axis) exceeds this is not used (a filter
   /// just restarted) [m/s].
   double max_velocity_sigma = 0.3;
+  /// The prediction disagrees with the image by more than this: lead with the line of sight
+  /// (vision::SightLinePredictor) instead [px].
+  double max_prediction_px = 15.0;
   double home_after = 0.3;            ///< look at ~home after this long without a usable prediction [s]
   double search_px = 120.0;           ///< half-size of the ball search window around the prediction [px]
   double ball_radius = 0.02;          ///< r [m]
