@@ -60,6 +60,10 @@ class DemoScorer : public nodelet::Nodelet {
   /// Brand mode: the spin's method and the pan-tilt trackers' errors.
   ros::Subscriber spin_sub_;
   std::vector<ros::Subscriber> tracking_subs_;
+  /// Per head: locked on the ball (a servo frame within 10 px since it was last lost) and the
+  /// stamp of its last servo frame [s].
+  bool locked_[2] = {false, false};
+  double last_servo_[2] = {-1e9, -1e9};
   ros::WallTimer timer_;
 };
 
@@ -96,12 +100,23 @@ void DemoScorer::onInit() {
     std::lock_guard<std::mutex> lock(mutex_);
     scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
   });
-  for (const char* head : {"pantilt_left", "pantilt_right"})
+  // Tracking error on the frames a head servos on the ball once locked on (acquisition, where
+  // the ball enters the view anywhere, is not tracking), not pressed against a joint limit.
+  const char* heads[2] = {"pantilt_left", "pantilt_right"};
+  for (int h = 0; h < 2; ++h)
     tracking_subs_.push_back(nh.subscribe<topspin::TrackingStatus>(
-        std::string(head) + "/tracking", 100, [this](const topspin::TrackingStatus::ConstPtr& m) {
-          if (m->mode != topspin::TrackingStatus::MODE_SERVO) return;
+        std::string(heads[h]) + "/tracking", 100, [this, h](const topspin::TrackingStatus::ConstPtr& m) {
           std::lock_guard<std::mutex> lock(mutex_);
-          scorer_->addTrackingError(m->error_px);
+          const double t = m->header.stamp.toSec();
+          if (m->mode != topspin::TrackingStatus::MODE_SERVO) {
+            if (m->mode == topspin::TrackingStatus::MODE_LOST || t - last_servo_[h] > 0.1)
+              locked_[h] = false;
+            return;
+          }
+          if (t - last_servo_[h] > 0.1) locked_[h] = false;
+          last_servo_[h] = t;
+          if (m->error_px <= 10.0) locked_[h] = true;
+          if (locked_[h] && !m->at_joint_limit) scorer_->addTrackingError(m->error_px);
         }));
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }

@@ -54,7 +54,8 @@ struct ScoreSummary {
   bool latency_from_images = false;  ///< latencies are images published -> prediction (wall)
   std::vector<double> spin_rate_pct, spin_axis_deg;
   /// Brand mode: the pan-tilt trackers' measured ball-to-image-centre distance on the frames
-  /// they servo on the ball [px]; spin messages received and how many came from the brand.
+  /// they servo on the ball once locked on [px]; spin messages received and how many came
+  /// from the brand.
   std::vector<double> tracking_errors_px;
   int spin_messages = 0, spin_brand_messages = 0;
   /// Triangulated observation minus the simulator's true centre at the same stamp [m]
