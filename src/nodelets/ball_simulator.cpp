@@ -283,8 +283,10 @@ void BallSimulator::imageLoop() {
     }
     publishImages(t, f);
     const ros::WallTime published = ros::WallTime::now();
-    if (heads_) heads_->waitForCommands(t);
-    if (!f.in_shot) continue;  // no ball: nothing to wait for
+    if (!f.in_shot) {  // no ball: nothing to wait for (but the heads' trackers)
+      if (heads_) heads_->waitForCommands(t);
+      continue;
+    }
     std::unique_lock<std::mutex> lock(wait_mutex_);
     const bool answered = predicted_.wait_for(
         lock, std::chrono::duration<double>(kFrameTimeout),
@@ -298,6 +300,8 @@ void BallSimulator::imageLoop() {
                                   truth.has_bounce ? truth.bounce.before.t - truth.initial.t : -1.0,
                                   last_compute_});
     }
+    lock.unlock();
+    if (heads_) heads_->waitForCommands(t);  // after the latency was measured
   }
 }
 
