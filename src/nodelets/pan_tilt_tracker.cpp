@@ -62,7 +62,7 @@ class PanTiltTracker : public nodelet::Nodelet {
   vision::SightLinePredictor sight_;
   bool trust_prediction_ = true;   ///< the last image agreed with the prediction
   double last_image_t_ = -1e300;   ///< [s]
-  int sight_cycles_ = 0;
+  int sight_cycles_ = 0, fast_cycles_ = 0;
   bool haveHead();
   std::optional<Eigen::Vector3d> predicted(double t) const;
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -316,6 +316,12 @@ void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
                    (trust ? "no prediction" : "prediction disagrees with the image") +
                    ": led by the line of sight";
   }
+  if (out.qdot.cwiseAbs().maxCoeff() > params_.velocity_max) {
+    // The head saturates: the ball crosses the view faster than the head can turn.
+    ++fast_cycles_;
+    out.message += std::string(out.message.empty() ? "" : "; ") +
+                   "command beyond the velocity limit: the ball is faster than the head";
+  }
   head_->command(t, out.qdot);
   sensor_msgs::JointStatePtr cmd(new sensor_msgs::JointState);
   cmd->header.stamp = bridge::toRosTime(t);
@@ -364,6 +370,7 @@ void PanTiltTracker::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("tracking error max [px]", worst);
   stat.add("cycles at a joint limit", limit_cycles_);
   stat.add("cycles led by the line of sight", sight_cycles_);
+  stat.add("cycles beyond the velocity limit", fast_cycles_);
   stat.add("bad inputs dropped", bad_inputs_);
   stat.add("last message", last_message_);
   if (!head_ || !have_info_)
@@ -375,7 +382,7 @@ void PanTiltTracker::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, last_mode_);
   errors_.clear();
-  cycles_ = servo_cycles_ = limit_cycles_ = bad_inputs_ = sight_cycles_ = 0;
+  cycles_ = servo_cycles_ = limit_cycles_ = bad_inputs_ = sight_cycles_ = fast_cycles_ = 0;
 }
 
 }  // namespace nodelets
