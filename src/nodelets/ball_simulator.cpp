@@ -45,6 +45,7 @@
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/pan_tilt_heads.h"
 #include "topspin/ros/stereo_params.h"
 #include "topspin/sim/live_scene.h"
 #include "topspin/sim/render.h"
@@ -106,6 +107,10 @@ class BallSimulator : public nodelet::Nodelet {
   };
   std::vector<FrameLatency> frame_latencies_;
   void logSlowestFrames();
+
+  /// ~render_pantilt: the two simulated pan-tilt heads (src/ros/pan_tilt_heads.cpp).
+  std::unique_ptr<bridge::PanTiltHeadsSim> heads_;
+  void stepHeads(double t, const sim::LiveFrame& f);
   /// true: the render thread at normal scheduling; false: back at the manager's (the
   /// scheduling it started with, kept in transport_policy_ / transport_param_).
   void renderPriority(bool render);
@@ -188,6 +193,15 @@ void BallSimulator::onInit() {
   } catch (const std::exception& e) {
     NODELET_FATAL("BallSimulator: %s", e.what());
     throw;
+  }
+  if (params_.render_pantilt) {
+    try {
+      heads_ = std::make_unique<bridge::PanTiltHeadsSim>(nh, getPrivateNodeHandle(), params_.frame,
+                                                         static_cast<std::uint64_t>(params_.seed));
+    } catch (const std::exception& e) {
+      NODELET_FATAL("BallSimulator: %s", e.what());
+      throw;
+    }
   }
   if (params_.render_images) {
     startImageMode();
@@ -283,13 +297,17 @@ void BallSimulator::imageLoop() {
     }
     renderPriority(true);
     const sim::LiveFrame f = t < t0 + params_.start_delay ? sim::LiveFrame() : step(t);
+    stepHeads(t, f);
     if (f.dropped) continue;  // the camera frame is lost
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);
       last_predicted_us_ = -1;
     }
     const ros::WallTime published = publishImages(t, f);
-    if (!f.in_shot) continue;  // no ball: nothing to wait for
+    if (!f.in_shot) {  // no ball: nothing to wait for (but the heads' trackers)
+      if (heads_) heads_->waitForCommands(t);
+      continue;
+    }
     std::unique_lock<std::mutex> lock(wait_mutex_);
     const bool answered = predicted_.wait_for(
         lock, std::chrono::duration<double>(kFrameTimeout),
@@ -312,6 +330,8 @@ void BallSimulator::imageLoop() {
                                   truth.has_bounce ? truth.bounce.before.t - truth.initial.t : -1.0,
                                   last_compute_});
     }
+    lock.unlock();
+    if (heads_) heads_->waitForCommands(t);  // after the latency was measured
   }
 }
 
@@ -427,13 +447,19 @@ sim::LiveFrame BallSimulator::step(double t) {
   return f;
 }
 
+void BallSimulator::stepHeads(double t, const sim::LiveFrame& f) {
+  if (!heads_) return;
+  const physics::BallState truth = f.in_shot ? scene_->stateAt(t) : physics::BallState();
+  heads_->frame(t, f.in_shot ? &truth : nullptr);
+}
+
 void BallSimulator::tick(const ros::TimerEvent&) {
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // sim time not started
   const double t = now.toSec();
   if (first_tick_ < 0.0) first_tick_ = t;
-  if (t < first_tick_ + params_.start_delay) return;
-  const sim::LiveFrame f = step(t);
+  const sim::LiveFrame f = t < first_tick_ + params_.start_delay ? sim::LiveFrame() : step(t);
+  stepHeads(t, f);
   if (!f.in_shot || f.dropped) return;
   bridge::Observation o;
   o.t = t;

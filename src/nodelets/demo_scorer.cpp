@@ -17,7 +17,9 @@
 #include <std_msgs/Int32.h>
 
 #include <topspin/BallObservation.h>
+#include <topspin/BallSpin.h>
 #include <topspin/BallState.h>
+#include <topspin/TrackingStatus.h>
 #include <topspin/FrameTiming.h>
 
 #include <topspin/PredictedTrajectory.h>
@@ -61,6 +63,13 @@ class DemoScorer : public nodelet::Nodelet {
   ros::WallTime finish_at_;
   ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
   ros::Subscriber obs_sub_, true_state_sub_, latency_sub_, timing_sub_;
+  /// Brand mode: the spin's method and the pan-tilt trackers' errors.
+  ros::Subscriber spin_sub_;
+  std::vector<ros::Subscriber> tracking_subs_;
+  /// Per head: locked on the ball (a servo frame within 10 px since it was last lost) and the
+  /// stamp of its last servo frame [s].
+  bool locked_[2] = {false, false};
+  double last_servo_[2] = {-1e9, -1e9};
   ros::WallTimer timer_;
 };
 
@@ -93,6 +102,28 @@ void DemoScorer::onInit() {
   obs_sub_ = nh.subscribe("observation", 500, &DemoScorer::onObservation, this);
   true_state_sub_ = nh.subscribe("sim/true_state", 500, &DemoScorer::onTrueState, this);
   latency_sub_ = nh.subscribe("sim/pipeline_latency", 500, &DemoScorer::onLatency, this);
+  spin_sub_ = nh.subscribe<topspin::BallSpin>("spin", 100, [this](const topspin::BallSpin::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
+  });
+  // Tracking error on the frames a head servos on the ball once locked on (acquisition, where
+  // the ball enters the view anywhere, is not tracking), not pressed against a joint limit.
+  const char* heads[2] = {"pantilt_left", "pantilt_right"};
+  for (int h = 0; h < 2; ++h)
+    tracking_subs_.push_back(nh.subscribe<topspin::TrackingStatus>(
+        std::string(heads[h]) + "/tracking", 100, [this, h](const topspin::TrackingStatus::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double t = m->header.stamp.toSec();
+          if (m->mode != topspin::TrackingStatus::MODE_SERVO) {
+            if (m->mode == topspin::TrackingStatus::MODE_LOST || t - last_servo_[h] > 0.1)
+              locked_[h] = false;
+            return;
+          }
+          if (t - last_servo_[h] > 0.1) locked_[h] = false;
+          last_servo_[h] = t;
+          if (m->error_px <= 10.0) locked_[h] = true;
+          if (locked_[h] && !m->at_joint_limit) scorer_->addTrackingError(m->error_px);
+        }));
   timing_sub_ = nh.subscribe("frame_timing", 1000, &DemoScorer::onTiming, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
