@@ -258,7 +258,9 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   }
   if (r != estimation::UpdateResult::kGated) ++track_length_;
   topspin::BallStatePtr state(new topspin::BallState(stateMessage()));
-  state->header.stamp = msg->header.stamp;
+  // A gated observation leaves the filter at its earlier time: the state keeps that stamp
+  // (from its own t) so that nobody reads an old state as the ball's position now.
+  if (r != estimation::UpdateResult::kGated) state->header.stamp = msg->header.stamp;
   state_pub_.publish(state);
   if (track_length_ < params_.min_track_length || r == estimation::UpdateResult::kGated) return;
   const estimation::Prediction p =

@@ -126,6 +126,24 @@ class BadInput(unittest.TestCase):
         self.assertEqual(p1, p0, "a bad observation produced a prediction")
         self.assert_all_finite()
 
+        # An outlier 0.5 m above the flight: gated. The state published for it keeps the
+        # filter's earlier time (it is not the ball's state at the outlier's stamp) and no
+        # prediction is made from it.
+        outlier = self.obs(t)
+        outlier.position.z += 0.5
+        self.pub.publish(outlier)
+        time.sleep(0.3)
+        with self.lock:
+            gated_states = self.states[s1:]
+            gated_preds = self.preds[p1:]
+        self.assertTrue(gated_states, "no state published after the gated outlier")
+        for s in gated_states:
+            self.assertLess(s.header.stamp, outlier.header.stamp,
+                            "the state after a gated outlier carries the outlier's stamp")
+        self.assertFalse([p for p in gated_preds if p.header.stamp == outlier.header.stamp],
+                         "a prediction was made from a gated outlier")
+        s1, p1 = self.count()
+
         # Silent input: a warning naming the topic.
         m = self.mark()
         self.assertTrue(self.wait_log("silent input", m, timeout=5.0), "no silent-input warning")
