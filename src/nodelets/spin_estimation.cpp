@@ -228,11 +228,10 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
           if (on) {
             const Eigen::Vector3d dir = vision::brandInBallFrame(T_table_cam.linear(), on->p_c);
             frame_samples_.push_back({dir, d.confidence});
-            topspin::BrandObservation o;
-            o.header = msg->header;
-            o.direction.x = dir.x();
-            o.direction.y = dir.y();
-            o.direction.z = dir.z();
+            bridge::BrandReading o;
+            o.t = t;
+            o.camera_frame = msg->header.frame_id;
+            o.direction = dir;
             o.direction_frame = params_.frame;
             o.pixel_u = d.u;
             o.pixel_v = d.v;
@@ -240,7 +239,9 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
             o.ball_v = ball.v;
             o.ball_radius_px = ball.radius;
             o.confidence = d.confidence;
-            brand_pub_.publish(o);
+            topspin::BrandObservation om = bridge::toMsg(o);
+            om.header = msg->header;  // the image's exact stamp and seq
+            brand_pub_.publish(om);
           }
         }
       }
@@ -260,7 +261,8 @@ void SpinEstimation::flushFrame() {
                         prior_.trajectory_id == trajectory_id_;
   const std::optional<Eigen::Vector3d> prior =
       prior_ok ? std::optional<Eigen::Vector3d>(prior_.w) : std::nullopt;
-  const vision::BrandSpinEstimate est = estimator_->estimate(prior);
+  const vision::BrandSpinEstimate est = estimator_->estimate(
+      prior, prior_ok ? std::optional<Eigen::Matrix3d>(prior_.cov) : std::nullopt);
   const vision::SpinChoice choice = vision::chooseSpin(est, prior, prior_ok ? prior_.cov : Eigen::Matrix3d::Identity());
   if (choice.method == vision::SpinMethod::kNone) {
     NODELET_DEBUG("SpinEstimation: no spin at %.4f (%s)", t, choice.note.c_str());

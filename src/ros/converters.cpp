@@ -136,6 +136,46 @@ std::string fromMsg(const topspin::BallState& m, physics::BallState* s,
   return "";
 }
 
+topspin::BrandObservation toMsg(const BrandReading& b) {
+  topspin::BrandObservation m;
+  m.header.stamp = toRosTime(b.t);
+  m.header.frame_id = b.camera_frame;
+  m.direction = vec(b.direction);
+  m.direction_frame = b.direction_frame;
+  m.pixel_u = b.pixel_u;
+  m.pixel_v = b.pixel_v;
+  m.ball_u = b.ball_u;
+  m.ball_v = b.ball_v;
+  m.ball_radius_px = b.ball_radius_px;
+  m.confidence = b.confidence;
+  return m;
+}
+
+std::string fromMsg(const topspin::BrandObservation& m, BrandReading* b) {
+  if (m.header.stamp.isZero()) return "header.stamp is zero";
+  if (m.header.frame_id.empty()) return "header.frame_id is empty";
+  if (m.direction_frame.empty()) return "direction_frame is empty";
+  const Eigen::Vector3d d = eig(m.direction);
+  if (!d.allFinite()) return "direction has a non-finite coordinate";
+  if (std::abs(d.norm() - 1.0) > 1e-3) return "direction is not a unit vector";
+  if (!std::isfinite(m.pixel_u) || !std::isfinite(m.pixel_v)) return "pixel_u/pixel_v not finite";
+  if (!std::isfinite(m.ball_u) || !std::isfinite(m.ball_v)) return "ball_u/ball_v not finite";
+  if (!(m.ball_radius_px > 0.0 && std::isfinite(m.ball_radius_px)))
+    return "ball_radius_px is not positive";
+  if (!(m.confidence >= 0.0 && m.confidence <= 1.0)) return "confidence is not in [0, 1]";
+  b->t = toSec(m.header.stamp);
+  b->camera_frame = m.header.frame_id;
+  b->direction = d.normalized();
+  b->direction_frame = m.direction_frame;
+  b->pixel_u = m.pixel_u;
+  b->pixel_v = m.pixel_v;
+  b->ball_u = m.ball_u;
+  b->ball_v = m.ball_v;
+  b->ball_radius_px = m.ball_radius_px;
+  b->confidence = m.confidence;
+  return "";
+}
+
 topspin::BallSpin toMsg(const Spin& s, const std::string& frame) {
   topspin::BallSpin m;
   m.header.stamp = toRosTime(s.t);

@@ -1,10 +1,13 @@
 // `topspin bench spin`: spin from the brand (001 sections III-IV) against truth. Random shots
 // with spins 60-600 rad/s about random axes are filmed at 120 fps by the two simulated pan-tilt
-// long-lens heads; after k = 3..20 frames the rate and axis errors of the brand estimate are
-// collected, with and without a coarse trajectory prior (which resolves the rate's 2π/T
-// alias above π/T = 377 rad/s at 120 fps). The bounce-point error of a prediction from the
-// true state at frame 10 with the measured spin is compared with no spin and the true spin
-// (001 Table I Method 3 against Method 1, in our scene).
+// long-lens heads; the same shot is measured by the position vision system (150 Hz stereo) and
+// the project's trajectory estimator (Ceres window fit, `estimation::estimateWith`, method
+// "ours") gives the spin prior at each frame, which picks the brand rate's 2π/T alias. After
+// k = 3..K frames the brand estimate's rate and axis errors, its valid and confidently-wrong
+// shares (with the wrong ones' mechanism) and the refusals' reasons are tabulated, with the
+// trajectory fallback's errors. 001 Table I in our scene: the bounce point predicted at the last
+// frame before the ball has flown 1/4 of the table with no spin (Method 1), the trajectory
+// spin (Method 2) and the brand spin (Method 3, the trajectory spin where refused).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +16,8 @@
 #include <random>
 
 #include "bench.h"
+#include "topspin/estimation/methods.h"
+#include "topspin/estimation/trajectory_fit.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/brand_scene.h"
 #include "topspin/sim/scene.h"
@@ -23,38 +28,72 @@ namespace {
 
 const char* kUsage =
     "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--json FILE]\n"
-    "Spin from the brand on simulated pan-tilt long-lens views at 120 fps: median rate error [%]\n"
-    "and axis error [deg] after k frames (k = 3..K), spins 60-600 rad/s about random axes;\n"
-    "bounce-point error with the measured spin. --json writes spin_rate_error_median_pct and\n"
-    "spin_axis_error_median_deg (k = 10, with the trajectory prior) and the whole table.\n\n"
+    "Spin from the brand on simulated pan-tilt long-lens views at 120 fps, with the trajectory\n"
+    "estimator's spin (150 Hz stereo, 2 mm) as the prior that resolves the rate's alias: rate\n"
+    "and axis error (median, p90), valid and confidently-wrong (> 20 % or > 20 deg) shares after\n"
+    "k frames, spins 60-600 rad/s about random axes; refusal reasons; bounce-point error at 1/4\n"
+    "table with no / trajectory / brand spin (001 Table I Methods 1-3). --json writes\n"
+    "spin_rate_error_median_pct, spin_axis_error_median_deg, spin_valid_fraction,\n"
+    "spin_confidently_wrong_fraction (k = 10), the table and the bounce errors.\n\n"
     "  --shots N      random shots (default 100)\n"
     "  --seed S       random seed (default 1)\n"
     "  --frames K     largest k (default 20, at least 10)\n"
-    "  --prior-rate F relative rate error of the trajectory prior (default 0.3)\n"
-    "  --prior-axis D axis error of the trajectory prior [deg] (default 20)\n"
+    "  --prior-scale F  inflation of the trajectory prior's covariance (σ factor; default the\n"
+    "                 estimator's prior_cov_scale)\n"
+    "  --alias-margin X  χ² margin by which the chosen alias must beat the others (default\n"
+    "                 the estimator's alias_margin)\n"
     "  --json FILE    summary JSON\n";
 
-double median(std::vector<double> v) {
+constexpr double kWrongPct = 20.0, kWrongDeg = 20.0;  // "confidently wrong" thresholds
+
+double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+double median(const std::vector<double>& v) { return quantile(v, 0.5); }
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
 }
 
 struct Row {
-  std::vector<double> rate, axis;
-  int valid = 0, wrong = 0, total = 0;
+  std::vector<double> rate, axis;          // brand estimate, when valid
+  std::vector<double> fb_rate, fb_axis;    // trajectory fallback, where the brand refused
+  std::vector<double> prior_z;             // |prior error| / σ along the true axis
+  std::vector<double> prior_m2;            // its Mahalanobis² in 3-D (χ²₃: median 2.37)
+  int total = 0, valid = 0, wrong = 0, prior = 0, fallback = 0, alone_valid = 0;
 };
 
-Eigen::Vector3d perturb(const Eigen::Vector3d& w, double rate_err, double axis_deg,
-                        std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, 1);
-  Eigen::Vector3d perp = w.unitOrthogonal();
-  perp = Eigen::AngleAxisd(std::uniform_real_distribution<double>(0, 2 * M_PI)(rng),
-                           w.normalized()) * perp;
-  const Eigen::Vector3d axis =
-      Eigen::AngleAxisd(axis_deg * M_PI / 180 * std::abs(g(rng)), perp) * w.normalized();
-  return axis * w.norm() * std::max(0.1, 1.0 + rate_err * g(rng));
+/// Refusal reason without its numbers ("too few brand frames (2 of 3)" -> "too few brand frames").
+std::string reasonClass(const std::string& r) { return r.substr(0, r.find(" (")); }
+
+/// Why a valid brand estimate is wrong: rate alias, axis sign, a misread brand in the track
+/// (direction > 15 deg from the truth), or the plane fit.
+std::string wrongMechanism(const vision::BrandSpinEstimate& e, const Eigen::Vector3d& w_true,
+                           const std::vector<sim::BrandFrame>& frames, size_t k, double T) {
+  const double ae = sim::axisErrorDeg(e.w, w_true);
+  for (int m : {-2, -1, 1, 2}) {
+    const Eigen::Vector3d alias = e.w + m * (2 * M_PI / T) * e.axis;
+    if (sim::rateErrorPct(alias, w_true) < 20 && sim::axisErrorDeg(alias, w_true) < 20)
+      return "rate alias (2 pi / T)";
+  }
+  if (ae > 160) return "axis sign";
+  int misread = 0;
+  size_t first = 0;
+  for (size_t i = 0; i <= k; ++i)
+    if (frames[i].restarted) first = i;
+  for (size_t i = first; i <= k; ++i)
+    for (const vision::BrandSample& s : frames[i].samples)
+      if (std::acos(std::clamp(s.dir.dot(frames[i].brand_truth), -1.0, 1.0)) > 15 * M_PI / 180)
+        ++misread;
+  if (misread > 0) return "misread brand in the track";
+  return ae > kWrongDeg ? "plane fit (axis)" : "rate fit";
 }
 
 int run(const std::vector<std::string>& argv) {
@@ -63,10 +102,13 @@ int run(const std::vector<std::string>& argv) {
   const int shots = a.integer("shots", 100, 1, 100000);
   const int seed = a.integer("seed", 1, 0, 2147483647);
   const int K = a.integer("frames", 20, 10, 200);
-  const double prior_rate = a.num("prior-rate", 0.3, 0.0, 2.0);
-  const double prior_axis = a.num("prior-axis", 20.0, 0.0, 90.0);
+  sim::BrandSceneConfig cfg;
+  const double prior_scale = a.num("prior-scale", cfg.spin.prior_cov_scale, 0.01, 100.0);
+  const double alias_margin = a.num("alias-margin", cfg.spin.alias_margin, 0.0, 1000.0);
   const std::string json = a.str("json");
   a.finish();
+  cfg.spin.prior_cov_scale = prior_scale;
+  cfg.spin.alias_margin = alias_margin;
 
   const physics::Model model = physics::preset("topspin");
   const physics::Propagator prop(model);
@@ -78,92 +120,211 @@ int run(const std::vector<std::string>& argv) {
   sc.spin_axes = "any";
   sc.speed_min = 4;
   sc.speed_max = 12;
+  sc.serve_fraction = 0.0;  // 001 Table I: balls flying straight to the robot's half
   const std::vector<physics::BallState> starts = sim::generateShots(sc, model);
-  sim::BrandSceneConfig cfg;
+  const double T = 1.0 / cfg.rate_hz;
+  const sim::MeasurementConfig meas;  // the stereo position vision: 150 Hz, 2 mm
+  estimation::MethodOptions traj;
+  traj.method = estimation::Method::kOurs;
+  traj.spin = estimation::SpinSource::kEstimate;
+  traj.noise_sigma = meas.noise_sigma;
+  estimation::TrajectoryFitConfig flat_cfg;  // the trajectory fit with a flat spin prior
+  flat_cfg.noise_sigma = meas.noise_sigma;
+  flat_cfg.spin_prior_sigma = 3000.0;
+  flat_cfg.spin_parallel_sigma = 3000.0;
+  flat_cfg.warm_start = false;  // cold: one warm LM step leaves a flat-prior spin unconverged
+  std::vector<double> dir_err;                     // brand direction error of every reading [deg]
   std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 7919 + 13);
-  std::vector<Row> rows_prior(K + 1), rows_none(K + 1);
-  std::vector<double> bounce_brand, bounce_none, bounce_true;
-  std::map<std::string, int> reasons10, notes;  // why the k = 10 estimate was refused
-  const int k_pred = 10;
+  std::vector<Row> rows(K + 1);
+  std::map<std::string, int> refusals10, wrong_all, notes;
+  // 001 Table I in our scene: bounce-point error [m] of Methods 1-3 (and the true spin).
+  std::vector<double> b_none, b_traj, b_brand, b_true, b_brand_valid_only, b_traj_same;
+  int bounce_brand_valid = 0;
+  std::vector<int> kq_list;
   for (size_t i = 0; i < starts.size(); ++i) {
     const physics::BallState& s0 = starts[i];
     std::vector<double> times;
-    for (int k = 0; k < K; ++k) times.push_back(s0.t + k / cfg.rate_hz);
+    for (int k = 0; k < K; ++k) times.push_back(s0.t + k * T);
     const std::vector<physics::BallState> truth = prop.statesAt(s0, times);
-    Eigen::Quaterniond q0(Eigen::AngleAxisd(
+    const Eigen::Quaterniond q0(Eigen::AngleAxisd(
         std::uniform_real_distribution<double>(0, 2 * M_PI)(rng),
         Eigen::Vector3d::Random().normalized()));
-    const Eigen::Vector3d prior = perturb(s0.w, prior_rate, prior_axis, rng);
-    std::mt19937_64 film_rng = rng;  // the same frames with and without the prior
-    const auto with = sim::filmBrandSpin(cfg, truth, q0, prior, film_rng);
-    film_rng = rng;
-    const auto without = sim::filmBrandSpin(cfg, truth, q0, std::nullopt, film_rng);
+    std::mt19937_64 film_rng = rng;
+    const std::vector<sim::BrandFrame> frames =
+        sim::filmBrandSpin(cfg, truth, q0, std::nullopt, film_rng);
     rng.discard(1000);
-    if (!with[9].estimate.valid) ++reasons10[with[9].estimate.reason];
-    for (int k = 0; k < 10; ++k)
-      for (const std::string& n : with[k].notes) ++notes[n];
+    // The same shot seen by the position vision system.
+    const sim::ShotTruth st = sim::flyShot("b", s0, model);
+    std::mt19937_64 meas_rng(static_cast<std::uint64_t>(seed) * 104729 + i);
+    const io::Trajectory m = sim::measure(st, model, meas, meas_rng);
+    estimation::Observations obs_all{m.t, m.p};
+    auto samplesUpTo = [&](double t) {
+      size_t n = 0;
+      while (n < obs_all.size() && obs_all.t[n] <= t + 1e-9) ++n;
+      return n;
+    };
+    auto trajectoryAt = [&](double t, estimation::SpinSource spin,
+                            const Eigen::Vector3d& given) {
+      const size_t n = samplesUpTo(t);
+      estimation::MethodOptions o = traj;
+      o.spin = spin;
+      o.given_spin = given;
+      if (n < estimation::minimumSamples(o)) return estimation::TrajectoryEstimate{};
+      return estimation::estimateWith(obs_all.head(n), model, o);
+    };
+    // The brand's prior: the same Ceres fit with a flat spin prior, so that its mean and
+    // covariance say what the trajectory data alone say about ω (see BrandSpinEstimator).
+    estimation::TrajectoryFitter flat(model, flat_cfg);
+    auto flatAt = [&](double t) {
+      const size_t n = samplesUpTo(t);
+      if (n < estimation::minimumSamples(traj)) return estimation::TrajectoryEstimate{};
+      return flat.fit(obs_all.head(n));
+    };
+    for (int k = 0; k < std::min(10, K); ++k)
+      for (const std::string& n : frames[k].notes) ++notes[n];
+    for (const sim::BrandFrame& fr : frames)
+      for (const vision::BrandSample& smp : fr.samples)
+        dir_err.push_back(std::acos(std::clamp(smp.dir.dot(fr.brand_truth), -1.0, 1.0)) * 180 / M_PI);
     for (int k = 3; k <= K; ++k) {
-      for (int mode = 0; mode < 2; ++mode) {
-        const sim::BrandFrame& f = (mode == 0 ? with : without)[k - 1];
-        Row& row = (mode == 0 ? rows_prior : rows_none)[k];
-        ++row.total;
-        if (!f.estimate.valid) continue;
-        ++row.valid;
-        const double re = sim::rateErrorPct(f.estimate.w, truth[k - 1].w);
-        const double ae = sim::axisErrorDeg(f.estimate.w, truth[k - 1].w);
-        row.rate.push_back(re);
-        row.axis.push_back(ae);
-        if (re > 30 || ae > 30) ++row.wrong;
+      const size_t f = static_cast<size_t>(k - 1);
+      Row& row = rows[k];
+      ++row.total;
+      const estimation::TrajectoryEstimate te =
+          trajectoryAt(frames[f].t, estimation::SpinSource::kEstimate, Eigen::Vector3d::Zero());
+      const estimation::TrajectoryEstimate tf = flatAt(frames[f].t);
+      std::optional<Eigen::Vector3d> prior;
+      std::optional<Eigen::Matrix3d> prior_cov;
+      if (tf.ok && tf.has_cov) {
+        prior = tf.state.w;
+        prior_cov = Eigen::Matrix3d(tf.cov.block<3, 3>(6, 6));
+        ++row.prior;
+        // Calibration of the prior: its error along the true axis in units of its σ there.
+        const Eigen::Vector3d u = truth[f].w.normalized();
+        row.prior_z.push_back(std::abs(u.dot(tf.state.w - truth[f].w)) /
+                              std::sqrt(std::max(1e-12, u.dot(*prior_cov * u))));
+        const Eigen::Vector3d dw = tf.state.w - truth[f].w;
+        row.prior_m2.push_back(dw.dot(prior_cov->ldlt().solve(dw)));
+      }
+      const vision::BrandSpinEstimate e = sim::reestimate(cfg.spin, frames, f, prior, prior_cov);
+      if (sim::reestimate(cfg.spin, frames, f, std::nullopt, std::nullopt).valid) ++row.alone_valid;
+      const Eigen::Vector3d& w_true = truth[f].w;
+      if (!e.valid) {
+        if (k == 10) ++refusals10[reasonClass(e.reason)];
+        if (te.ok) {
+          ++row.fallback;
+          row.fb_rate.push_back(sim::rateErrorPct(te.state.w, w_true));
+          row.fb_axis.push_back(sim::axisErrorDeg(te.state.w, w_true));
+        }
+        continue;
+      }
+      ++row.valid;
+      const double re = sim::rateErrorPct(e.w, w_true), ae = sim::axisErrorDeg(e.w, w_true);
+      row.rate.push_back(re);
+      row.axis.push_back(ae);
+      if (re > kWrongPct || ae > kWrongDeg) {
+        ++row.wrong;
+        ++wrong_all["k=" + std::to_string(k) + ": " + wrongMechanism(e, w_true, frames, f, T)];
       }
     }
-    // Bounce point predicted from the true state at frame k_pred with each spin.
-    const sim::ShotTruth st = sim::flyShot("b", s0, model);
+    // Table I: the last frame before the ball has flown 1/4 of the table.
     if (!st.has_bounce) continue;
+    size_t kq = 0;
+    while (kq + 1 < truth.size() && s0.p.x() - truth[kq + 1].p.x() < 0.25 * model.table.length &&
+           !frames[kq + 1].restarted)
+      ++kq;
+    if (kq < 2) continue;
+    kq_list.push_back(static_cast<int>(kq) + 1);
+    const double tq = frames[kq].t;
+    const estimation::TrajectoryEstimate te =
+        trajectoryAt(tq, estimation::SpinSource::kEstimate, Eigen::Vector3d::Zero());
+    flat.reset();
+    const estimation::TrajectoryEstimate tf = flatAt(tq);
+    if (!te.ok || !tf.ok || !tf.has_cov) continue;
+    const vision::BrandSpinEstimate e =
+        sim::reestimate(cfg.spin, frames, kq, tf.state.w,
+                        Eigen::Matrix3d(tf.cov.block<3, 3>(6, 6)));
     physics::FlyOptions opt;
     opt.max_bounces = 1;
     opt.record = false;
-    auto bounceErr = [&](const Eigen::Vector3d& w) {
-      physics::BallState s = truth[k_pred - 1];
-      s.w = w;
-      const physics::FlightResult r = prop.fly(s, opt);
+    auto bounceErr = [&](const estimation::TrajectoryEstimate& est) {
+      if (!est.ok) return std::nan("");
+      const physics::FlightResult r = prop.fly(est.state, opt);
       const physics::Event* b = r.firstBounce();
       return b ? (b->before.p.head<2>() - st.bounce.before.p.head<2>()).norm() : std::nan("");
     };
-    const sim::BrandFrame& f = with[k_pred - 1];
-    const double en = bounceErr(Eigen::Vector3d::Zero()), et = bounceErr(truth[k_pred - 1].w),
-                 eb = bounceErr(f.estimate.valid ? f.estimate.w : prior);
-    if (!std::isfinite(en) || !std::isfinite(et) || !std::isfinite(eb)) continue;
-    bounce_none.push_back(en);
-    bounce_true.push_back(et);
-    bounce_brand.push_back(eb);
+    const double en = bounceErr(trajectoryAt(tq, estimation::SpinSource::kNone, Eigen::Vector3d::Zero()));
+    const double et = bounceErr(te);
+    const double eb = e.valid ? bounceErr(trajectoryAt(tq, estimation::SpinSource::kGiven, e.w)) : et;
+    const double eo = bounceErr(trajectoryAt(tq, estimation::SpinSource::kGiven, truth[kq].w));
+    if (!std::isfinite(en) || !std::isfinite(et) || !std::isfinite(eb) || !std::isfinite(eo))
+      continue;
+    b_none.push_back(en);
+    b_traj.push_back(et);
+    b_brand.push_back(eb);
+    b_true.push_back(eo);
+    if (e.valid) {
+      ++bounce_brand_valid;
+      b_brand_valid_only.push_back(eb);
+      b_traj_same.push_back(et);
+    }
   }
-  std::printf("spin from the brand: %d shots, spin 60-600 rad/s, random axes, %.0f fps, 2 heads\n",
-              shots, cfg.rate_hz);
-  std::printf("trajectory prior: rate error sigma %.0f %%, axis error |N(0,%.0f deg)|\n",
-              prior_rate * 100, prior_axis);
-  std::printf("%3s | %-36s | %-36s\n", "", "with trajectory prior", "brand alone");
-  std::printf("%3s | %7s %9s %9s %7s | %7s %9s %9s %7s\n", "k", "valid%", "rate[%]", "axis[deg]",
-              "wrong%", "valid%", "rate[%]", "axis[deg]", "wrong%");
+
+  std::printf("spin from the brand: %d shots, spin 60-600 rad/s, random axes, %.0f fps, 2 heads;\n"
+              "prior = trajectory estimator (ours, Ceres window) on %.0f Hz stereo positions "
+              "(%.0f mm)\n", shots, cfg.rate_hz, meas.rate_hz, meas.noise_sigma * 1e3);
+  std::printf("confidently wrong: reported as BRAND with rate error > %.0f %% or axis > %.0f deg\n\n",
+              kWrongPct, kWrongDeg);
+  std::printf("%3s | %6s | %6s %8s %8s %8s %8s %6s | %6s %8s %8s | %6s\n", "k", "prior%",
+              "brand%", "rate50%", "rate90%", "axis50", "axis90", "wrong%", "fallb%", "rate50%",
+              "axis50", "alone%");
   for (int k = 3; k <= K; ++k) {
-    const Row& p = rows_prior[k];
-    const Row& n = rows_none[k];
-    std::printf("%3d | %7.1f %9.2f %9.2f %7.1f | %7.1f %9.2f %9.2f %7.1f\n", k,
-                100.0 * p.valid / p.total, median(p.rate), median(p.axis), 100.0 * p.wrong / p.total,
-                100.0 * n.valid / n.total, median(n.rate), median(n.axis), 100.0 * n.wrong / n.total);
+    const Row& r = rows[k];
+    const double n = r.total;
+    std::printf("%3d | %6.1f | %6.1f %8.2f %8.2f %8.2f %8.2f %6.1f | %6.1f %8.1f %8.1f | %6.1f\n",
+                k, 100 * r.prior / n, 100 * r.valid / n, median(r.rate), quantile(r.rate, 0.9),
+                median(r.axis), quantile(r.axis, 0.9), 100 * r.wrong / n, 100 * r.fallback / n,
+                median(r.fb_rate), median(r.fb_axis), 100 * r.alone_valid / n);
   }
-  std::printf("\nk = 10 refusals (with prior):");
-  for (const auto& kv : reasons10) std::printf(" [%s] %d;", kv.first.c_str(), kv.second);
+  std::printf("prior calibration |error| / sigma along the true axis, median / p90:");
+  for (int k : {5, 10, 20})
+    if (k <= K)
+      std::printf(" k=%d %.2f / %.2f (3-D Mahalanobis² %.2f / %.2f);", k, median(rows[k].prior_z),
+                  quantile(rows[k].prior_z, 0.9), median(rows[k].prior_m2),
+                  quantile(rows[k].prior_m2, 0.9));
+  std::printf("\n");
+  std::printf("(prior%%: trajectory spin available; brand%%: valid BRAND spin, its rate and axis "
+              "error median/p90 [%%, deg];\n fallb%%: brand refused, trajectory spin reported, its "
+              "errors; alone%%: brand valid without any prior)\n");
+  std::printf("\nk = 10 refusals:");
+  for (const auto& kv : refusals10) std::printf(" [%s] %d;", kv.first.c_str(), kv.second);
+  std::printf("\nconfidently wrong, by mechanism:");
+  if (wrong_all.empty()) std::printf(" none");
+  for (const auto& kv : wrong_all) std::printf(" [%s] %d;", kv.first.c_str(), kv.second);
   std::printf("\nper-camera recognition, frames 1-10:");
   for (const auto& kv : notes) std::printf(" [%s] %d;", kv.first.c_str(), kv.second);
-  std::printf("\n");
-  const double b_none = median(bounce_none), b_brand = median(bounce_brand),
-               b_true = median(bounce_true);
-  std::printf("\nbounce-point error, prediction from the true state at frame %d (median, %zu shots):\n"
-              "  no spin (001 Method 1) %.1f mm, brand spin (Method 3; the prior where refused) %.1f mm, true spin %.1f mm\n",
-              k_pred, bounce_none.size(), b_none * 1e3, b_brand * 1e3, b_true * 1e3);
-  const Row& r10 = rows_prior[10];
-  std::printf("\nk = 10: rate error median %.2f %% (target <= 3), axis error median %.2f deg "
-              "(target <= 5)\n", median(r10.rate), median(r10.axis));
+  std::printf("\nbrand direction error per reading [deg]: median %.2f, p90 %.2f, p99 %.2f, max %.1f (%zu readings)",
+              median(dir_err), quantile(dir_err, 0.9), quantile(dir_err, 0.99),
+              quantile(dir_err, 1.0), dir_err.size());
+  std::printf("\n\n001 Table I in our scene: bounce-point error [mm] predicted at the last frame "
+              "before 1/4 of the table\n(k = %.0f median, %zu shots; brand valid in %d):\n",
+              median(std::vector<double>(kq_list.begin(), kq_list.end())), b_none.size(),
+              bounce_brand_valid);
+  std::printf("  Method 1 no spin          mean %6.1f median %6.1f\n", mean(b_none) * 1e3,
+              median(b_none) * 1e3);
+  std::printf("  Method 2 trajectory spin  mean %6.1f median %6.1f\n", mean(b_traj) * 1e3,
+              median(b_traj) * 1e3);
+  std::printf("  Method 3 brand spin       mean %6.1f median %6.1f   (trajectory where refused)\n",
+              mean(b_brand) * 1e3, median(b_brand) * 1e3);
+  std::printf("    on the brand-valid shots: brand %.1f / %.1f, trajectory %.1f / %.1f\n",
+              mean(b_brand_valid_only) * 1e3, median(b_brand_valid_only) * 1e3,
+              mean(b_traj_same) * 1e3, median(b_traj_same) * 1e3);
+  std::printf("  true spin (oracle)        mean %6.1f median %6.1f\n", mean(b_true) * 1e3,
+              median(b_true) * 1e3);
+  const Row& r10 = rows[10];
+  std::printf("\nk = 10: valid %.1f %% (aim > 90), confidently wrong %.1f %% (aim 0), rate error "
+              "median %.2f %% (target <= 3), axis error median %.2f deg (target <= 5)\n",
+              100.0 * r10.valid / r10.total, 100.0 * r10.wrong / r10.total, median(r10.rate),
+              median(r10.axis));
   if (!json.empty()) {
     std::ofstream out(json);
     if (!out) throw UsageError("cannot write --json " + json);
@@ -172,18 +333,27 @@ int run(const std::vector<std::string>& argv) {
         << ", \"spin_rate_error_median_pct\": " << num(median(r10.rate))
         << ", \"spin_axis_error_median_deg\": " << num(median(r10.axis))
         << ", \"spin_valid_fraction\": " << num(double(r10.valid) / r10.total)
-        << ", \"bounce_error_median_m\": {\"no_spin\": " << num(b_none)
-        << ", \"brand_spin\": " << num(b_brand) << ", \"true_spin\": " << num(b_true) << "}"
-        << ", \"by_k\": [";
+        << ", \"spin_confidently_wrong_fraction\": " << num(double(r10.wrong) / r10.total)
+        << ", \"bounce_error_median_m\": {\"no_spin\": " << num(median(b_none))
+        << ", \"trajectory_spin\": " << num(median(b_traj))
+        << ", \"brand_spin\": " << num(median(b_brand)) << ", \"true_spin\": " << num(median(b_true))
+        << "}, \"bounce_error_mean_m\": {\"no_spin\": " << num(mean(b_none))
+        << ", \"trajectory_spin\": " << num(mean(b_traj))
+        << ", \"brand_spin\": " << num(mean(b_brand)) << ", \"true_spin\": " << num(mean(b_true))
+        << "}, \"by_k\": [";
     for (int k = 3; k <= K; ++k) {
-      const Row& p = rows_prior[k];
-      const Row& n = rows_none[k];
-      out << (k > 3 ? ", " : "") << "{\"k\": " << k << ", \"rate_pct\": " << num(median(p.rate))
-          << ", \"axis_deg\": " << num(median(p.axis))
-          << ", \"valid\": " << num(double(p.valid) / p.total)
-          << ", \"rate_pct_no_prior\": " << num(median(n.rate))
-          << ", \"axis_deg_no_prior\": " << num(median(n.axis))
-          << ", \"valid_no_prior\": " << num(double(n.valid) / n.total) << "}";
+      const Row& r = rows[k];
+      out << (k > 3 ? ", " : "") << "{\"k\": " << k << ", \"rate_pct\": " << num(median(r.rate))
+          << ", \"rate_pct_p90\": " << num(quantile(r.rate, 0.9))
+          << ", \"axis_deg\": " << num(median(r.axis))
+          << ", \"axis_deg_p90\": " << num(quantile(r.axis, 0.9))
+          << ", \"valid\": " << num(double(r.valid) / r.total)
+          << ", \"confidently_wrong\": " << num(double(r.wrong) / r.total)
+          << ", \"prior_available\": " << num(double(r.prior) / r.total)
+          << ", \"fallback\": " << num(double(r.fallback) / r.total)
+          << ", \"fallback_rate_pct\": " << num(median(r.fb_rate))
+          << ", \"fallback_axis_deg\": " << num(median(r.fb_axis))
+          << ", \"valid_no_prior\": " << num(double(r.alone_valid) / r.total) << "}";
     }
     out << "]}\n";
   }

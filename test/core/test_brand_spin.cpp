@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "topspin/physics/propagator.h"
@@ -244,4 +246,189 @@ TEST(BrandSpin, RenderedSceneEndToEnd) {
   ASSERT_GE(rate_err.size(), 3u);
   EXPECT_LT(median(rate_err), 3.0);
   EXPECT_LT(median(axis_err), 5.0);
+}
+
+namespace {
+
+/// A trajectory prior drawn from its own covariance: σ `sig_perp` across the direction `u`
+/// (the velocity), `sig_par` along it (the flight barely sees that spin component).
+struct Prior {
+  Eigen::Vector3d w;
+  Eigen::Matrix3d cov;
+};
+Prior trajectoryPrior(const Eigen::Vector3d& w, const Eigen::Vector3d& u, double sig_perp,
+                      double sig_par, std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0, 1);
+  Prior p;
+  p.cov = sig_perp * sig_perp * Eigen::Matrix3d::Identity() +
+          (sig_par * sig_par - sig_perp * sig_perp) * u * u.transpose();
+  const Eigen::Matrix3d L = p.cov.llt().matrixL();
+  p.w = w + L * Eigen::Vector3d(g(rng), g(rng), g(rng));
+  return p;
+}
+
+bool confidentlyWrong(const BrandSpinEstimate& e, const Eigen::Vector3d& w) {
+  return e.valid && (sim::rateErrorPct(e.w, w) > 20 || sim::axisErrorDeg(e.w, w) > 20);
+}
+
+}  // namespace
+
+TEST(BrandSpin, AliasResolvedByATrajectoryPriorWithCovariance) {
+  // 400-600 rad/s at 120 fps: above π/T, every rate has an alias r - 2π/T. A trajectory prior
+  // that sees ω across the velocity to 60 rad/s (and not along it) picks the right one.
+  std::mt19937_64 rng(23);
+  int valid = 0, wrong = 0, wide_valid = 0, wide_wrong = 0;
+  const int tracks = 40;
+  for (int i = 0; i < tracks; ++i) {
+    const Track tr = randomTrack(rng, 400, 600, 50);
+    const Eigen::Vector3d u = randomUnit(rng);
+    BrandSpinEstimator est;
+    for (int k = 0; k < 10; ++k)
+      est.addFrame(k / 120.0, {{jitter(brandAt(tr.d0, tr.w, k / 120.0), 1.0, rng), 0.9}});
+    const Prior sharp = trajectoryPrior(tr.w, u, 60, 2000, rng);
+    const BrandSpinEstimate e = est.estimate(sharp.w, sharp.cov);
+    valid += e.valid;
+    wrong += confidentlyWrong(e, tr.w);
+    if (e.valid) {
+      EXPECT_LT(sim::rateErrorPct(e.w, tr.w), 2.0) << "track " << i;
+    }
+    // A prior 600 rad/s wide cannot tell the aliases apart: refused, never guessed.
+    const Prior wide = trajectoryPrior(tr.w, u, 600, 2000, rng);
+    const BrandSpinEstimate ew = est.estimate(wide.w, wide.cov);
+    wide_valid += ew.valid;
+    wide_wrong += confidentlyWrong(ew, tr.w);
+  }
+  std::printf("sharp prior: valid %d of %d, wrong %d; wide prior: valid %d, wrong %d\n", valid,
+              tracks, wrong, wide_valid, wide_wrong);
+  EXPECT_GE(valid, tracks / 2);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(wide_wrong, 0);
+  EXPECT_LE(wide_valid, tracks / 10);
+}
+
+TEST(BrandSpin, EveryOtherFrameAliasNeedsASharpPrior) {
+  // The brand read only on every other frame (one camera sees it each turn): the aliases are
+  // 2π/(2T) = 377 rad/s apart, so 350 rad/s cannot be told from -27 without a sharp prior.
+  std::mt19937_64 rng(41);
+  int weak_valid = 0, weak_wrong = 0, sharp_valid = 0, sharp_wrong = 0;
+  const int tracks = 20;
+  for (int i = 0; i < tracks; ++i) {
+    const Track tr = randomTrack(rng, 330, 370, 50);
+    const Eigen::Vector3d u = randomUnit(rng);
+    BrandSpinEstimator est;
+    for (int k = 0; k < 14; ++k) {
+      std::vector<BrandSample> s;
+      if (k % 2 == 1) s.push_back({jitter(brandAt(tr.d0, tr.w, k / 120.0), 1.0, rng), 0.8});
+      est.addFrame(k / 120.0, s);
+    }
+    const Prior weak = trajectoryPrior(tr.w, u, 250, 2000, rng);
+    const BrandSpinEstimate ew = est.estimate(weak.w, weak.cov);
+    weak_valid += ew.valid;
+    weak_wrong += confidentlyWrong(ew, tr.w);
+    const Prior sharp = trajectoryPrior(tr.w, u, 30, 2000, rng);
+    const BrandSpinEstimate es = est.estimate(sharp.w, sharp.cov);
+    sharp_valid += es.valid;
+    sharp_wrong += confidentlyWrong(es, tr.w);
+  }
+  std::printf("every other frame: weak prior valid %d wrong %d, sharp prior valid %d wrong %d\n",
+              weak_valid, weak_wrong, sharp_valid, sharp_wrong);
+  EXPECT_EQ(weak_wrong, 0);
+  EXPECT_EQ(sharp_wrong, 0);
+  EXPECT_LE(weak_valid, tracks / 5);
+  EXPECT_GE(sharp_valid, tracks / 2);
+}
+
+TEST(BrandSpin, ContradictingPriorAndShortArcAreRefused) {
+  std::mt19937_64 rng(3);
+  const Track tr = randomTrack(rng, 200, 200, 70);
+  BrandSpinEstimator est;
+  for (int k = 0; k < 10; ++k) est.addFrame(k / 120.0, {{brandAt(tr.d0, tr.w, k / 120.0), 0.9}});
+  ASSERT_TRUE(est.estimate(tr.w, Eigen::Matrix3d::Identity() * 900).valid);
+  // A sharp prior that says the opposite spin: neither alias agrees with it.
+  const BrandSpinEstimate e = est.estimate(-tr.w, Eigen::Matrix3d::Identity() * 900);
+  EXPECT_FALSE(e.valid);
+  EXPECT_NE(e.reason.find("contradicts"), std::string::npos) << e.reason;
+  // Four readings over 0.3 rad of the circle: the plane's tilt is loose.
+  const Track slow = randomTrack(rng, 12, 12, 80);
+  BrandSpinEstimator short_arc;
+  for (int k = 0; k < 4; ++k)
+    short_arc.addFrame(k / 120.0, {{jitter(brandAt(slow.d0, slow.w, k / 120.0), 1.0, rng), 0.9}});
+  const BrandSpinEstimate s = short_arc.estimate(slow.w, Eigen::Matrix3d::Identity() * 900);
+  EXPECT_FALSE(s.valid);
+  EXPECT_TRUE(s.reason.find("arc too short") != std::string::npos ||
+              s.reason.find("hardly moves") != std::string::npos)
+      << s.reason;
+}
+
+TEST(BrandSpin, ConfidentlyWrongShareOnASeededBatchIsBounded) {
+  // Random spins 60-600 rad/s about random axes, the brand anywhere on the ball, read in a
+  // random half of the frames with 1.5 deg noise and 5 % of 6 deg readings; the prior drawn
+  // from its own covariance (30-400 rad/s across a random velocity, 2000 along it).
+  std::mt19937_64 rng(97);
+  std::uniform_real_distribution<double> U(0, 1);
+  const int tracks = 300;
+  int valid = 0, wrong = 0;
+  std::vector<double> rate_err, axis_err;
+  for (int i = 0; i < tracks; ++i) {
+    const Track tr = randomTrack(rng, 60, 600, 5);
+    const Eigen::Vector3d u = randomUnit(rng);
+    const Prior p = trajectoryPrior(tr.w, u, 30 + 370 * U(rng), 2000, rng);
+    BrandSpinEstimator est;
+    for (int k = 0; k < 10; ++k) {
+      std::vector<BrandSample> s;
+      if (U(rng) < 0.5)
+        s.push_back({jitter(brandAt(tr.d0, tr.w, k / 120.0), U(rng) < 0.05 ? 6.0 : 1.5, rng),
+                     0.55 + 0.45 * U(rng)});
+      est.addFrame(k / 120.0, s);
+    }
+    const BrandSpinEstimate e = est.estimate(p.w, p.cov);
+    if (!e.valid) continue;
+    ++valid;
+    wrong += confidentlyWrong(e, tr.w);
+    rate_err.push_back(sim::rateErrorPct(e.w, tr.w));
+    axis_err.push_back(sim::axisErrorDeg(e.w, tr.w));
+  }
+  std::printf("seeded batch: valid %d of %d, confidently wrong %d; rate median %.2f %%, axis "
+              "median %.2f deg\n", valid, tracks, wrong, valid ? median(rate_err) : 0.0,
+              valid ? median(axis_err) : 0.0);
+  EXPECT_LE(wrong, tracks / 100) << "more than 1 % confidently wrong";
+  EXPECT_GE(valid, tracks / 5);
+  if (valid > 0) {
+    EXPECT_LT(median(rate_err), 3.0);
+    EXPECT_LT(median(axis_err), 5.0);
+  }
+}
+
+TEST(BrandSpin, SceneRestartsTheTrackAtABounce) {
+  // A ball falling onto the table bounces within the 12 frames: the track restarts there.
+  const physics::Model model = physics::preset("topspin");
+  const physics::Propagator prop(model);
+  std::mt19937_64 rng(6);
+  sim::BrandSceneConfig cfg;
+  physics::BallState s0;
+  s0.p = Eigen::Vector3d(0.3, 0.1, 0.12);
+  s0.v = Eigen::Vector3d(-4.0, 0.0, -1.5);
+  s0.w = Eigen::Vector3d(0, -200, 50);
+  std::vector<double> ts;
+  for (int k = 0; k < 12; ++k) ts.push_back(k / cfg.rate_hz);
+  const std::vector<physics::BallState> truth = prop.statesAt(s0, ts);
+  const auto frames =
+      sim::filmBrandSpin(cfg, truth, Eigen::Quaterniond::UnitRandom(), s0.w, rng);
+  int restarts = 0;
+  size_t at = 0;
+  for (size_t k = 0; k < frames.size(); ++k)
+    if (frames[k].restarted) {
+      ++restarts;
+      at = k;
+    }
+  ASSERT_EQ(restarts, 1);
+  EXPECT_LT(truth[at - 1].v.z(), 0.0);
+  EXPECT_GT(truth[at].v.z(), 0.0);
+  // After the restart the estimate counts only the frames since the bounce.
+  EXPECT_LE(frames.back().estimate.frames, static_cast<int>(frames.size() - at));
+  // Re-estimating from the stored samples reproduces the filmed estimate.
+  const BrandSpinEstimate again = sim::reestimate(cfg.spin, frames, frames.size() - 1, s0.w,
+                                                  std::nullopt);
+  EXPECT_EQ(again.valid, frames.back().estimate.valid);
+  EXPECT_EQ(again.frames, frames.back().estimate.frames);
 }

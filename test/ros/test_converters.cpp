@@ -121,6 +121,73 @@ TEST(Converters, SpinRoundTripAndValidation) {
   EXPECT_NE(bridge::fromMsg(bad, &b).find("spin"), std::string::npos);
 }
 
+TEST(Converters, BrandObservationRoundTripAndValidation) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  for (int i = 0; i < 20; ++i) {
+    bridge::BrandReading r;
+    r.t = 1.0 + 0.01 * i;
+    r.camera_frame = i % 2 ? "pan_tilt_left_optical" : "pan_tilt_right_optical";
+    r.direction = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    r.pixel_u = 320 + 30 * g(rng);
+    r.pixel_v = 240 + 30 * g(rng);
+    r.ball_u = r.pixel_u + 5 * g(rng);
+    r.ball_v = r.pixel_v + 5 * g(rng);
+    r.ball_radius_px = 20 + std::abs(g(rng));
+    r.confidence = std::uniform_real_distribution<double>(0, 1)(rng);
+    bridge::BrandReading b;
+    const topspin::BrandObservation m = bridge::toMsg(r);
+    ASSERT_EQ(bridge::fromMsg(m, &b), "");
+    EXPECT_NEAR(b.t, r.t, 1e-9);
+    EXPECT_EQ(b.camera_frame, r.camera_frame);
+    EXPECT_EQ(m.header.frame_id, r.camera_frame);
+    EXPECT_LT((b.direction - r.direction).norm(), 1e-12);
+    EXPECT_EQ(b.direction_frame, "table");
+    EXPECT_DOUBLE_EQ(b.pixel_u, r.pixel_u);
+    EXPECT_DOUBLE_EQ(b.pixel_v, r.pixel_v);
+    EXPECT_DOUBLE_EQ(b.ball_u, r.ball_u);
+    EXPECT_DOUBLE_EQ(b.ball_v, r.ball_v);
+    EXPECT_DOUBLE_EQ(b.ball_radius_px, r.ball_radius_px);
+    EXPECT_DOUBLE_EQ(b.confidence, r.confidence);
+  }
+  bridge::BrandReading r;
+  r.t = 2.0;
+  r.camera_frame = "cam";
+  r.ball_radius_px = 20;
+  r.confidence = 0.8;
+  bridge::BrandReading untouched;
+  untouched.pixel_u = -7;
+  auto expectError = [&](topspin::BrandObservation bad, const std::string& field) {
+    bridge::BrandReading b = untouched;
+    EXPECT_NE(bridge::fromMsg(bad, &b).find(field), std::string::npos) << field;
+    EXPECT_EQ(b.pixel_u, -7) << "a refused message wrote " << field;
+  };
+  topspin::BrandObservation bad = bridge::toMsg(r);
+  bad.direction.x = 0.5;  // not a unit vector
+  expectError(bad, "direction");
+  bad = bridge::toMsg(r);
+  bad.direction.y = std::nan("");
+  expectError(bad, "direction");
+  bad = bridge::toMsg(r);
+  bad.confidence = -0.1;
+  expectError(bad, "confidence");
+  bad = bridge::toMsg(r);
+  bad.ball_radius_px = 0;
+  expectError(bad, "ball_radius_px");
+  bad = bridge::toMsg(r);
+  bad.pixel_v = INFINITY;
+  expectError(bad, "pixel");
+  bad = bridge::toMsg(r);
+  bad.header.frame_id = "";
+  expectError(bad, "frame_id");
+  bad = bridge::toMsg(r);
+  bad.direction_frame = "";
+  expectError(bad, "direction_frame");
+  bad = bridge::toMsg(r);
+  bad.header.stamp = ros::Time();
+  expectError(bad, "stamp");
+}
+
 TEST(Converters, ReboundParametersRoundTrip) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> U(0.0, 1.0);

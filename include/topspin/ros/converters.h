@@ -10,6 +10,7 @@
 #include <topspin/BallObservation.h>
 #include <topspin/BallSpin.h>
 #include <topspin/BallState.h>
+#include <topspin/BrandObservation.h>
 #include <topspin/PredictedTrajectory.h>
 #include <topspin/ReboundParameters.h>
 
@@ -48,6 +49,18 @@ struct Spin {
   int trajectory_id = -1;
 };
 
+/// One camera's brand reading in core form (001 section III-IV).
+struct BrandReading {
+  double t = 0.0;                                     ///< exposure time [s]
+  std::string camera_frame;                           ///< optical frame of the camera
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< ball centre -> brand, unit [-]
+  std::string direction_frame = "table";              ///< frame of `direction`
+  double pixel_u = 0.0, pixel_v = 0.0;                ///< brand centre in the image [px]
+  double ball_u = 0.0, ball_v = 0.0;                  ///< ball centre in the image [px]
+  double ball_radius_px = 0.0;                        ///< apparent ball radius [px]
+  double confidence = 0.0;                            ///< [0..1]
+};
+
 ros::Time toRosTime(double t);
 double toSec(const ros::Time& t);
 
@@ -60,6 +73,12 @@ topspin::BallState toMsg(const physics::BallState& s, const estimation::StateCov
                          const StateInfo& info, const std::string& frame = "table");
 std::string fromMsg(const topspin::BallState& m, physics::BallState* s,
                     estimation::StateCovariance* cov, StateInfo* info);
+
+topspin::BrandObservation toMsg(const BrandReading& b);
+/// Converts and validates: non-zero stamp, both frames named, a finite unit direction (norm
+/// within 1e-3 of 1; stored normalised), finite pixels, positive ball radius, confidence in
+/// [0, 1]. Returns "" or a sentence naming the bad field (nothing is written to *b then).
+std::string fromMsg(const topspin::BrandObservation& m, BrandReading* b);
 
 topspin::BallSpin toMsg(const Spin& s, const std::string& frame = "table");
 std::string fromMsg(const topspin::BallSpin& m, Spin* s);

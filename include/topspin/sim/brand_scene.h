@@ -39,16 +39,26 @@ struct BrandFrame {
   std::vector<std::string> notes;       ///< per camera: "brand read" or why not
   std::vector<vision::BrandSample> samples;  ///< the brand directions read this frame
   Eigen::Vector3d brand_truth;          ///< true brand direction, ball frame [-]
+  bool restarted = false;               ///< the track restarted here (a bounce before it)
 };
 
 /// Films the ball states `truth` (one per frame, spaced 1/rate_hz, ω constant between them)
 /// from initial orientation `q0`, re-estimating the spin every frame. `prior` is passed to the
-/// estimator (the trajectory estimate), may be nullopt.
+/// estimator (the trajectory estimate), may be nullopt. The track restarts after a bounce
+/// (v_z turning from down to up between two frames), as the pipeline does on the bounce
+/// count of its state estimate.
 std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
                                       const std::vector<physics::BallState>& truth,
                                       const Eigen::Quaterniond& q0,
                                       const std::optional<Eigen::Vector3d>& prior,
                                       std::mt19937_64& rng);
+
+/// The estimate after frame `k` (0-based) of `frames`, re-run from their samples with another
+/// prior and its covariance (see BrandSpinEstimator::estimate), honouring the restarts.
+vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
+                                     const std::vector<BrandFrame>& frames, size_t k,
+                                     const std::optional<Eigen::Vector3d>& prior,
+                                     const std::optional<Eigen::Matrix3d>& prior_cov);
 
 /// Angle between two spin axes [deg] and relative rate error [%] of an estimate.
 double axisErrorDeg(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true);

@@ -38,9 +38,18 @@ struct BrandSpinConfig {
   double min_inlier_fraction = 0.6;  ///< refuse below this share of inliers [-]
   double min_circle_radius = 0.3;    ///< refuse when the brand runs this close to the axis [-]
   double max_angle_residual = 0.2;   ///< refuse when the angle fit's RMS exceeds this [rad]
+  double direction_sigma = 0.03;     ///< brand direction error per reading, the floor of the
+                                     ///< angle noise (/ circle radius) in the alias test and
+                                     ///< of the plane residual in the axis error [rad]
+  double max_axis_sigma = 0.14;      ///< refuse when the axis's σ (short arc) exceeds this [rad]
   double max_gap = 0.1;              ///< restart when frames are further apart [s]
   double max_rate = 700.0;           ///< largest spin rate searched [rad/s]
   double prior_rate_sigma = 0.35;    ///< prior's rate σ as a share of its magnitude [-]
+  double prior_rate_floor = 30.0;    ///< added in quadrature to the prior's σ [rad/s]
+  double prior_cov_scale = 1.5;      ///< the prior's covariance is inflated by this² (model
+                                     ///< error beyond its Gauss-Newton covariance) [-]
+  double prior_gate = 16.3;          ///< refuse when the brand spin and the prior differ by
+                                     ///< more than this Mahalanobis² (χ²₃ at 99.9 %) [-]
   double alias_margin = 9.0;         ///< refuse unless the best rate beats every alias by
                                      ///< this much in χ² (phase fit + prior) [-]
   std::uint64_t seed = 7;            ///< RANSAC sampling seed
@@ -81,7 +90,16 @@ class BrandSpinEstimator {
   /// Spin from the track so far. The brand's angle gives the rate only up to 2π/Δt (aliasing
   /// above π/T); `prior` (e.g. the trajectory estimate) picks among the aliases. Without a
   /// prior, or when it cannot decide, an ambiguous rate is refused, not guessed.
-  BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt) const;
+  /// The prior is a Gaussian N(prior, prior_cov) [rad/s, (rad/s)^2] of what the trajectory
+  /// data say about ω. It must not be shrunk toward zero spin (a zero-mean regulariser of
+  /// 100 rad/s makes the alias nearest zero look certain): take it from a fit with a flat spin
+  /// prior, whose covariance is large along the unobservable directions. Without `prior_cov`
+  /// its σ is `prior_rate_sigma` |prior| + `prior_rate_floor` per axis. Along the fitted axis n
+  /// the prior scores each alias r n by its Mahalanobis distance; the estimate is refused when
+  /// an alias is not excluded by `alias_margin`, or when the chosen spin and the prior differ
+  /// by more than `prior_gate` (never a confident spin the trajectory contradicts).
+  BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt,
+                             const std::optional<Eigen::Matrix3d>& prior_cov = std::nullopt) const;
   /// Forgets the track (after a bounce: the spin changes).
   void restart();
   const std::vector<BrandTrackPoint>& track() const { return track_; }

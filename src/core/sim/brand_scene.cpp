@@ -92,6 +92,11 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       f.notes.push_back("brand read");
       samples.push_back({vision::brandInBallFrame(T_cam.linear(), on->p_c), det.confidence});
     }
+    // A bounce between the frames changes the spin: restart the track (001 section VI).
+    if (i > 0 && truth[i - 1].v.z() < 0.0 && s.v.z() > 0.0) {
+      est.restart();
+      f.restarted = true;
+    }
     est.addFrame(s.t, samples);
     f.t = s.t;
     f.brand_detections = static_cast<int>(samples.size());
@@ -101,6 +106,18 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
     out.push_back(f);
   }
   return out;
+}
+
+vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
+                                     const std::vector<BrandFrame>& frames, size_t k,
+                                     const std::optional<Eigen::Vector3d>& prior,
+                                     const std::optional<Eigen::Matrix3d>& prior_cov) {
+  vision::BrandSpinEstimator est(config);
+  for (size_t i = 0; i <= k && i < frames.size(); ++i) {
+    if (frames[i].restarted) est.restart();
+    est.addFrame(frames[i].t, frames[i].samples);
+  }
+  return est.estimate(prior, prior_cov);
 }
 
 }  // namespace sim

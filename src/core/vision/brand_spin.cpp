@@ -45,9 +45,14 @@ std::string BrandSpinConfig::validate() const {
     return "min_inlier_fraction must be in (0, 1]";
   if (!(min_circle_radius >= 0 && min_circle_radius < 1)) return "min_circle_radius must be in [0, 1)";
   if (!(max_angle_residual > 0)) return "max_angle_residual must be positive [rad]";
+  if (!(direction_sigma > 0)) return "direction_sigma must be positive [rad]";
+  if (!(max_axis_sigma > 0)) return "max_axis_sigma must be positive [rad]";
   if (!(max_gap > 0)) return "max_gap must be positive [s]";
   if (!(max_rate > 0)) return "max_rate must be positive [rad/s]";
   if (!(prior_rate_sigma > 0)) return "prior_rate_sigma must be positive [-]";
+  if (!(prior_rate_floor > 0)) return "prior_rate_floor must be positive [rad/s]";
+  if (!(prior_cov_scale > 0)) return "prior_cov_scale must be positive [-]";
+  if (!(prior_gate > 0)) return "prior_gate must be positive [-]";
   if (!(alias_margin >= 0)) return "alias_margin must be non-negative [-]";
   return "";
 }
@@ -102,7 +107,8 @@ bool BrandSpinEstimator::addFrame(double t, const std::vector<BrandSample>& samp
   return true;
 }
 
-BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector3d>& prior) const {
+BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector3d>& prior,
+                                               const std::optional<Eigen::Matrix3d>& prior_cov) const {
   BrandSpinEstimate out;
   const int n = static_cast<int>(track_.size());
   out.frames = n;
@@ -192,6 +198,39 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     out.reason = "brand near the spin axis";
     return out;
   }
+  // The axis's own uncertainty: the plane's tilt δn (⊥ n) from the readings' spread within
+  // the plane, cov(δn) = σ² (Σ (q - q̄)(q - q̄)ᵀ)⁻¹, σ the plane residual (at least the
+  // readings' direction error). A short arc leaves the axis loose: refused.
+  Eigen::Matrix3d axis_cov = Eigen::Matrix3d::Zero();
+  {
+    const Eigen::Vector3d b1 = nrm.unitOrthogonal(), b2 = nrm.cross(b1);
+    const double N = static_cast<double>(inl.size());
+    Eigen::Vector2d qm = Eigen::Vector2d::Zero();
+    for (int i : inl) qm += Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) / N;
+    Eigen::Matrix2d Sq = Eigen::Matrix2d::Zero();
+    double plane_ss = 0;
+    for (int i : inl) {
+      const Eigen::Vector2d q = Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) - qm;
+      Sq += q * q.transpose();
+      plane_ss += std::pow(nrm.dot(pts[i]) - d, 2);
+    }
+    const double sig2 = std::max(N > 3 ? plane_ss / (N - 3) : 0.0,
+                                 config_.direction_sigma * config_.direction_sigma);
+    if (!(Sq.determinant() > 1e-12)) {
+      out.reason = "brand hardly moves (on the spin axis, or no spin)";
+      return out;
+    }
+    const Eigen::Matrix2d c2 = sig2 * Sq.inverse();
+    Eigen::Matrix<double, 3, 2> B;
+    B << b1, b2;
+    axis_cov = B * c2 * B.transpose();
+    const double axis_sigma = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c2).eigenvalues()(1));
+    if (axis_sigma > config_.max_axis_sigma) {
+      out.reason = "brand arc too short to fix the axis (sigma " +
+                   std::to_string(static_cast<int>(std::lround(axis_sigma * 180 / M_PI))) + " deg)";
+      return out;
+    }
+  }
   // Angles about the axis in the plane (wrapped), relative to the first inlier's time.
   const Eigen::Vector3d e1 = (pts[inl[0]] - d * nrm).normalized();
   const Eigen::Vector3d e2 = nrm.cross(e1);
@@ -217,8 +256,29 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     return 1.0 - std::hypot(re, im) / sw;  // ≈ mean squared residual / 2
   };
   const bool use_prior = prior && prior->allFinite();
-  const double r_prior = use_prior ? prior->dot(nrm) : 0.0;
-  const double sig_prior = use_prior ? config_.prior_rate_sigma * prior->norm() + 30.0 : 0.0;
+  // The prior N(μ, C) (C inflated, with the floor) scores each alias candidate r n by
+  // -2 ln N(r n; μ, C + r² Σ_axis): the Mahalanobis distance plus ln det. This is what makes a
+  // trajectory spin useful here: it barely sees ω along the velocity, but knowing ω ∥ n, the
+  // components it does see fix r; the axis's own error Σ_axis, scaled by the candidate rate,
+  // keeps an axis nearly along the velocity from turning a small error into a confident r.
+  Eigen::Matrix3d C = Eigen::Matrix3d::Identity();
+  if (use_prior) {
+    if (prior_cov && prior_cov->allFinite()) {
+      C = config_.prior_cov_scale * config_.prior_cov_scale * 0.5 *
+              (*prior_cov + prior_cov->transpose()) +
+          config_.prior_rate_floor * config_.prior_rate_floor * Eigen::Matrix3d::Identity();
+    } else {
+      const double s = config_.prior_rate_sigma * prior->norm() + config_.prior_rate_floor;
+      C = s * s * Eigen::Matrix3d::Identity();
+    }
+  }
+  auto priorMahalanobis = [&](double r, double* log_det) {
+    const Eigen::Matrix3d Cr = C + r * r * axis_cov;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(Cr);
+    const Eigen::Vector3d dw = r * nrm - *prior;
+    if (log_det) *log_det = ldlt.vectorD().array().max(1e-300).log().sum();
+    return dw.dot(ldlt.solve(dw));
+  };
   std::vector<double> grid_r, grid_c;
   for (double r = -config_.max_rate; r <= config_.max_rate; r += step)
     grid_r.push_back(r), grid_c.push_back(phaseCost(r));
@@ -231,11 +291,16 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
   }
   double best_c = 1e300;
   for (int k : minima) best_c = std::min(best_c, grid_c[k]);
-  const double sig2 = std::max(2.0 * best_c, 0.02 * 0.02);  // angle noise variance [rad^2]
+  // Angle noise variance [rad^2]: the fit's residual (corrected for the two fitted parameters)
+  // but at least the readings' direction error over the circle radius; a few frames that
+  // happen to fit well must not make one alias look certain.
   const double N = static_cast<double>(ts.size());
+  const double sig_floor = config_.direction_sigma / std::max(out.circle_radius, 1e-3);
+  const double sig2 = std::max(2.0 * best_c * N / std::max(N - 2.0, 1.0), sig_floor * sig_floor);
   auto total = [&](int k) {
     const double data = 2.0 * N * grid_c[k] / sig2;  // ~ chi^2 of the phase residuals
-    const double pr = use_prior ? std::pow((grid_r[k] - r_prior) / sig_prior, 2) : 0.0;
+    double log_det = 0.0;
+    const double pr = use_prior ? priorMahalanobis(grid_r[k], &log_det) + log_det : 0.0;
     return data + pr;
   };
   int best = -1, second = -1;
@@ -276,18 +341,24 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
                              "the trajectory estimate";
     return out;
   }
+  if (use_prior) {
+    // The spin the brand gives must agree with the trajectory's (within the prior's
+    // uncertainty; the brand's own is far smaller).
+    const double m2 = priorMahalanobis(rate, nullptr);
+    if (m2 > config_.prior_gate) {
+      out.rate = std::abs(rate);
+      out.reason = "brand spin contradicts the trajectory prior (Mahalanobis² " +
+                   std::to_string(static_cast<int>(std::lround(m2))) + ")";
+      return out;
+    }
+  }
   out.valid = true;
   out.w = rate * nrm;
   out.rate = std::abs(rate);
   out.axis = rate >= 0 ? nrm : Eigen::Vector3d(-nrm);
   const double sig_theta = std::max(rms, 0.01);
   const double var_rate = sig_theta * sig_theta / std::max(sxx, 1e-12);
-  double plane_ss = 0;
-  for (int i : inl) plane_ss += std::pow(nrm.dot(pts[i]) - d, 2);
-  const double sig_plane2 = std::max(plane_ss / inl.size(), 1e-4);
-  const double var_axis = 2.0 * sig_plane2 / (inl.size() * out.circle_radius * out.circle_radius);
-  const Eigen::Matrix3d P = nrm * nrm.transpose();
-  out.cov = var_rate * P + rate * rate * var_axis * (Eigen::Matrix3d::Identity() - P);
+  out.cov = var_rate * nrm * nrm.transpose() + rate * rate * axis_cov;
   out.confidence = std::clamp(static_cast<double>(out.inliers) / n * std::min(1.0, out.circle_radius / 0.6) *
                                   (1.0 - rms / config_.max_angle_residual),
                               0.0, 1.0);
