@@ -3,8 +3,9 @@
 /// the directions (the brand runs on a circle of latitude about the axis); the rate is the
 /// slope of the unwrapped angle about the axis (001 eq 17 is its two-point form). Re-estimated
 /// every frame; restart() after a bounce. Refuses (valid = false, with the reason) when the
-/// track cannot give a trustworthy spin: too few frames, the brand near the axis, an
-/// inconsistent track.
+/// track cannot give a trustworthy spin: too few frames, the brand near the axis, a short arc,
+/// an inconsistent track, a rate alias the trajectory prior cannot resolve, a spin the prior
+/// contradicts.
 #pragma once
 
 #include <cstdint>
@@ -94,10 +95,12 @@ class BrandSpinEstimator {
   /// data say about ω. It must not be shrunk toward zero spin (a zero-mean regulariser of
   /// 100 rad/s makes the alias nearest zero look certain): take it from a fit with a flat spin
   /// prior, whose covariance is large along the unobservable directions. Without `prior_cov`
-  /// its σ is `prior_rate_sigma` |prior| + `prior_rate_floor` per axis. Along the fitted axis n
-  /// the prior scores each alias r n by its Mahalanobis distance; the estimate is refused when
-  /// an alias is not excluded by `alias_margin`, or when the chosen spin and the prior differ
-  /// by more than `prior_gate` (never a confident spin the trajectory contradicts).
+  /// its σ is `prior_rate_sigma` |prior| + `prior_rate_floor` per axis. Each alias r n on the
+  /// fitted axis n is scored by -2 ln N(r n; prior, C + r² Σ_axis), Σ_axis the axis's own error
+  /// from the plane fit; the estimate is refused when an alias is not excluded by
+  /// `alias_margin`, when the chosen spin and the prior differ by more than `prior_gate` (never
+  /// a confident spin the trajectory contradicts), or when the arc is too short
+  /// (`max_axis_sigma`).
   BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt,
                              const std::optional<Eigen::Matrix3d>& prior_cov = std::nullopt) const;
   /// Forgets the track (after a bounce: the spin changes).
