@@ -1,5 +1,6 @@
 // `topspin tune` (DESIGN.md section 6, issue 8): fit the flight and rebound parameters of a
 // model to a recording (trajectory CSV or rosbag), write the tuned model YAML and a report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -30,8 +31,10 @@ const char* kUsage =
     "  --report FILE.md|json   fit quality and parameter uncertainty (by the extension)\n"
     "  --model BASE            base model, preset or YAML (default topspin)\n"
     "  --objective O           lsq (robust least squares, default) | minimax (000)\n"
-    "  --fit LIST              comma-separated: e,kd,km,mu,g,slope,table (default e,kd,km,mu;\n"
-    "                          the restitution e is always fitted; km needs known spin)\n"
+    "  --fit LIST              comma-separated: e,kd,km,mu,g,slope,table,sd (default e,kd,km,mu;\n"
+    "                          the restitution e is always fitted; km needs known spin; sd is\n"
+    "                          the spin drag c_DS, C_D += c_DS r|w|/|u|, spin_axis_dependent only)\n"
+    "  --fit-spin-drag         add sd (c_DS) to the fitted parameters\n"
     "  --no-spin               ignore the spin columns: spin is a latent per flight\n"
     "  --learn-spin-prior      also write the mean and covariance of the flights' spins (the\n"
     "                          latent ones, or the given ones) as the model's spin_prior block\n"
@@ -64,6 +67,9 @@ int run(const std::vector<std::string>& argv) {
   if (!tune::parseObjective(a.str("objective", "lsq"), &opt.objective))
     throw UsageError("unknown --objective '" + a.str("objective") + "' (lsq or minimax)");
   if (a.has("fit")) opt.fit = splitList(a.str("fit"));
+  if (a.flag("fit-spin-drag") &&
+      std::find(opt.fit.begin(), opt.fit.end(), "sd") == opt.fit.end())
+    opt.fit.push_back("sd");
   const bool no_spin = a.flag("no-spin");
   const bool learn_prior = a.flag("learn-spin-prior");
   const FrameTransform frame = parseFrame(a.str("frame-offset"));
@@ -139,7 +145,14 @@ int run(const std::vector<std::string>& argv) {
   } catch (const tune::TuneError& e) {
     throw UsageError(input + ": " + e.what());
   }
-  std::string yaml = physics::modelToYaml(r.model);
+  // The fitted values with their 1-σ as a comment header (the loader skips comments).
+  std::string yaml = std::string("# topspin tune (") + tune::toString(r.objective) + "):";
+  for (const auto& p : r.parameters) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), " %s %.6g +- %.2g;", p.name.c_str(), p.value, p.sigma);
+    yaml += buf;
+  }
+  yaml += "\n" + physics::modelToYaml(r.model);
   if (learn_prior) {
     std::vector<Eigen::Vector3d> spins;
     for (size_t i = 0; i < r.flights.size(); ++i) {

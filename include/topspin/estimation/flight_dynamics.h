@@ -22,6 +22,8 @@ struct DynamicsConstants {
   double drag_scale = 0.0;   ///< ρ S / 2m [1/m]   (002 eq 1)
   double lift_scale = 0.0;   ///< ρ V / m [-]     (002 eq 1)
   double a_D = 0, b_D = 0, a_M = 0, b_M = 0;
+  double c_DS = 0.0;         ///< spin-dependent drag [-]: C_D += c_DS r|ω|/|u|
+  double radius = 0.02;      ///< ball radius r [m] (spin parameter)
   double spin_decay = 0.0;   ///< λ [1/s]
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();  ///< [m/s]
 };
@@ -50,7 +52,13 @@ Vec3<T> accelT(const DynamicsConstants& c, const Vec3<T>& v, const Vec3<T>& w) {
   T k_d(c.k_d), k_m(c.k_m);
   if (c.spin_axis_dependent) {
     const T cp = cosPhiT<T>(u, w);
-    k_d = T(c.drag_scale) * (T(c.a_D) + T(c.b_D) * cp);  // 002 eq (3)
+    T c_d = T(c.a_D) + T(c.b_D) * cp;  // 002 eq (3)
+    if (c.c_DS != 0.0) {
+      // + c_DS S, S = r|ω|/|u|; the 1e-30 floors keep it differentiable at ω = 0 and u = 0.
+      c_d += T(c.c_DS * c.radius) * sqrt(w.squaredNorm() + T(1e-30)) /
+             sqrt(u.squaredNorm() + T(1e-30));
+    }
+    k_d = T(c.drag_scale) * c_d;
     k_m = T(c.lift_scale) * (T(c.a_M) + T(c.b_M) * cp);
   }
   // |u| with a 1e-30 m^2/s^2 floor: differentiable at u = 0 (a filter may start at rest).

@@ -17,7 +17,7 @@ enum class AeroKind {
   /// Constant k_d [1/m] and k_m [-]: a = g - k_d |u| u + k_m ω × u  (000 eq 6).
   kConstant,
   /// Nakashima: C_D = a_D + b_D cos φ, C_M = a_M + b_M cos φ (002 eq 1-5), with
-  /// k_d = ρ S C_D / 2m and k_m = ρ V C_M / m.
+  /// k_d = ρ S C_D / 2m and k_m = ρ V C_M / m; optionally + c_DS S in C_D (see FlightParams).
   kSpinAxisDependent,
 };
 
@@ -32,6 +32,9 @@ struct FlightParams {
   double rho = 1.184;             ///< air density ρ [kg/m^3] (kSpinAxisDependent, buoyancy)
   double a_D = 0.505, b_D = 0.065;   ///< C_D = a_D + b_D cos φ (002 eq 3)
   double a_M = 0.094, b_M = -0.026;  ///< C_M = a_M + b_M cos φ (002 eq 3)
+  /// Spin-dependent drag [-] (kSpinAxisDependent only): C_D = a_D + b_D cos φ + c_DS S with the
+  /// spin parameter S = r |ω| / |u| [-] (r the ball radius [m]). 0 (the default) is 002 eq (3).
+  double c_DS = 0.0;
   double spin_decay = 0.0;        ///< λ in dω/dt = -λ ω [1/s]
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();  ///< air velocity in `table` [m/s]
   bool buoyancy = false;          ///< subtract ρ V g / m from gravity (000 eq 2)
@@ -55,6 +58,12 @@ inline double cosPhi(const Eigen::Vector3d& u, const Eigen::Vector3d& w) {
   const double den2 = num * num + (u.x() * u.x() + u.y() * u.y()) * w.z() * w.z();
   if (den2 <= 1e-24) return 1.0;
   return num / std::sqrt(den2);
+}
+
+/// Spin parameter S = r |ω| / |u| [-]; 0 when |u| vanishes.
+inline double spinParameter(double radius, const Eigen::Vector3d& u, const Eigen::Vector3d& w) {
+  const double speed = u.norm();
+  return speed > 1e-12 ? radius * w.norm() / speed : 0.0;
 }
 
 /// Drag and lift factors for air-relative velocity u and spin w under params.

@@ -35,7 +35,8 @@ struct TuneOptions {
   Objective objective = Objective::kLeastSquares;
   /// Parameters to fit: e (restitution, always fitted), kd (drag scale), km (Magnus scale,
   /// spin known only), mu (friction), g (gravity), slope (restitution speed slope), table
-  /// (table surface height).
+  /// (table surface height), sd (spin drag c_DS of C_D += c_DS r|ω|/|u|, absolute, needs
+  /// spin-axis-dependent aerodynamics and known or latent spin).
   std::vector<std::string> fit = {"e", "kd", "km", "mu"};
   bool spin_known = true;   ///< flights carry their spin; else a latent spin per flight
   double sigma = 0.003;     ///< position noise scale of the robust loss [m]

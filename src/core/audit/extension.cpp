@@ -13,7 +13,7 @@ bool has(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 bool needsSpin(const std::string& e) {
-  return e == "spin_dependent_coefficients" || e == "spin_decay";
+  return e == "spin_dependent_coefficients" || e == "spin_decay" || e == "spin_drag";
 }
 /// b-scale c of the spin-axis-dependent coefficients: b_D = c * 0.065 (002 eq 3).
 double baseSdcScale(const physics::Model& m) {
@@ -24,6 +24,7 @@ double baseSdcScale(const physics::Model& m) {
 int effectSharedDim(const std::string& effect, bool spin_known) {
   if (effect == "magnus") return spin_known ? 1 : 0;
   if (effect == "wind") return 2;
+  if (effect == "spin_drag") return 1;  // tune's c_DS (not an audit candidate)
   for (const auto& n : sim::effectNames())
     if (n == effect) return 1;
   throw std::invalid_argument("unknown effect '" + effect + "'");
@@ -66,6 +67,9 @@ void effectBounds(const std::string& effect, int, double* lo, double* hi) {
   } else if (effect == "spin_dependent_coefficients") {
     *lo = -10.0;
     *hi = 10.0;
+  } else if (effect == "spin_drag") {
+    *lo = 0.0;  // c_DS, absolute (validate: >= 0)
+    *hi = 5.0;
   }
 }
 
@@ -86,6 +90,8 @@ std::vector<double> ModelSpec::initialShared() const {
       th.push_back(base.rebound.friction);
     } else if (e == "spin_dependent_coefficients") {
       th.push_back(baseSdcScale(base));
+    } else if (e == "spin_drag") {
+      th.push_back(base.flight.c_DS);  // absolute: its base value is usually 0
     } else {
       for (int k = 0; k < effectSharedDim(e, spin_known); ++k) th.push_back(0.0);
     }
@@ -105,6 +111,8 @@ std::vector<std::string> ModelSpec::sharedNames() const {
       n.push_back(e + ".b_scale");
     } else if (e == "spin_decay") {
       n.push_back(e + ".lambda_added");
+    } else if (e == "spin_drag") {
+      n.push_back(e + ".c_DS");
     } else if (e == "gravity_bias") {
       n.push_back(e + ".delta_g");
     } else if (e == "table_offset") {

@@ -27,6 +27,8 @@ DynamicsConstants dynamicsConstants(const physics::FlightParams& f) {
   c.b_D = f.b_D;
   c.a_M = f.a_M;
   c.b_M = f.b_M;
+  c.c_DS = f.c_DS;
+  c.radius = f.ball.radius;
   c.spin_decay = f.spin_decay;
   c.wind = f.wind;
   return c;

@@ -108,7 +108,8 @@ TrajectoryEstimate chenEstimate(const Observations& obs, const physics::Model& m
     double k_d = f.k_d, k_m = f.k_m;
     if (c.spin_axis_dependent) {
       const double cp = pass == 0 ? 0.0 : physics::cosPhi(fit.v - f.wind, w);
-      k_d = c.drag_scale * (f.a_D + f.b_D * cp);
+      k_d = c.drag_scale * (f.a_D + f.b_D * cp +
+                            f.c_DS * physics::spinParameter(f.ball.radius, fit.v - f.wind, w));
       k_m = c.lift_scale * (f.a_M + f.b_M * cp);
     }
     if (!f.magnus || k_m <= 0.0) break;

@@ -25,7 +25,8 @@ AeroFactors aeroFactors(const FlightParams& params, const Eigen::Vector3d& u,
   const double area = kPi * r * r;               // S_b
   const double volume = 4.0 / 3.0 * kPi * r * r * r;  // V_b
   const double c = cosPhi(u, w);
-  const double c_d = params.a_D + params.b_D * c;
+  double c_d = params.a_D + params.b_D * c;  // 002 eq (3)
+  if (params.c_DS != 0.0) c_d += params.c_DS * spinParameter(r, u, w);  // + c_DS r|ω|/|u|
   const double c_m = params.a_M + params.b_M * c;
   f.k_d = 0.5 * params.rho * area * c_d / m;
   f.k_m = params.rho * volume * c_m / m;
@@ -77,6 +78,10 @@ std::string validate(const FlightParams& p) {
   }
   if (!std::isfinite(p.b_D)) return "flight.b_D is not a finite number";
   if (!std::isfinite(p.b_M)) return "flight.b_M is not a finite number";
+  if (!std::isfinite(p.c_DS)) return "flight.c_DS is not a finite number";
+  if (p.c_DS < 0.0) return "flight.c_DS must be >= 0 (got " + std::to_string(p.c_DS) + ")";
+  if (p.c_DS != 0.0 && p.aero != AeroKind::kSpinAxisDependent)
+    return "flight.c_DS needs aero spin_axis_dependent (it adds to C_D, 002 eq 3)";
   if (p.a_D - std::abs(p.b_D) < 0.0) return "flight.b_D makes C_D negative (|b_D| > a_D)";
   if (!p.wind.allFinite()) return "flight.wind is not finite";
   return "";

@@ -204,6 +204,7 @@ Model modelFromYaml(const std::string& text, const std::string& source) {
   fl.num("b_D", &f.b_D);
   fl.num("a_M", &f.a_M);
   fl.num("b_M", &f.b_M);
+  fl.num("c_DS", &f.c_DS);  // optional, default 0
   fl.num("spin_decay", &f.spin_decay);
   fl.vec<3>("wind", &f.wind);
   fl.flag("buoyancy", &f.buoyancy);
@@ -293,6 +294,7 @@ std::string modelToYaml(const Model& m) {
   e << YAML::Key << "rho" << YAML::Value << num(f.rho);
   e << YAML::Key << "a_D" << YAML::Value << num(f.a_D) << YAML::Key << "b_D" << YAML::Value << num(f.b_D);
   e << YAML::Key << "a_M" << YAML::Value << num(f.a_M) << YAML::Key << "b_M" << YAML::Value << num(f.b_M);
+  if (f.c_DS != 0.0) e << YAML::Key << "c_DS" << YAML::Value << num(f.c_DS);  // optional key
   e << YAML::Key << "spin_decay" << YAML::Value << num(f.spin_decay);
   e << YAML::Key << "wind" << YAML::Value << YAML::Flow << YAML::BeginSeq << num(f.wind.x())
     << num(f.wind.y()) << num(f.wind.z()) << YAML::EndSeq;

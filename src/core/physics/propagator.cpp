@@ -54,7 +54,9 @@ Eigen::Vector3d Propagator::accel(const Eigen::Vector3d& v, const Eigen::Vector3
   double k_d = f.k_d, k_m = f.k_m;
   if (f.aero == AeroKind::kSpinAxisDependent) {
     const double c = cosPhi(u, w);
-    k_d = drag_scale_ * (f.a_D + f.b_D * c);
+    double c_d = f.a_D + f.b_D * c;  // 002 eq (3)
+    if (f.c_DS != 0.0) c_d += f.c_DS * spinParameter(f.ball.radius, u, w);  // + c_DS r|ω|/|u|
+    k_d = drag_scale_ * c_d;
     k_m = lift_scale_ * (f.a_M + f.b_M * c);
   }
   if (f.drag) a -= k_d * u.norm() * u;

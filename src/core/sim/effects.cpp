@@ -37,6 +37,11 @@ void applyEffect(physics::Model* m, const std::string& name, double size,
     }
     f.b_D = size * 0.065;
     f.b_M = size * -0.026;
+  } else if (name == "spin_drag") {
+    // C_D += size · r|ω|/|u| (flight_model.h); spin-axis-dependent aerodynamics only.
+    if (f.aero != physics::AeroKind::kSpinAxisDependent)
+      throw std::invalid_argument("effect spin_drag needs aero spin_axis_dependent");
+    f.c_DS = size;
   } else if (name == "spin_decay") {
     f.spin_decay += size;
   } else if (name == "wind") {

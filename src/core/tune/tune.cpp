@@ -36,9 +36,11 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
   };
   for (const auto& n : opt.fit)
     if (n != "e" && n != "kd" && n != "km" && n != "mu" && n != "g" && n != "slope" &&
-        n != "table")
+        n != "table" && n != "sd")
       throw TuneError("unknown parameter '" + n +
-                      "' to fit (known: e, kd, km, mu, g, slope, table)");
+                      "' to fit (known: e, kd, km, mu, g, slope, table, sd)");
+  if (want("sd") && base.flight.aero != physics::AeroKind::kSpinAxisDependent)
+    throw TuneError("sd (spin drag c_DS) needs a model with aero spin_axis_dependent");
   if (want("kd")) spec.effects.push_back("drag");
   // With spin unknown the Magnus effect is the per-flight latent spin (k_m and |ω| cannot
   // both be told apart from positions alone).
@@ -47,6 +49,7 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
   if (want("g")) spec.effects.push_back("gravity_bias");
   if (want("slope")) spec.effects.push_back("restitution_speed_dependence");
   if (want("table")) spec.effects.push_back("table_offset");
+  if (want("sd")) spec.effects.push_back("spin_drag");  // C_D += c_DS r|ω|/|u|
   return spec;
 }
 
@@ -332,6 +335,8 @@ TuneResult tuneModel(const std::vector<Flight>& flights, const physics::Model& b
       p = {"friction", base.rebound.friction, r.theta[k], sig};
     } else if (n == "gravity_bias.delta_g") {
       p = {"gravity", base.flight.gravity, base.flight.gravity + r.theta[k], sig};
+    } else if (n == "spin_drag.c_DS") {
+      p = {"c_DS", base.flight.c_DS, r.theta[k], sig};
     } else if (n == "table_offset.delta_z") {
       p = {"table_surface_z", base.table.surface_z, base.table.surface_z + r.theta[k], sig};
     } else {
