@@ -27,7 +27,7 @@ namespace cli {
 namespace {
 
 const char* kUsage =
-    "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--json FILE]\n"
+    "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--trigger-offset F] [--json FILE]\n"
     "Spin from the brand on simulated pan-tilt long-lens views at 120 fps, with the trajectory\n"
     "estimator's spin (150 Hz stereo, 2 mm) as the prior that resolves the rate's alias: rate\n"
     "and axis error (median, p90), valid and confidently-wrong (> 20 % or > 20 deg) shares after\n"
@@ -40,6 +40,9 @@ const char* kUsage =
     "  --frames K     largest k (default 20, at least 10)\n"
     "  --prior-scale F  inflation of the trajectory prior's covariance (σ factor; default the\n"
     "                 estimator's prior_cov_scale)\n"
+    "  --trigger-offset F  head 1's hardware-trigger delay after head 0 as a share of the frame\n"
+    "                 period, in [0, 1) (default 0.5: interleaved brand readings; 0: both at\n"
+    "                 once). k frames = each head's first k frames\n"
     "  --alias-margin X  χ² margin by which the chosen alias must beat the others (default\n"
     "                 the estimator's alias_margin)\n"
     "  --json FILE    summary JSON\n";
@@ -89,8 +92,9 @@ std::string wrongMechanism(const vision::BrandSpinEstimate& e, const Eigen::Vect
   for (size_t i = 0; i <= k; ++i)
     if (frames[i].restarted) first = i;
   for (size_t i = first; i <= k; ++i)
-    for (const vision::BrandSample& s : frames[i].samples)
-      if (std::acos(std::clamp(s.dir.dot(frames[i].brand_truth), -1.0, 1.0)) > 15 * M_PI / 180)
+    for (size_t j = 0; j < frames[i].samples.size(); ++j)
+      if (std::acos(std::clamp(frames[i].samples[j].dir.dot(frames[i].sample_truth[j]), -1.0,
+                               1.0)) > 15 * M_PI / 180)
         ++misread;
   if (misread > 0) return "misread brand in the track";
   return ae > kWrongDeg ? "plane fit (axis)" : "rate fit";
@@ -105,8 +109,10 @@ int run(const std::vector<std::string>& argv) {
   sim::BrandSceneConfig cfg;
   const double prior_scale = a.num("prior-scale", cfg.spin.prior_cov_scale, 0.01, 100.0);
   const double alias_margin = a.num("alias-margin", cfg.spin.alias_margin, 0.0, 1000.0);
+  const double trigger = a.num("trigger-offset", cfg.trigger_offset.at(1), 0.0, 0.999);
   const std::string json = a.str("json");
   a.finish();
+  cfg.trigger_offset = {0.0, trigger};
   cfg.spin.prior_cov_scale = prior_scale;
   cfg.spin.alias_margin = alias_margin;
 
@@ -183,8 +189,9 @@ int run(const std::vector<std::string>& argv) {
     for (int k = 0; k < std::min(10, K); ++k)
       for (const std::string& n : frames[k].notes) ++notes[n];
     for (const sim::BrandFrame& fr : frames)
-      for (const vision::BrandSample& smp : fr.samples)
-        dir_err.push_back(std::acos(std::clamp(smp.dir.dot(fr.brand_truth), -1.0, 1.0)) * 180 / M_PI);
+      for (size_t j = 0; j < fr.samples.size(); ++j)
+        dir_err.push_back(
+            std::acos(std::clamp(fr.samples[j].dir.dot(fr.sample_truth[j]), -1.0, 1.0)) * 180 / M_PI);
     for (int k = 3; k <= K; ++k) {
       const size_t f = static_cast<size_t>(k - 1);
       Row& row = rows[k];
@@ -269,9 +276,12 @@ int run(const std::vector<std::string>& argv) {
     }
   }
 
-  std::printf("spin from the brand: %d shots, spin 60-600 rad/s, random axes, %.0f fps, 2 heads;\n"
+  std::printf("spin from the brand: %d shots, spin 60-600 rad/s, random axes, %.0f fps, 2 heads "
+              "(head 1 triggered %.2f frame = %.2f ms after head 0);\n", shots, cfg.rate_hz,
+              trigger, trigger * T * 1e3);
+  std::printf(
               "prior = trajectory estimator (ours, Ceres window) on %.0f Hz stereo positions "
-              "(%.0f mm)\n", shots, cfg.rate_hz, meas.rate_hz, meas.noise_sigma * 1e3);
+              "(%.0f mm)\n", meas.rate_hz, meas.noise_sigma * 1e3);
   std::printf("confidently wrong: reported as BRAND with rate error > %.0f %% or axis > %.0f deg\n\n",
               kWrongPct, kWrongDeg);
   std::printf("%3s | %6s | %6s %8s %8s %8s %8s %6s | %6s %8s %8s | %6s\n", "k", "prior%",
@@ -329,7 +339,7 @@ int run(const std::vector<std::string>& argv) {
     std::ofstream out(json);
     if (!out) throw UsageError("cannot write --json " + json);
     auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
-    out << "{\"shots\": " << shots << ", \"frames\": 10"
+    out << "{\"shots\": " << shots << ", \"frames\": 10, \"trigger_offset\": " << num(trigger)
         << ", \"spin_rate_error_median_pct\": " << num(median(r10.rate))
         << ", \"spin_axis_error_median_deg\": " << num(median(r10.axis))
         << ", \"spin_valid_fraction\": " << num(double(r10.valid) / r10.total)

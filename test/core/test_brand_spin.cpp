@@ -425,7 +425,9 @@ TEST(BrandSpin, SceneRestartsTheTrackAtABounce) {
   EXPECT_LT(truth[at - 1].v.z(), 0.0);
   EXPECT_GT(truth[at].v.z(), 0.0);
   // After the restart the estimate counts only the frames since the bounce.
-  EXPECT_LE(frames.back().estimate.frames, static_cast<int>(frames.size() - at));
+  // (each head's reading is its own point of the track when their triggers differ)
+  EXPECT_LE(frames.back().estimate.frames,
+            static_cast<int>(cfg.heads.size() * (frames.size() - at)));
   // Re-estimating from the stored samples reproduces the filmed estimate.
   const BrandSpinEstimate again = sim::reestimate(cfg.spin, frames, frames.size() - 1, s0.w,
                                                   std::nullopt);

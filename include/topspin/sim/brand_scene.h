@@ -24,11 +24,21 @@ struct BrandSceneConfig {
   /// diagonal, at (-1.3, -1.3, 1.0) and (1.3, 1.3, 1.0) m, facing the table centre.
   std::vector<vision::PanTiltKinematics> heads = defaultHeads();
   double rate_hz = 120.0;             ///< pan-tilt camera rate [Hz]
+  /// Hardware-trigger phase of each head as a share of the frame period, in [0, 1) [-]: head h
+  /// exposes at t_i + trigger_offset[h] / rate_hz. Default: head 0 at 0, head 1 half a frame
+  /// later, so the brand is read at two interleaved phases and a rate alias must fit both
+  /// (2π/T = 754 rad/s becomes 4π/T = 1508 rad/s at 120 fps). Missing entries are 0; all 0
+  /// gives the simultaneous triggers (readings at one instant fused by confidence).
+  std::vector<double> trigger_offset = {0.0, 0.5};
   double position_noise = 0.009;      ///< position vision error per axis [m] (001: < 0.9 cm)
   double tracking_noise_px = 3.0;     ///< ball offset from the image centre (tracking) [px]
   vision::BrandRecognitionConfig recognition;
   vision::BrandSpinConfig spin;
   static std::vector<vision::PanTiltKinematics> defaultHeads();
+  /// Head h's trigger offset [s] (0 when not given).
+  double triggerDelay(size_t h) const;
+  /// "" when usable, else a sentence naming the bad field.
+  std::string validate() const;
 };
 
 /// One frame of the scene.
@@ -38,12 +48,18 @@ struct BrandFrame {
   vision::BrandSpinEstimate estimate;   ///< after this frame
   std::vector<std::string> notes;       ///< per camera: "brand read" or why not
   std::vector<vision::BrandSample> samples;  ///< the brand directions read this frame
-  Eigen::Vector3d brand_truth;          ///< true brand direction, ball frame [-]
+  std::vector<double> sample_t;         ///< each sample's exposure time (its head's trigger) [s]
+  std::vector<Eigen::Vector3d> sample_truth;  ///< true brand direction at each sample's time [-]
+  Eigen::Vector3d brand_truth;          ///< true brand direction at t, ball frame [-]
   bool restarted = false;               ///< the track restarted here (a bounce before it)
 };
 
 /// Films the ball states `truth` (one per frame, spaced 1/rate_hz, ω constant between them)
-/// from initial orientation `q0`, re-estimating the spin every frame. `prior` is passed to the
+/// from initial orientation `q0`, re-estimating the spin every frame. A head with a trigger
+/// offset films the ball between frames i and i + 1 (cubic Hermite in p, v; orientation turned
+/// by ω_i), after the last frame by extrapolation with the last interval's acceleration; it
+/// reads nothing in an interval with a bounce ("no truth between triggers (bounce)"). Each
+/// reading enters the estimator at its own exposure time; readings at one instant are fused. `prior` is passed to the
 /// estimator (the trajectory estimate), may be nullopt. The track restarts after a bounce
 /// (v_z turning from down to up between two frames), as the pipeline does on the bounce
 /// count of its state estimate.
@@ -53,7 +69,8 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
                                       const std::optional<Eigen::Vector3d>& prior,
                                       std::mt19937_64& rng);
 
-/// The estimate after frame `k` (0-based) of `frames`, re-run from their samples with another
+/// The estimate after frame `k` (0-based) of `frames` (every head's reading of that frame,
+/// each at its own time), re-run from their samples with another
 /// prior and its covariance (see BrandSpinEstimator::estimate), honouring the restarts.
 vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
                                      const std::vector<BrandFrame>& frames, size_t k,

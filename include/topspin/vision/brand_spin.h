@@ -85,7 +85,11 @@ void fitPlane(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>
 class BrandSpinEstimator {
  public:
   explicit BrandSpinEstimator(const BrandSpinConfig& config = {});
-  /// Adds one frame (any number of camera samples; an empty list is a frame without brand).
+  /// Adds the samples exposed at one instant t (any number of cameras triggered together,
+  /// fused by confidence; an empty list is an instant without brand). Cameras triggered at
+  /// different times (a trigger phase offset) are added by separate calls, each at its own
+  /// exposure time: the track then holds non-uniformly spaced points, and the rate search and
+  /// the unwrapping use the real times, so an alias must fit every sampling phase.
   /// Returns false (and changes nothing) for a non-finite or non-increasing time.
   bool addFrame(double t, const std::vector<BrandSample>& samples);
   /// Spin from the track so far. The brand's angle gives the rate only up to 2π/Δt (aliasing

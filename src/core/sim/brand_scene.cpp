@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "topspin/vision/brand_pose.h"
 
@@ -34,28 +35,106 @@ double rateErrorPct(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true)
   return std::abs(w_est.norm() - w_true.norm()) / w_true.norm() * 100.0;
 }
 
+double BrandSceneConfig::triggerDelay(size_t h) const {
+  return h < trigger_offset.size() ? trigger_offset[h] / rate_hz : 0.0;
+}
+
+std::string BrandSceneConfig::validate() const {
+  if (!(rate_hz > 0 && std::isfinite(rate_hz))) return "rate_hz must be positive [Hz]";
+  if (trigger_offset.size() > heads.size())
+    return "trigger_offset has more entries than there are heads";
+  for (double o : trigger_offset)
+    if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
+  return spin.validate();
+}
+
+namespace {
+
+bool bounceBetween(const physics::BallState& a, const physics::BallState& b) {
+  return a.v.z() < 0.0 && b.v.z() > 0.0;
+}
+
+/// The ball dt after truth[i] (0 <= dt < the frame period): cubic Hermite between frames i and
+/// i + 1 in p, v (ω_i held), after the last frame a constant-acceleration extrapolation with
+/// the last interval's mean acceleration; nullopt across a bounce or with one frame only.
+std::optional<physics::BallState> stateAfter(const std::vector<physics::BallState>& truth,
+                                             size_t i, double dt) {
+  const physics::BallState& a = truth[i];
+  if (dt == 0.0) return a;
+  physics::BallState s = a;
+  s.t = a.t + dt;
+  if (i + 1 < truth.size()) {
+    const physics::BallState& b = truth[i + 1];
+    if (bounceBetween(a, b)) return std::nullopt;
+    const double h = b.t - a.t, u = dt / h;
+    const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+    const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+    s.p = h00 * a.p + h10 * h * a.v + h01 * b.p + h11 * h * b.v;
+    const double d00 = (6 * u * u - 6 * u) / h, d10 = 3 * u * u - 4 * u + 1;
+    const double d01 = (-6 * u * u + 6 * u) / h, d11 = 3 * u * u - 2 * u;
+    s.v = d00 * a.p + d10 * a.v + d01 * b.p + d11 * b.v;
+    return s;
+  }
+  if (i == 0 || bounceBetween(truth[i - 1], a)) return std::nullopt;
+  const Eigen::Vector3d acc = (a.v - truth[i - 1].v) / (a.t - truth[i - 1].t);
+  s.p = a.p + a.v * dt + 0.5 * acc * dt * dt;
+  s.v = a.v + acc * dt;
+  return s;
+}
+
+}  // namespace
+
 std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
                                       const std::vector<physics::BallState>& truth,
                                       const Eigen::Quaterniond& q0,
                                       const std::optional<Eigen::Vector3d>& prior,
                                       std::mt19937_64& rng) {
+  const std::string bad = config.validate();
+  if (!bad.empty()) throw std::invalid_argument("brand scene: " + bad);
   std::vector<BrandFrame> out;
   std::vector<vision::BrandRecognizer> recog(config.heads.size(),
                                              vision::BrandRecognizer(config.recognition));
   vision::BrandSpinEstimator est(config.spin);
   std::normal_distribution<double> g(0.0, 1.0);
   const vision::LongLensIntrinsics& K = config.render.camera;
+  // Heads in trigger order within a frame.
+  std::vector<size_t> order(config.heads.size());
+  for (size_t h = 0; h < order.size(); ++h) order[h] = h;
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    return config.triggerDelay(x) < config.triggerDelay(y);
+  });
   Eigen::Quaterniond q = q0;
   for (size_t i = 0; i < truth.size(); ++i) {
-    const physics::BallState& s = truth[i];
-    if (i > 0) q = spinOrientation(q, truth[i - 1].w, s.t - truth[i - 1].t);
-    BallPose pose{s.p, s.v, q, s.w};
-    // The position vision system's measurement of the ball [m].
-    const Eigen::Vector3d p_meas =
-        s.p + config.position_noise * Eigen::Vector3d(g(rng), g(rng), g(rng));
-    std::vector<vision::BrandSample> samples;
+    const physics::BallState& s0 = truth[i];
+    if (i > 0) q = spinOrientation(q, truth[i - 1].w, s0.t - truth[i - 1].t);
+    // The position vision system's measurement of the ball at the frame [m].
+    const Eigen::Vector3d p_noise =
+        config.position_noise * Eigen::Vector3d(g(rng), g(rng), g(rng));
     BrandFrame f;
-    for (size_t h = 0; h < config.heads.size(); ++h) {
+    f.notes.resize(config.heads.size());
+    // A bounce between the frames changes the spin: restart the track (001 section VI).
+    if (i > 0 && bounceBetween(truth[i - 1], s0)) {
+      est.restart();
+      f.restarted = true;
+    }
+    std::vector<vision::BrandSample> group;  // readings at one instant, fused by the estimator
+    double group_t = s0.t;
+    auto flush = [&]() {
+      if (!group.empty()) est.addFrame(group_t, group);
+      group.clear();
+    };
+    for (size_t h : order) {
+      const double delay = config.triggerDelay(h);
+      const std::optional<physics::BallState> sh = stateAfter(truth, i, delay);
+      if (!sh) {
+        recog[h].reset();
+        f.notes[h] = "no truth between triggers (bounce)";
+        continue;
+      }
+      const physics::BallState& s = *sh;
+      const Eigen::Quaterniond qh = spinOrientation(q, s0.w, delay);
+      BallPose pose{s.p, s.v, qh, s.w};
+      const Eigen::Vector3d p_meas = s.p + p_noise;
       const vision::PanTiltKinematics& kin = config.heads[h];
       // The tracker keeps the ball near the image centre: aim at a slightly displaced point.
       const Eigen::Vector2d q_aim = kin.aim(s.p);
@@ -73,12 +152,12 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       vision::BallImage ball;
       if (!vision::locateBall(img, {guess.x(), guess.y(), r_guess}, 2.5 * r_guess, &ball)) {
         recog[h].reset();
-        f.notes.push_back("ball not located");
+        f.notes[h] = "ball not located";
         continue;
       }
       const vision::BrandDetection det = recog[h].process(img, ball);
       if (!det.found) {
-        f.notes.push_back(det.reason);
+        f.notes[h] = det.reason;
         continue;
       }
       // 001 eq (8): D from the measured ball position and the camera centre.
@@ -86,21 +165,22 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       const Eigen::Vector3d ball_cam = vision::ballCentreInCamera(K, ball.u, ball.v, D);
       const auto on = vision::brandOnSphere(K, ball_cam, det.u, det.v, config.render.radius);
       if (!on) {
-        f.notes.push_back("brand ray misses the ball");
+        f.notes[h] = "brand ray misses the ball";
         continue;
       }
-      f.notes.push_back("brand read");
-      samples.push_back({vision::brandInBallFrame(T_cam.linear(), on->p_c), det.confidence});
+      f.notes[h] = "brand read";
+      const vision::BrandSample smp{vision::brandInBallFrame(T_cam.linear(), on->p_c),
+                                    det.confidence};
+      if (s.t != group_t) flush();
+      group_t = s.t;
+      group.push_back(smp);
+      f.samples.push_back(smp);
+      f.sample_t.push_back(s.t);
+      f.sample_truth.push_back(qh * config.render.brand.dir_body.normalized());
     }
-    // A bounce between the frames changes the spin: restart the track (001 section VI).
-    if (i > 0 && truth[i - 1].v.z() < 0.0 && s.v.z() > 0.0) {
-      est.restart();
-      f.restarted = true;
-    }
-    est.addFrame(s.t, samples);
-    f.t = s.t;
-    f.brand_detections = static_cast<int>(samples.size());
-    f.samples = samples;
+    flush();
+    f.t = s0.t;
+    f.brand_detections = static_cast<int>(f.samples.size());
     f.brand_truth = q * config.render.brand.dir_body.normalized();
     f.estimate = est.estimate(prior);
     out.push_back(f);
@@ -114,8 +194,18 @@ vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
                                      const std::optional<Eigen::Matrix3d>& prior_cov) {
   vision::BrandSpinEstimator est(config);
   for (size_t i = 0; i <= k && i < frames.size(); ++i) {
-    if (frames[i].restarted) est.restart();
-    est.addFrame(frames[i].t, frames[i].samples);
+    const BrandFrame& f = frames[i];
+    if (f.restarted) est.restart();
+    // Samples at one instant are fused; each instant is one point of the track.
+    for (size_t a = 0; a < f.samples.size();) {
+      const double t = a < f.sample_t.size() ? f.sample_t[a] : f.t;
+      size_t b = a;
+      std::vector<vision::BrandSample> group;
+      while (b < f.samples.size() && (b < f.sample_t.size() ? f.sample_t[b] : f.t) == t)
+        group.push_back(f.samples[b++]);
+      est.addFrame(t, group);
+      a = b;
+    }
   }
   return est.estimate(prior, prior_cov);
 }
