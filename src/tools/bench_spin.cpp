@@ -216,7 +216,22 @@ int run(const std::vector<std::string>& argv) {
       if (sim::reestimate(cfg.spin, frames, f, std::nullopt, std::nullopt).valid) ++row.alone_valid;
       const Eigen::Vector3d& w_true = truth[f].w;
       if (!e.valid) {
-        if (k == 10) ++refusals10[reasonClass(e.reason)];
+        if (k == 10) {
+          // Whether both sampling phases were read since the last restart (with staggered
+          // triggers an alias must fit both; with one phase only it stays 2π/T away).
+          std::string key = reasonClass(e.reason);
+          if (key.rfind("rate ambiguous", 0) == 0) {
+            size_t first = 0;
+            for (size_t j = 0; j <= f; ++j)
+              if (frames[j].restarted) first = j;
+            bool ph0 = false, ph1 = false;
+            for (size_t j = first; j <= f; ++j)
+              for (double ts : frames[j].sample_t)
+                (std::abs(ts - frames[j].t) < 1e-9 ? ph0 : ph1) = true;
+            key += ph0 && ph1 ? " (both phases read)" : " (one phase read)";
+          }
+          ++refusals10[key];
+        }
         if (te.ok) {
           ++row.fallback;
           row.fb_rate.push_back(sim::rateErrorPct(te.state.w, w_true));

@@ -5,7 +5,9 @@
 // reported wrong. Also the scene's per-head trigger times and its refusal of a bad offset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 
@@ -89,6 +91,8 @@ TEST(BrandStagger, InterleavedPhasesResolveTheAliasWithoutAPrior) {
       EXPECT_EQ(stag.frames, 2 * frames);  // every reading its own point of the track
     }
   }
+  std::printf("aliasing rates: offset 0 refused %d of %d, interleaved resolved %d of %d\n",
+              refused_uniform, tracks, resolved, tracks);
   EXPECT_EQ(refused_uniform, tracks);
   EXPECT_GE(resolved, tracks * 9 / 10);
 }
