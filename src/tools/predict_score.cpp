@@ -8,23 +8,12 @@
 
 #include <Eigen/Dense>
 
+#include "topspin/tune/playback_score.h"
+
 namespace topspin {
 namespace cli {
 
 namespace {
-
-/// Least-squares quadratic in t through the samples [a, b) of one table-frame axis.
-Eigen::Vector3d quadratic(const std::vector<double>& t, const std::vector<double>& z, size_t a,
-                          size_t b, double t0) {
-  Eigen::MatrixXd A(b - a, 3);
-  Eigen::VectorXd y(b - a);
-  for (size_t i = a; i < b; ++i) {
-    const double s = t[i] - t0;
-    A.row(i - a) << 1.0, s, s * s;
-    y[i - a] = z[i];
-  }
-  return A.colPivHouseholderQr().solve(y);
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
@@ -69,8 +58,8 @@ TrajectoryScore scoreTrajectory(const io::Trajectory& m, int frames, const io::T
   if (k < 4 || k + 4 > z.size() || !pred.has_bounce) return s;
   const size_t a0 = k >= 5 ? k - 5 : 0;
   const double t0 = t[k];
-  const Eigen::Vector3d before = quadratic(t, z, a0, k + 1, t0);
-  const Eigen::Vector3d after = quadratic(t, z, k + 1, std::min(z.size(), k + 6), t0);
+  const Eigen::Vector3d before = tune::fitQuadratic(t, z, a0, k + 1, t0);
+  const Eigen::Vector3d after = tune::fitQuadratic(t, z, k + 1, std::min(z.size(), k + 6), t0);
   // Meeting point of the two parabolas nearest the lowest sample.
   const Eigen::Vector3d diff = before - after;
   double tb = NAN;
@@ -85,7 +74,7 @@ TrajectoryScore scoreTrajectory(const io::Trajectory& m, int frames, const io::T
     tb = -diff[0] / diff[1];
   }
   if (!std::isfinite(tb) || std::abs(tb) > 0.02) return s;
-  const Eigen::Vector3d qx = quadratic(t, x, a0, k + 1, t0), qy = quadratic(t, y, a0, k + 1, t0);
+  const Eigen::Vector3d qx = tune::fitQuadratic(t, x, a0, k + 1, t0), qy = tune::fitQuadratic(t, y, a0, k + 1, t0);
   const Eigen::Vector2d measured(qx[0] + qx[1] * tb + qx[2] * tb * tb,
                                  qy[0] + qy[1] * tb + qy[2] * tb * tb);
   s.bounce_error = (pred.bounce.p.head<2>() - measured).norm();

@@ -64,6 +64,11 @@ struct PlaybackScore {
   std::string toJson() const;
 };
 
+/// Least-squares quadratic c0 + c1 s + c2 s^2 (s = t - t0 [s]) through the values v[a, b)
+/// sampled at t[a, b); needs b - a >= 3.
+Eigen::Vector3d fitQuadratic(const std::vector<double>& t, const std::vector<double>& v, size_t a,
+                             size_t b, double t0);
+
 /// The measured first bounce of a flight: the time where the quadratics z(t) fitted to the
 /// samples before and after the lowest sample meet, x and y from the pre-bounce quadratics at
 /// that time. False when the flight shows no bounce (segment.h findBounce) or too few samples

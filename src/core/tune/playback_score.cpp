@@ -14,19 +14,6 @@ namespace tune {
 
 namespace {
 
-/// Least-squares quadratic c0 + c1 s + c2 s^2 (s = t - t0) through values [a, b).
-Eigen::Vector3d quadratic(const std::vector<double>& t, const std::vector<double>& v, size_t a,
-                          size_t b, double t0) {
-  Eigen::MatrixXd A(b - a, 3);
-  Eigen::VectorXd y(b - a);
-  for (size_t i = a; i < b; ++i) {
-    const double s = t[i] - t0;
-    A.row(i - a) << 1.0, s, s * s;
-    y[i - a] = v[i];
-  }
-  return A.colPivHouseholderQr().solve(y);
-}
-
 double eval(const Eigen::Vector3d& c, double s) { return c[0] + s * (c[1] + s * c[2]); }
 
 std::string mm(double v) {
@@ -50,6 +37,18 @@ std::string stats(const std::vector<double>& v) {
 
 }  // namespace
 
+Eigen::Vector3d fitQuadratic(const std::vector<double>& t, const std::vector<double>& v, size_t a,
+                             size_t b, double t0) {
+  Eigen::MatrixXd A(b - a, 3);
+  Eigen::VectorXd y(b - a);
+  for (size_t i = a; i < b; ++i) {
+    const double s = t[i] - t0;
+    A.row(i - a) << 1.0, s, s * s;
+    y[i - a] = v[i];
+  }
+  return A.colPivHouseholderQr().solve(y);
+}
+
 bool measuredBounce(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p,
                     double radius, double* t_bounce, Eigen::Vector3d* p_bounce) {
   const int k = findBounce(t, p, radius);
@@ -69,8 +68,8 @@ bool measuredBounce(const std::vector<double>& t, const std::vector<Eigen::Vecto
   for (int lowest_before = 1; lowest_before >= 0; --lowest_before) {
     const size_t pre_end = lowest_before ? ku + 1 : ku, post_begin = pre_end;
     if (pre_end < a + 3 || b < post_begin + 3) continue;
-    const Eigen::Vector3d zi = quadratic(t, z, a, pre_end, t0);
-    const Eigen::Vector3d zo = quadratic(t, z, post_begin, b, t0);
+    const Eigen::Vector3d zi = fitQuadratic(t, z, a, pre_end, t0);
+    const Eigen::Vector3d zo = fitQuadratic(t, z, post_begin, b, t0);
     const Eigen::Vector3d d = zi - zo;  // d0 + d1 s + d2 s^2 = 0
     double roots[2];
     int n = 0;
@@ -88,8 +87,8 @@ bool measuredBounce(const std::vector<double>& t, const std::vector<Eigen::Vecto
       const double s = roots[i];
       if (s < lo - 1e-9 || s > hi + 1e-9) continue;
       *t_bounce = t0 + s;
-      *p_bounce = Eigen::Vector3d(eval(quadratic(t, x, a, pre_end, t0), s),
-                                  eval(quadratic(t, y, a, pre_end, t0), s), eval(zi, s));
+      *p_bounce = Eigen::Vector3d(eval(fitQuadratic(t, x, a, pre_end, t0), s),
+                                  eval(fitQuadratic(t, y, a, pre_end, t0), s), eval(zi, s));
       return true;
     }
   }
