@@ -68,7 +68,11 @@ class RecordPlayback(unittest.TestCase):
 
         rospy.Subscriber("/replay/prediction", PredictedTrajectory, on_pred, queue_size=5000)
         time.sleep(1.0)
-        subprocess.run(["rosbag", "play", "-q", bag_path, "--topics", "/topspin/observation",
+        # -d: wait after advertising so the replay pipeline is connected before the first
+        # observation (rosbag play does not wait for subscribers; a lost first observation
+        # starts the replayed filter a frame late and its predictions differ).
+        subprocess.run(["rosbag", "play", "-q", "-d", "1", bag_path, "--topics",
+                        "/topspin/observation",
                         "/topspin/observation:=/replay/observation",
                         "__name:=record_playback_player"], check=True, timeout=60,
                        stdout=subprocess.DEVNULL)
