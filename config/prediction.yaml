@@ -19,3 +19,5 @@ min_track_length: 5           # observations in a flight before predicting [-]
 spin_timeout: 0.3             # a /topspin/spin message older than this is not used [s]
 silent_timeout: 1.0           # warn (throttled) when no observation arrives for this long [s]
 use_rebound_parameters: true  # apply the latched /topspin/rebound/parameters to the model
+bounce_hypotheses: true       # gated observations near a bounce: re-run from before it with the contact at candidate times, keep one that passes the gate (instead of a restart)
+hypothesis_velocity_sigma: 1.0 # rebound-model error added to the velocity under a bounce hypothesis [m/s]

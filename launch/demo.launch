@@ -28,6 +28,7 @@
   <arg name="summary_table" default=""/>
   <arg name="respawn" default="false"/>
   <arg name="use_rebound_parameters" default="true"/>
+  <arg name="bounce_hypotheses" default="true"/>
   <arg name="render_images" default="$(arg brand)"/>
   <!-- SCHED_RR priority of the nodelet manager (pipeline.launch; 0 = normal scheduling). -->
   <arg name="realtime_priority" default="20"/>
@@ -39,6 +40,7 @@
     <arg name="model" value="$(arg model)"/>
     <arg name="spin_as_state" value="$(arg spin_as_state)"/>
     <arg name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
+    <arg name="bounce_hypotheses" value="$(arg bounce_hypotheses)"/>
     <arg name="realtime_priority" value="$(arg realtime_priority)"/>
   </include>
 

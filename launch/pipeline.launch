@@ -18,6 +18,8 @@
   <arg name="realtime_priority" default="20"/>
   <arg name="ns" default="topspin"/>
   <arg name="use_rebound_parameters" default="true"/>
+  <!-- Bounce hypotheses in the filter (config/prediction.yaml bounce_hypotheses). -->
+  <arg name="bounce_hypotheses" default="true"/>
   <!-- The <machine> (declared by the including file) the manager and nodelets run on;
        "" = where roslaunch runs. -->
   <arg name="machine" default=""/>
@@ -36,6 +38,7 @@
       <param name="model" value="$(arg model)"/>
       <param name="spin_as_state" value="$(arg spin_as_state)"/>
       <param name="use_rebound_parameters" value="$(arg use_rebound_parameters)"/>
+      <param name="bounce_hypotheses" value="$(arg bounce_hypotheses)"/>
       <remap from="observation" to="$(arg observation_topic)"/>
       <remap from="spin" to="$(arg spin_topic)"/>
     </node>

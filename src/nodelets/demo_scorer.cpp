@@ -154,6 +154,7 @@ void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
   p.hit_p = Eigen::Vector3d(m->hit.position.x, m->hit.position.y, m->hit.position.z);
   p.spin_valid = m->start.spin_valid;
   p.spin = Eigen::Vector3d(m->start.spin.x, m->start.spin.y, m->start.spin.z);
+  p.trajectory_id = m->start.trajectory_id;
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addPrediction(p);
 }

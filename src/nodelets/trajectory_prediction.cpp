@@ -64,6 +64,11 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   std::vector<geometry_msgs::Point> recent_;  ///< observations of this flight (rviz)
   bool have_spin_ = false;
   bridge::Spin spin_;
+  /// Filter counters (restarts, bounces kept by a hypothesis) since start: totals_ holds those
+  /// of the filters before the current one and of the current one up to counted_.
+  estimation::EkfCounters totals_, counted_;
+  static void addCounters(const estimation::EkfCounters& now, const estimation::EkfCounters& base,
+                          estimation::EkfCounters* total);
   // Statistics for diagnostics (since the last diagnostic update).
   int n_obs_ = 0, n_gated_ = 0, n_invalid_ = 0, n_pred_ = 0;
   double max_compute_ = 0.0, sum_compute_ = 0.0;
@@ -98,11 +103,29 @@ void TrajectoryPrediction::rebuildFilter() {
   c.init_spin_sigma = params_.init_spin_sigma;
   c.max_gap = params_.max_gap;
   c.max_consecutive_rejections = params_.max_consecutive_rejections;
-  if (ekf_) id_base_ += ekf_->trajectoryId() + 1;
+  c.bounce_hypotheses = params_.bounce_hypotheses;
+  c.hypothesis_velocity_sigma = params_.hypothesis_velocity_sigma;
+  if (ekf_) {
+    id_base_ += ekf_->trajectoryId() + 1;
+    addCounters(ekf_->counters(), counted_, &totals_);
+  }
+  counted_ = estimation::EkfCounters{};
   ekf_ = std::make_unique<estimation::BallEkf>(model_, c);
   filter_dirty_ = false;
   track_length_ = 0;
   last_id_ = -1;
+}
+
+void TrajectoryPrediction::addCounters(const estimation::EkfCounters& now,
+                                       const estimation::EkfCounters& base,
+                                       estimation::EkfCounters* total) {
+  total->observations += now.observations - base.observations;
+  total->gated += now.gated - base.gated;
+  total->bounces_predicted += now.bounces_predicted - base.bounces_predicted;
+  total->bounces_by_hypothesis += now.bounces_by_hypothesis - base.bounces_by_hypothesis;
+  total->hypothesis_searches += now.hypothesis_searches - base.hypothesis_searches;
+  total->restarts_gap += now.restarts_gap - base.restarts_gap;
+  total->restarts_rejected += now.restarts_rejected - base.restarts_rejected;
 }
 
 void TrajectoryPrediction::onInit() {
@@ -242,6 +265,8 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
     return;
   }
   if (r == estimation::UpdateResult::kGated) ++n_gated_;
+  if (r == estimation::UpdateResult::kHypothesis)
+    NODELET_DEBUG("TrajectoryPrediction: bounce kept by a hypothesis at %.6f", o.t);
   if (!ekf_->initialized()) return;
   const int id = id_base_ + ekf_->trajectoryId();
   if (id != last_id_) {
@@ -411,6 +436,13 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.add("mean compute latency [ms]", n_pred_ > 0 ? 1e3 * sum_compute_ / n_pred_ : 0.0);
   stat.add("max compute latency [ms]", 1e3 * max_compute_);
   stat.add("tracking", ekf_->initialized());
+  estimation::EkfCounters total = totals_;
+  addCounters(ekf_->counters(), counted_, &total);
+  stat.add("bounces predicted (total)", total.bounces_predicted);
+  stat.add("bounces kept by a hypothesis (total)", total.bounces_by_hypothesis);
+  stat.add("bounce hypothesis searches (total)", total.hypothesis_searches);
+  stat.add("restarts after gated observations (total)", total.restarts_rejected);
+  stat.add("restarts after a gap (total)", total.restarts_gap);
   if (silent > params_.silent_timeout)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no observations (silent input)");
   else if (gated > 0.2)

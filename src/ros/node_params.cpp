@@ -51,6 +51,8 @@ void declare(PredictionParams* p, ParamSet* s) {
   s->add("spin_timeout", &p->spin_timeout, 0.0, 10.0, "s");
   s->add("silent_timeout", &p->silent_timeout, 0.01, 60.0, "s");
   s->add("use_rebound_parameters", &p->use_rebound_parameters);
+  s->add("bounce_hypotheses", &p->bounce_hypotheses);
+  s->add("hypothesis_velocity_sigma", &p->hypothesis_velocity_sigma, 0.01, 10.0, "m/s");
 }
 
 void declare(ReboundNodeParams* p, ParamSet* s) {

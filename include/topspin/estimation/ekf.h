@@ -33,10 +33,43 @@ struct EkfConfig {
   int max_consecutive_rejections = 5;  ///< restart after this many gated observations in a row
   double bounce_velocity_sigma = 0.3;  ///< rebound-model uncertainty added to v at a bounce [m/s]
   double bounce_spin_sigma = 30.0;     ///< same for ω when spin is state [rad/s]
+  /// Bounce hypotheses (estimation/bounce_hypothesis.h): when observations are gated near a
+  /// bounce (predicted, or the ball low and descending), the filter re-runs from its last state
+  /// before the bounce with the rebound applied at candidate contact times and keeps the best
+  /// hypothesis whose innovations pass the gate, instead of restarting.
+  bool bounce_hypotheses = true;
+  int hypothesis_min_gated = 1;        ///< gated observations in a row before one is tested [-]
+  double hypothesis_window = 0.1;      ///< how far back the state before the bounce may lie [s]
+  double hypothesis_velocity_sigma = 1.0;  ///< rebound-model error under a hypothesis [m/s]
+  double hypothesis_spin_sigma = 100.0;    ///< same for ω when spin is state [rad/s]
+  double hypothesis_contact_sigma = 0.003;  ///< σ of the contact height z = r at the contact [m]
+  double hypothesis_step = 0.001;      ///< spacing of the candidate contact times [s]
+  double hypothesis_table_margin = 0.05;  ///< contact allowed this far outside the outline [m]
+};
+
+/// What the filter did, counted since construction (re-filtering on a spin change not counted).
+struct EkfCounters {
+  int observations = 0;           ///< valid observations fed in
+  int gated = 0;                  ///< observations gated (not used)
+  int bounces_predicted = 0;      ///< bounces applied by the time update and accepted
+  int bounces_by_hypothesis = 0;  ///< bounces kept by a hypothesis (instead of a restart)
+  int hypothesis_searches = 0;    ///< hypothesis searches run (accepted or not)
+  int restarts_gap = 0;           ///< restarts after max_gap without data
+  int restarts_rejected = 0;      ///< restarts after max_consecutive_rejections gated in a row
 };
 
 /// Result of one observation update.
-enum class UpdateResult { kInitialized, kAccepted, kGated, kBounce, kRestarted, kInvalid };
+/// kHypothesis: the observation was gated by the filter's own prediction but a bounce hypothesis
+/// explains it and the observations gated before it; the filter now holds that hypothesis.
+enum class UpdateResult {
+  kInitialized,
+  kAccepted,
+  kGated,
+  kBounce,
+  kRestarted,
+  kInvalid,
+  kHypothesis
+};
 const char* toString(UpdateResult r);
 
 class BallEkf {
@@ -59,6 +92,8 @@ class BallEkf {
   int bounces() const;
   /// Normalised innovation squared of the last accepted update (NIS).
   double lastNis() const;
+  /// Counters since construction.
+  const EkfCounters& counters() const;
   void reset();
 
  private:

@@ -64,6 +64,8 @@ struct PredictionParams {
   double spin_timeout = 0.3;      ///< a spin older than this is not used [s]
   double silent_timeout = 1.0;    ///< warn when no observation arrives for this long [s]
   bool use_rebound_parameters = true;  ///< apply /topspin/rebound/parameters to the model
+  bool bounce_hypotheses = true;  ///< test bounce hypotheses on gated observations near a bounce
+  double hypothesis_velocity_sigma = 1.0;  ///< rebound-model error under a hypothesis [m/s]
 };
 void declare(PredictionParams* p, ParamSet* set);
 

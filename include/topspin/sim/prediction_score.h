@@ -36,12 +36,15 @@ struct ScoredPrediction {
   Eigen::Vector3d hit_p = Eigen::Vector3d::Zero();
   bool spin_valid = false;
   Eigen::Vector3d spin = Eigen::Vector3d::Zero();  ///< spin of the start state [rad/s]
+  int trajectory_id = -1;  ///< the filter's flight id of the start state (-1: unknown)
 };
 
 struct ScoringConfig {
   double bounce_lead = 0.1;  ///< bounce error of the last prediction made this long before it [s]
   double hit_lead = 0.1;     ///< hit error of the last prediction made this long before it [s]
   double min_spin_for_axis = 50.0;  ///< spin axis error only above this true spin [rad/s]
+  /// Hit error after the bounce: of the first prediction made at least this long after it [s].
+  double after_bounce = 0.035;
 };
 
 struct ScoreSummary {
@@ -50,6 +53,11 @@ struct ScoreSummary {
   int shots_tracked = 0;    ///< shots with both a bounce and a hit error
   int predictions = 0;
   std::vector<double> bounce_errors, hit_errors;  ///< [m]
+  /// After the bounce: hit error of the first prediction made config.after_bounce or more after
+  /// the contact [m], and the time from the contact to the first prediction after it [s].
+  std::vector<double> hit_errors_after_bounce, prediction_gaps_after_bounce;
+  /// Flights the filter restarted within a shot (new trajectory ids in its predictions) [-].
+  int filter_restarts = 0;
   std::vector<double> latencies;                  ///< [s]
   bool latency_from_images = false;  ///< latencies are images published -> prediction (wall)
   std::vector<double> spin_rate_pct, spin_axis_deg;
@@ -105,8 +113,10 @@ class PredictionScorer {
   struct Shot {
     TruthRecord truth;
     int predictions = 0;
-    bool bounce_set = false, hit_set = false;
-    ScoredPrediction bounce_decision, hit_decision;
+    bool bounce_set = false, hit_set = false, after_set = false;
+    ScoredPrediction bounce_decision, hit_decision, after_decision;
+    double first_after = -1.0;  ///< t_start of the first prediction after the bounce [s]
+    std::vector<int> ids;       ///< flight ids seen in its predictions
   };
   ScoringConfig config_;
   std::vector<Shot> shots_;

@@ -42,6 +42,17 @@ bool PredictionScorer::addPrediction(const ScoredPrediction& p) {
       s.hit_decision = p;
       s.hit_set = true;
     }
+    if (s.truth.has_bounce && p.t_start > s.truth.t_bounce) {
+      if (s.first_after < 0.0) s.first_after = p.t_start;
+      if (!s.after_set && p.has_hit && p.t_start >= s.truth.t_bounce + config_.after_bounce &&
+          (!s.truth.has_hit || p.t_start < s.truth.t_hit)) {
+        s.after_decision = p;
+        s.after_set = true;
+      }
+    }
+    if (p.trajectory_id >= 0 &&
+        std::find(s.ids.begin(), s.ids.end(), p.trajectory_id) == s.ids.end())
+      s.ids.push_back(p.trajectory_id);
     return true;
   }
   return false;
@@ -128,6 +139,10 @@ ScoreSummary PredictionScorer::summary() const {
     }
     if (s.hit_set) out.hit_errors.push_back((s.hit_decision.hit_p - s.truth.hit_p).norm());
     if (s.bounce_set && s.hit_set) ++out.shots_tracked;
+    if (s.after_set && s.truth.has_hit)
+      out.hit_errors_after_bounce.push_back((s.after_decision.hit_p - s.truth.hit_p).norm());
+    if (s.first_after >= 0.0) out.prediction_gaps_after_bounce.push_back(s.first_after - s.truth.t_bounce);
+    if (s.ids.size() > 1) out.filter_restarts += static_cast<int>(s.ids.size()) - 1;
   }
   out.tracking_errors_px = tracking_px_;
   out.spin_messages = spin_messages_;
@@ -163,6 +178,11 @@ std::string ScoreSummary::toJson() const {
      << "  \"bounce_error_p90_m\": " << num(quantile(bounce_errors, 0.9)) << ",\n"
      << "  \"hit_error_median_m\": " << num(quantile(hit_errors, 0.5)) << ",\n"
      << "  \"hit_error_p90_m\": " << num(quantile(hit_errors, 0.9)) << ",\n"
+     << "  \"hit_error_after_bounce_median_m\": " << num(quantile(hit_errors_after_bounce, 0.5)) << ",\n"
+     << "  \"hit_error_after_bounce_p90_m\": " << num(quantile(hit_errors_after_bounce, 0.9)) << ",\n"
+     << "  \"prediction_gap_after_bounce_median_s\": " << num(quantile(prediction_gaps_after_bounce, 0.5)) << ",\n"
+     << "  \"prediction_gap_after_bounce_max_s\": " << num(quantile(prediction_gaps_after_bounce, 1.0)) << ",\n"
+     << "  \"filter_restarts\": " << filter_restarts << ",\n"
      << "  \"latency_p50_s\": " << num(quantile(latencies, 0.5)) << ",\n"
      << "  \"latency_p99_s\": " << num(quantile(latencies, 0.99)) << ",\n"
      << "  \"spin_rate_error_median_pct\": " << num(quantile(spin_rate_pct, 0.5)) << ",\n"
@@ -216,6 +236,18 @@ std::string ScoreSummary::table() const {
   std::snprintf(label, sizeof(label), "hit point error, %.0f ms ahead [mm]", 1e3 * config.hit_lead);
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
                 mm(quantile(hit_errors, 0.5)).c_str(), mm(quantile(hit_errors, 0.9)).c_str());
+  os << line;
+  std::snprintf(label, sizeof(label), "hit point error, %.0f ms after the bounce [mm]",
+                1e3 * config.after_bounce);
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
+                mm(quantile(hit_errors_after_bounce, 0.5)).c_str(),
+                mm(quantile(hit_errors_after_bounce, 0.9)).c_str());
+  os << line;
+  std::snprintf(line, sizeof(line), "  %-46s %10s %10s   (max %s; filter restarts in a shot: %d)\n",
+                "first prediction after the bounce [ms]",
+                mm(quantile(prediction_gaps_after_bounce, 0.5)).c_str(),
+                mm(quantile(prediction_gaps_after_bounce, 0.9)).c_str(),
+                mm(quantile(prediction_gaps_after_bounce, 1.0)).c_str(), filter_restarts);
   os << line;
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "spin rate error [%]",
                 one(quantile(spin_rate_pct, 0.5)).c_str(), one(quantile(spin_rate_pct, 0.9)).c_str());
