@@ -1,6 +1,8 @@
 // `topspin bench bounce`: the prediction filter (BallEkf, as TrajectoryPrediction runs it) through
 // table bounces on simulated shots, with and without bounce hypotheses, in a world that may
 // differ from the filter's model (sim/filter_bounce_score.h).
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 
@@ -97,8 +99,11 @@ int run(const std::vector<std::string>& argv) {
     c.noise_sigma = meas.noise_sigma;
     c.frames_after = frames;
     c.error_frame = std::min(5, frames);
+    const auto t0 = std::chrono::steady_clock::now();
     const sim::FilterBounceSummary s = sim::scoreFilterBounces(sims, world, model, c);
-    std::printf("\nbounce hypotheses %s\n%s", on ? "on" : "off", s.table().c_str());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("\nbounce hypotheses %s (filter and scoring: %.1f us per observation, wall)\n%s",
+                on ? "on" : "off", 1e6 * wall / std::max(1, s.observations), s.table().c_str());
     if (out.size() > 1) out += ",\n";
     out += std::string("\"") + (on ? "on" : "off") + "\": " + s.json();
   }

@@ -161,3 +161,28 @@ TEST(EkfBounceHypothesis, ANewThrowStillRestarts) {
     EXPECT_EQ(ekf.counters().bounces_by_hypothesis, 0) << shots[s].truth.id;
   }
 }
+
+TEST(EkfBounceHypothesis, ReFilteringOnASpinChangeReplaysTheHypotheses) {
+  // Spin as input (001): setSpin re-filters the flight; the replay finds the same hypotheses.
+  std::mt19937_64 rng(77);
+  const Worlds w(rng);
+  const auto shots = demoShots(w.world, 6, 13);
+  EkfConfig cfg;
+  cfg.spin_as_state = false;
+  int kept = 0;
+  for (const auto& shot : shots) {
+    BallEkf ekf(w.filter, cfg);
+    ekf.setSpin(shot.truth.initial.w, Eigen::Matrix3d::Identity());
+    const auto& m = shot.measured;
+    for (size_t i = 0; i < m.size(); ++i) ekf.addObservation(m.t[i], m.p[i], kR);
+    kept += ekf.counters().bounces_by_hypothesis;
+    const physics::BallState before = ekf.state();
+    const int id = ekf.trajectoryId(), bounces = ekf.bounces();
+    ekf.setSpin(shot.truth.initial.w, Eigen::Matrix3d::Identity());
+    EXPECT_EQ(ekf.trajectoryId(), id) << shot.truth.id;
+    EXPECT_EQ(ekf.bounces(), bounces) << shot.truth.id;
+    EXPECT_LT((ekf.state().p - before.p).norm(), 1e-9) << shot.truth.id;
+    EXPECT_LT((ekf.state().v - before.v).norm(), 1e-9) << shot.truth.id;
+  }
+  EXPECT_GE(kept, 3);
+}
