@@ -38,6 +38,7 @@ const char* kUsage =
     "  --min-gated K           gated observations before a hypothesis is tested (default: the\n"
     "                          filter's, EkfConfig::hypothesis_min_gated)\n"
     "  --velocity-sigma S      rebound-model error under a hypothesis [m/s] (default: the filter's)\n"
+    "  --contact-sigma S       σ of the contact height under a hypothesis [m] (default: the filter's)\n"
     "  --json FILE             write {\"off\": {...}, \"on\": {...}}\n";
 
 int run(const std::vector<std::string>& argv) {
@@ -64,6 +65,8 @@ int run(const std::vector<std::string>& argv) {
   const int min_gated = a.integer("min-gated", defaults.hypothesis_min_gated, 1, 100);
   const double velocity_sigma =
       a.num("velocity-sigma", defaults.hypothesis_velocity_sigma, 0.01, 10.0);
+  const double contact_sigma =
+      a.num("contact-sigma", defaults.hypothesis_contact_sigma, 1e-4, 1.0);
   const std::string json = a.str("json");
   a.finish();
   if (!only.empty() && only != "off" && only != "on")
@@ -96,6 +99,7 @@ int run(const std::vector<std::string>& argv) {
     c.ekf.bounce_hypotheses = on;
     c.ekf.hypothesis_min_gated = min_gated;
     c.ekf.hypothesis_velocity_sigma = velocity_sigma;
+    c.ekf.hypothesis_contact_sigma = contact_sigma;
     c.noise_sigma = meas.noise_sigma;
     c.frames_after = frames;
     c.error_frame = std::min(5, frames);

@@ -38,6 +38,9 @@ struct BounceHypothesis {
   double cost = 0.0;        ///< its cost [-]
   int anchor = -1;          ///< index in the history of the state it started from
   int candidates = 0;       ///< hypotheses evaluated
+  /// Cost of the filter's own path over the same observations (Σ NIS of its updates after the
+  /// oldest anchor, gate_chi2 per observation it gated) [-]
+  double baseline = 0.0;
   /// The snapshots of the updates it accepted, in time order (the last one is at the newest
   /// observation); their bounces count includes the hypothesis' bounce.
   std::vector<EkfSnapshot> snapshots;

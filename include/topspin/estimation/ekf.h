@@ -42,8 +42,16 @@ struct EkfConfig {
   double hypothesis_window = 0.1;      ///< how far back the state before the bounce may lie [s]
   double hypothesis_velocity_sigma = 1.0;  ///< rebound-model error under a hypothesis [m/s]
   double hypothesis_spin_sigma = 100.0;    ///< same for ω when spin is state [rad/s]
-  double hypothesis_contact_sigma = 0.003;  ///< σ of the contact height z = r at the contact [m]
+  /// σ of the contact height p_z = surface + r at a hypothesis' contact: how well the filter
+  /// knows the table's height [m]
+  double hypothesis_contact_sigma = 0.01;
   double hypothesis_step = 0.001;      ///< spacing of the candidate contact times [s]
+  /// An observation accepted near a bounce without one, with an NIS above this (χ²₃ 99 %), also
+  /// tests hypotheses: the first one after a contact earlier than predicted passes the gate on
+  /// the wrong side of the table [-]
+  double hypothesis_nis = 11.34;
+  /// ...and a hypothesis replaces the no-bounce path when its cost is this much lower [-]
+  double hypothesis_margin = 4.0;
   double hypothesis_table_margin = 0.05;  ///< contact allowed this far outside the outline [m]
 };
 
@@ -52,7 +60,9 @@ struct EkfCounters {
   int observations = 0;           ///< valid observations fed in
   int gated = 0;                  ///< observations gated (not used)
   int bounces_predicted = 0;      ///< bounces applied by the time update and accepted
-  int bounces_by_hypothesis = 0;  ///< bounces kept by a hypothesis (instead of a restart)
+  /// Hypotheses accepted: bounces kept by one instead of a restart (a bounce's hypothesis may
+  /// be replaced by a better one a frame later, each counted)
+  int bounces_by_hypothesis = 0;
   int hypothesis_searches = 0;    ///< hypothesis searches run (accepted or not)
   int restarts_gap = 0;           ///< restarts after max_gap without data
   int restarts_rejected = 0;      ///< restarts after max_consecutive_rejections gated in a row

@@ -35,6 +35,9 @@ struct BounceRecord {
   /// Per frame after the contact: |p̂ - p| [m] and |v̂ - v| [m/s] of the filter's state
   /// extended to the frame's time.
   std::vector<double> position_error, velocity_error;
+  /// Per frame after the contact: the filter's velocity σ, largest axis [m/s] (what the pan-tilt
+  /// trackers compare with their max_velocity_sigma).
+  std::vector<double> velocity_sigma;
 };
 
 struct FilterBounceSummary {
@@ -42,7 +45,8 @@ struct FilterBounceSummary {
   int observations = 0;          ///< fed to the filter
   int gated = 0;                 ///< gated, over every frame
   int restarts = 0;              ///< restarts inside a shot (its first observation excluded)
-  int hypotheses = 0;            ///< bounces kept by a hypothesis (filter counter)
+  int hypotheses = 0;            ///< hypotheses accepted (filter counter; one bounce may take two)
+  int searches = 0;              ///< hypothesis searches run (filter counter)
   std::vector<BounceRecord> bounces;
   int bouncesWithGating() const;
   int bouncesRestarted() const;
@@ -50,6 +54,7 @@ struct FilterBounceSummary {
   /// Errors at frame `k` after the contact (1-based) over the bounces that have it.
   std::vector<double> positionErrorsAt(int k) const;
   std::vector<double> velocityErrorsAt(int k) const;
+  std::vector<double> velocitySigmasAt(int k) const;
   /// Errors over frames 1..frames_after of every bounce.
   std::vector<double> positionErrorsAll() const;
   int frames_after = 10, error_frame = 5;

@@ -143,6 +143,15 @@ BounceHypothesis searchBounceHypotheses(const EkfModel& m, const SpinInput& spin
   const std::vector<int> idx = anchors(m, history, obs.back().t, 2);
   if (idx.empty()) return best;
   const double t_oldest = history[idx.back()].point.t;
+  {
+    int after = 0, updates = 0;
+    for (const EkfObservation& o : obs) after += o.t > t_oldest;
+    for (size_t k = idx.back() + 1; k < history.size(); ++k) {
+      best.baseline += history[k].nis;
+      ++updates;
+    }
+    best.baseline += m.config.gate_chi2 * std::max(0, after - updates);
+  }
   for (int a : idx) {
     const EkfSnapshot& start = history[a];
     // Costs are compared over the same observations: those after the oldest anchor. Updates
@@ -160,10 +169,10 @@ BounceHypothesis searchBounceHypotheses(const EkfModel& m, const SpinInput& spin
           return o.t <= t_oldest;
         }));
     offset += m.config.gate_chi2 * std::max(0, between - counted);
-    if (obs.size() - first < 2) continue;
-    // Contact times from just after the anchor to the second newest observation (at least two
-    // observations lie after the contact), on a grid, then refined around the best.
-    const double lo = start.point.t + 1e-4, hi = obs[obs.size() - 2].t - 1e-6;
+    if (obs.size() - first < 1) continue;
+    // Contact times from just after the anchor to just before the newest observation, on a
+    // grid, then refined around the best.
+    const double lo = start.point.t + 1e-4, hi = obs.back().t - 1e-4;
     if (!(hi > lo)) continue;
     const int n = std::max(2, std::min(40, static_cast<int>(std::ceil(
                                                (hi - lo) / m.config.hypothesis_step)) + 1));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -52,7 +53,7 @@ struct BallEkf::Impl {
   int rejections = 0;
   double nis = 0.0;
   std::vector<EkfObservation> flight;  // observations of the current flight (re-filtering)
-  std::vector<EkfSnapshot> history;    // accepted updates of the last hypothesis_window
+  std::deque<EkfSnapshot> history;     // accepted updates of the last hypothesis_window
   EkfCounters counters;
 
   Impl(const physics::Model& model, const EkfConfig& cfg) : m(model, cfg), config(m.config) {}
@@ -89,19 +90,20 @@ struct BallEkf::Impl {
     s.bounces = bounces;
     s.nis = nis;
     history.push_back(s);
-    size_t drop = 0;
-    while (drop + 1 < history.size() &&
-           (history.size() - drop > kMaxHistory ||
-            f.t - history[drop].point.t > config.hypothesis_window + 0.05))
-      ++drop;
-    history.erase(history.begin(), history.begin() + drop);
+    while (history.size() > 1 && (history.size() > kMaxHistory ||
+                                  f.t - history.front().point.t > config.hypothesis_window + 0.05))
+      history.pop_front();
   }
 
   /// The gated observations since the last accepted update may be a bounce the prediction got
   /// wrong (bounce_hypothesis.h): true when a hypothesis now holds the filter.
-  bool tryHypothesis(double t_obs, bool live) {
-    if (!config.bounce_hypotheses || rejections + 1 < config.hypothesis_min_gated) return false;
-    if (!nearBounce(m, history, t_obs)) return false;
+  /// `alternative`: the observation was accepted without a bounce; a hypothesis must then beat
+  /// that path by hypothesis_margin.
+  bool tryHypothesis(double t_obs, bool live, bool alternative) {
+    if (!config.bounce_hypotheses) return false;
+    if (!alternative && rejections + 1 < config.hypothesis_min_gated) return false;
+    const std::vector<EkfSnapshot> recent(history.begin(), history.end());
+    if (!nearBounce(m, recent, t_obs)) return false;
     // Observations of the window up to t_obs (a replay holds later ones too).
     auto hi = std::upper_bound(flight.begin(), flight.end(), t_obs,
                                [](double t, const EkfObservation& o) { return t < o.t; });
@@ -111,8 +113,9 @@ struct BallEkf::Impl {
     if (hi == flight.begin() || (hi - 1)->t != t_obs) return false;
     const std::vector<EkfObservation> obs(lo, hi);
     if (live) ++counters.hypothesis_searches;
-    const BounceHypothesis h = searchBounceHypotheses(m, spin, history, obs);
+    const BounceHypothesis h = searchBounceHypotheses(m, spin, recent, obs);
     if (!h.accepted || h.snapshots.empty()) return false;
+    if (alternative && !(h.cost + config.hypothesis_margin < h.baseline)) return false;
     history.resize(h.anchor + 1);
     for (const EkfSnapshot& s : h.snapshots) history.push_back(s);
     f = h.snapshots.back().point;
@@ -154,7 +157,7 @@ struct BallEkf::Impl {
       // Gated: the observation is not used; the filter keeps its earlier estimate, unless a
       // bounce hypothesis explains it and the ones gated before it.
       f = saved;
-      if (tryHypothesis(t_obs, record)) return UpdateResult::kHypothesis;
+      if (tryHypothesis(t_obs, record, false)) return UpdateResult::kHypothesis;
       if (record) ++counters.gated;
       if (++rejections >= config.max_consecutive_rejections) {
         if (record) ++counters.restarts_rejected;
@@ -169,6 +172,8 @@ struct BallEkf::Impl {
     rejections = 0;
     nis = d2;
     remember();
+    if (!bounced && d2 > config.hypothesis_nis && tryHypothesis(t_obs, record, true))
+      return UpdateResult::kHypothesis;
     return bounced ? UpdateResult::kBounce : UpdateResult::kAccepted;
   }
 

@@ -56,6 +56,14 @@ std::vector<double> FilterBounceSummary::velocityErrorsAt(int k) const {
   return out;
 }
 
+std::vector<double> FilterBounceSummary::velocitySigmasAt(int k) const {
+  std::vector<double> out;
+  for (const auto& b : bounces)
+    if (k >= 1 && k <= static_cast<int>(b.velocity_sigma.size()))
+      out.push_back(b.velocity_sigma[k - 1]);
+  return out;
+}
+
 std::vector<double> FilterBounceSummary::positionErrorsAll() const {
   std::vector<double> out;
   for (const auto& b : bounces) out.insert(out.end(), b.position_error.begin(), b.position_error.end());
@@ -68,17 +76,19 @@ std::string FilterBounceSummary::table() const {
   std::snprintf(line, sizeof(line),
                 "shots %d, observations %d, gated %d, restarts inside a shot %d\n"
                 "bounces %zu: with a gated observation in the %d frames after %d, restarted %d, "
-                "kept by a bounce hypothesis %d (filter counter %d)\n",
+                "kept by a bounce hypothesis %d (filter: %d accepted in %d searches)\n",
                 shots, observations, gated, restarts, bounces.size(), frames_after,
-                bouncesWithGating(), bouncesRestarted(), bouncesByHypothesis(), hypotheses);
+                bouncesWithGating(), bouncesRestarted(), bouncesByHypothesis(), hypotheses,
+                searches);
   os << line;
-  os << "frame after contact | position error median / p90 [mm] | velocity error median / p90 [m/s]\n";
+  os << "frame after contact | position error median / p90 [mm] | velocity error median / p90 [m/s]"
+        " | velocity sigma (largest axis) median / p90 [m/s]\n";
   for (int k = 1; k <= frames_after; ++k) {
-    const auto p = positionErrorsAt(k), v = velocityErrorsAt(k);
+    const auto p = positionErrorsAt(k), v = velocityErrorsAt(k), sv = velocitySigmasAt(k);
     if (p.empty()) continue;
-    std::snprintf(line, sizeof(line), "%19d | %14.1f / %-14.1f | %13.3f / %.3f\n", k,
-                  1e3 * quantile(p, 0.5), 1e3 * quantile(p, 0.9), quantile(v, 0.5),
-                  quantile(v, 0.9));
+    std::snprintf(line, sizeof(line), "%19d | %14.1f / %-14.1f | %13.3f / %-15.3f | %11.3f / %.3f\n",
+                  k, 1e3 * quantile(p, 0.5), 1e3 * quantile(p, 0.9), quantile(v, 0.5),
+                  quantile(v, 0.9), quantile(sv, 0.5), quantile(sv, 0.9));
     os << line;
   }
   const auto all = positionErrorsAll();
@@ -102,6 +112,8 @@ std::string FilterBounceSummary::json() const {
      << "  \"bounces_with_gating\": " << bouncesWithGating() << ",\n"
      << "  \"bounces_restarted\": " << bouncesRestarted() << ",\n"
      << "  \"bounces_by_hypothesis\": " << bouncesByHypothesis() << ",\n"
+     << "  \"hypotheses_accepted\": " << hypotheses << ",\n"
+     << "  \"hypothesis_searches\": " << searches << ",\n"
      << "  \"frames_after\": " << frames_after << ",\n"
      << "  \"error_frame\": " << error_frame << ",\n"
      << "  \"position_error_at_frame_median_m\": " << num(quantile(pk, 0.5)) << ",\n"
@@ -172,10 +184,14 @@ FilterBounceSummary scoreFilterBounces(const std::vector<SimulatedShot>& shots,
         if (m.t[i] > s.t) x = estimation::flowWithBounces(filter_model, c, x, m.t[i] - s.t, 0.005);
         rec.position_error.push_back((x.segment<3>(0) - truth[i].p).norm());
         rec.velocity_error.push_back((x.segment<3>(3) - truth[i].v).norm());
+        rec.velocity_sigma.push_back(
+            std::sqrt(ekf.covariance().block<3, 3>(estimation::kVx, estimation::kVx)
+                          .diagonal().maxCoeff()));
         break;
       }
     }
     out.hypotheses += ekf.counters().bounces_by_hypothesis;
+    out.searches += ekf.counters().hypothesis_searches;
     for (auto& rec : recs)
       if (rec.frames > 0) out.bounces.push_back(rec);
   }
