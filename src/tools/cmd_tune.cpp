@@ -36,6 +36,10 @@ const char* kUsage =
     "                          the spin drag c_DS, C_D += c_DS r|w|/|u|, spin_axis_dependent only)\n"
     "  --fit-spin-drag         add sd (c_DS) to the fitted parameters\n"
     "  --no-spin               ignore the spin columns: spin is a latent per flight\n"
+    "  --pre-bounce            fit the flight only: each flight's samples before its first\n"
+    "                          bounce, 3 cm or more above contact (kd, km, g, sd; the rebound\n"
+    "                          and table are the base model's; tune them after with --model\n"
+    "                          THIS.yaml --fit e,mu,table on the whole flights)\n"
     "  --learn-spin-prior      also write the mean and covariance of the flights' spins (the\n"
     "                          latent ones, or the given ones) as the model's spin_prior block\n"
     "                          (topspin predict --spin-prior)\n"
@@ -71,6 +75,7 @@ int run(const std::vector<std::string>& argv) {
       std::find(opt.fit.begin(), opt.fit.end(), "sd") == opt.fit.end())
     opt.fit.push_back("sd");
   const bool no_spin = a.flag("no-spin");
+  const bool pre_bounce = a.flag("pre-bounce");
   const bool learn_prior = a.flag("learn-spin-prior");
   const FrameTransform frame = parseFrame(a.str("frame-offset"));
   opt.sigma = a.num("sigma", opt.sigma, 0.0, 1.0);
@@ -132,7 +137,18 @@ int run(const std::vector<std::string>& argv) {
                            "is a latent per flight\n");
     opt.fit = kept;
   }
-  const std::vector<tune::Flight> flights = tune::segmentFlights(trajs, base, seg);
+  std::vector<tune::Flight> flights = tune::segmentFlights(trajs, base, seg);
+  if (pre_bounce) {
+    for (const auto& n : opt.fit)
+      if (n == "mu" || n == "slope" || n == "table")
+        throw UsageError("--pre-bounce fits the flight only; '" + n +
+                         "' is a rebound or table parameter (fit it after, on the whole flights)");
+    const size_t before = flights.size();
+    flights = tune::preBounceFlights(flights, base, seg.min_samples);
+    if (!quiet)
+      std::fprintf(stderr, "[tune] --pre-bounce: %zu of %zu flights keep a flight phase\n",
+                   flights.size(), before);
+  }
   if (!quiet) {
     std::fprintf(stderr, "[tune] %zu recordings -> %zu flights (spin %s, objective %s)\n",
                  trajs.size(), flights.size(), opt.spin_known ? "known" : "latent",
@@ -144,6 +160,17 @@ int run(const std::vector<std::string>& argv) {
     r = tune::tuneModel(flights, base, opt);
   } catch (const tune::TuneError& e) {
     throw UsageError(input + ": " + e.what());
+  }
+  if (pre_bounce) {
+    // No sample reaches the table, so the restitution (always in θ) has no data: the base
+    // model's rebound and table are kept and the restitution is not reported as fitted.
+    r.model.rebound = base.rebound;
+    r.model.table = base.table;
+    r.parameters.erase(std::remove_if(r.parameters.begin(), r.parameters.end(),
+                                      [](const tune::Parameter& p) {
+                                        return p.name == "restitution";
+                                      }),
+                       r.parameters.end());
   }
   // The fitted values with their 1-σ as a comment header (the loader skips comments).
   std::string yaml = std::string("# topspin tune (") + tune::toString(r.objective) + "):";

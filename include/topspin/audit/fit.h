@@ -11,6 +11,10 @@
 #include "topspin/audit/extension.h"
 #include "topspin/io/trajectory_csv.h"
 
+namespace ceres {
+class Problem;
+}  // namespace ceres
+
 namespace topspin {
 namespace audit {
 
@@ -37,6 +41,16 @@ Latent initialLatent(const ModelSpec& spec, const FitData& d);
 
 /// Brings a latent vector to spec.latentDim() (appends a zero spin or drops it).
 Latent resizeLatent(const ModelSpec& spec, const Latent& x);
+
+/// Largest latent spin component [rad/s]: beyond what a table-tennis ball reaches (elite
+/// strokes ~150 rev/s = 940 rad/s). The spin along the velocity moves neither Magnus (ω × u = 0)
+/// nor, with b_D = 0 and no spin drag, the drag: without a bound a short window lets it run
+/// off along that null direction (seen: 1.4e5 rad/s on a real flight) and the fit diverges.
+constexpr double kMaxLatentSpin = 1000.0;
+
+/// Bounds the spin block (indices 6-8) of latent `x` to ±kMaxLatentSpin when the spec's spin
+/// is latent; clamps a start outside the bounds onto them first.
+void boundLatentSpin(const ModelSpec& spec, ceres::Problem* problem, double* x);
 
 /// Fits the latent of one trajectory on its first `n_use` samples with θ fixed; returns the
 /// sum of squared residuals [m^2] over those samples and updates *x.

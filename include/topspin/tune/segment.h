@@ -41,6 +41,15 @@ struct Flight {
 int findBounce(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p,
                double radius, int* count = nullptr);
 
+/// The flight phase of each flight: its samples before the first measured bounce that are at
+/// least `clearance` above contact (z >= surface + r + clearance, the model's table), so that no model prediction on them
+/// reaches the table and the rebound parameters cannot enter a fit of the flight parameters.
+/// A flight without a bounce keeps all its samples above the clearance; flights left with
+/// fewer than `min_samples` are dropped. The result has bounces = 0, bounce_index = -1.
+std::vector<Flight> preBounceFlights(const std::vector<Flight>& flights,
+                                     const physics::Model& model, size_t min_samples = 15,
+                                     double clearance = 0.03);
+
 /// Cuts every trajectory into flights (positions already in the table frame).
 std::vector<Flight> segmentFlights(const std::vector<io::Trajectory>& trajectories,
                                    const physics::Model& model, const SegmentOptions& opt = {});

@@ -90,6 +90,15 @@ void boundTheta(const ModelSpec& spec, ceres::Problem* problem, double* th) {
 
 }  // namespace
 
+void boundLatentSpin(const ModelSpec& spec, ceres::Problem* problem, double* x) {
+  if (!spec.latentSpin()) return;
+  for (int i = 6; i < 9; ++i) {
+    x[i] = std::clamp(x[i], -kMaxLatentSpin, kMaxLatentSpin);
+    problem->SetParameterLowerBound(x, i, -kMaxLatentSpin);
+    problem->SetParameterUpperBound(x, i, kMaxLatentSpin);
+  }
+}
+
 std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
                                               const double* x, const FitData& d, size_t n) {
   physics::Propagator prop(m);
@@ -139,6 +148,7 @@ double fitLatent(const ModelSpec& spec, const std::vector<double>& theta, const 
   *x = resizeLatent(spec, *x);
   ceres::Problem problem;
   problem.AddResidualBlock(makeCost(spec, d, n_use, theta.data()), nullptr, x->data());
+  boundLatentSpin(spec, &problem, x->data());
   return solveQuietly(&problem, ceres::DENSE_QR, 50);
 }
 
@@ -175,6 +185,7 @@ double fitJoint(const ModelSpec& spec, const std::vector<FitData>& data,
                   : nullptr;
     problem.AddResidualBlock(makeCost(spec, d, d.size(), nullptr), loss, x.data(),
                              theta->data());
+    boundLatentSpin(spec, &problem, x.data());
   }
   boundTheta(spec, &problem, theta->data());
   return solveQuietly(&problem, ceres::DENSE_SCHUR, 40);

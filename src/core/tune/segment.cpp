@@ -109,5 +109,31 @@ std::vector<Flight> segmentFlights(const std::vector<io::Trajectory>& trajectori
   return out;
 }
 
+std::vector<Flight> preBounceFlights(const std::vector<Flight>& flights,
+                                     const physics::Model& model, size_t min_samples,
+                                     double clearance) {
+  const double low = model.table.surface_z + model.rebound.radius + clearance;
+  std::vector<Flight> out;
+  for (const Flight& f : flights) {
+    const audit::FitData& d = f.data;
+    const size_t end = d.bounce_index >= 0 ? static_cast<size_t>(d.bounce_index) : d.size();
+    Flight g = f;
+    g.data.t.clear();
+    g.data.p.clear();
+    for (size_t k = 0; k < end; ++k) {
+      if (d.p[k].z() < low) {
+        if (!g.data.t.empty()) break;  // the flight phase ends where it comes down to the table
+        continue;
+      }
+      g.data.t.push_back(d.t[k]);
+      g.data.p.push_back(d.p[k]);
+    }
+    g.data.bounce_index = -1;
+    g.bounces = 0;
+    if (g.data.size() >= min_samples) out.push_back(std::move(g));
+  }
+  return out;
+}
+
 }  // namespace tune
 }  // namespace topspin

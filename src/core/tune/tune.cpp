@@ -124,8 +124,10 @@ void minimax(const audit::ModelSpec& spec, const std::vector<Flight>& f,
     const std::vector<double> err = sampleErrors(spec, *th, *x, f);
     const double s = std::max(1e-4, *std::max_element(err.begin(), err.end()));
     ceres::Problem pb;
-    for (size_t i = 0; i < f.size(); ++i)
+    for (size_t i = 0; i < f.size(); ++i) {
       pb.AddResidualBlock(makeCost(spec, f[i].data, p, s), nullptr, (*x)[i].data(), th->data());
+      audit::boundLatentSpin(spec, &pb, (*x)[i].data());
+    }
     bound(spec, &pb, th->data());
     ceres::Solver::Options o;
     o.linear_solver_type = ceres::DENSE_SCHUR;
