@@ -83,6 +83,22 @@ TEST(TuneCli, WritesAModelThatLoadsAndAReport) {
   fs::remove_all(d);
 }
 
+// --pre-bounce: the flight alone; the rebound of the written model is the base's, whatever the
+// world's (0.88 here against chen2010's), and the restitution is not reported as fitted.
+TEST(TuneCli, PreBounceFitsTheFlightAndKeepsTheBaseRebound) {
+  const std::string d = dir();
+  const std::string csv = writeShots(d + "/shots.csv", 5, 0.88, 4243);
+  const Result r = run("--input " + csv + " --out " + d + "/m.yaml --model chen2010 --fit kd "
+                       "--pre-bounce --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("restitution"), std::string::npos) << r.out;
+  const physics::Model base = physics::preset("chen2010");
+  const physics::Model m = physics::loadModel(d + "/m.yaml");
+  EXPECT_EQ(m.rebound.restitution, base.rebound.restitution);
+  EXPECT_NEAR(m.flight.k_d, base.flight.k_d, 0.05 * base.flight.k_d);  // the world's drag
+  fs::remove_all(d);
+}
+
 TEST(TuneCli, BadInputIsAOneLineError) {
   const std::string d = dir();
   const std::string csv = writeShots(d + "/two.csv", 2, 0.9, 7);
@@ -96,6 +112,8 @@ TEST(TuneCli, BadInputIsAOneLineError) {
       {"--input " + csv + " --out " + csv, "overwrite"},
       {"--input " + d + "/none.csv --out " + d + "/m.yaml", "no such file"},
       {"--input " + csv + " --out " + d + "/m.yaml --report " + d + "/r.txt", ".md or .json"},
+      {"--input " + csv + " --out " + d + "/m.yaml --pre-bounce --fit e,kd,mu --min-flights 1",
+       "--pre-bounce fits the flight only"},
   };
   for (const auto& c : cases) {
     const Result r = run(c.args);
