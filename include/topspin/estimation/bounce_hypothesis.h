@@ -7,8 +7,10 @@
 /// model the filter uses (rebound::applyRebound, with its saltation Jacobian), inflate the
 /// covariance of v (and ω when spin is state) by the rebound model's error, and filter the
 /// observations since. The hypothesis with the lowest cost (Σ NIS, the contact's included, plus
-/// gate_chi2 per observation it still gates) whose last observation and at least two after the
-/// contact pass the gate is kept; the spin goes on through the rebound.
+/// gate_chi2 per observation it still gates) whose newest observation and at least two after
+/// the contact (all when fewer) pass the gate, with fewer gated than passing after the contact,
+/// is kept; the spin goes on through the rebound. BallEkf also tries them on an observation it
+/// accepted near a bounce with a high NIS (EkfConfig::hypothesis_nis, hypothesis_margin).
 #pragma once
 
 #include <vector>
@@ -52,9 +54,10 @@ struct BounceHypothesis {
 bool nearBounce(const EkfModel& m, const std::vector<EkfSnapshot>& history, double t_obs);
 
 /// Searches contact times after each of the (up to two) latest descending snapshots of
-/// `history` within the window; `observations` are those after the oldest of them, in time
-/// order, the newest last (the one just gated). Returns the best accepted hypothesis, or one
-/// with accepted = false.
+/// `history` within the window, up to the newest observation; `observations` are the recent
+/// ones in time order (those up to the oldest anchor are skipped), the newest last (the one just
+/// gated). Returns the best accepted hypothesis, or one with accepted = false; baseline is set
+/// either way when an anchor exists.
 BounceHypothesis searchBounceHypotheses(const EkfModel& m, const SpinInput& spin,
                                         const std::vector<EkfSnapshot>& history,
                                         const std::vector<EkfObservation>& observations);
