@@ -1,20 +1,15 @@
 # topspin/PanTiltTracker (one per pan-tilt head). Defaults; every key is checked against the
-# code and the core (vision::PanTiltServoConfig, vision::PanTiltLimits) by
-# test/ros/test_pan_tilt_params.cpp.
+# code and the core (vision::PanTiltServoConfig) by test/ros/test_pan_tilt_params.cpp. The head's
+# base pose and limits are not here: they come from the heads' description under heads_ns.
 head: "pantilt_left"      # the head's namespace: <head>/joint_states, <head>/image_raw, <head>/camera_info in, <head>/command, <head>/tracking out
-frame: "table"            # frame of the prediction; the head's base is looked up on tf2 as <head>_base
+frame: "table"            # frame of the prediction and of the heads' base poses
 model: "topspin"          # flight model that extends the prediction's start state (preset or YAML)
 rate_hz: 120.0            # camera and control rate: a command holds 1/rate_hz [Hz]
 lambda: 60.0              # image-based servo gain (vpServo) [1/s]
 pointing_gain: 60.0       # gain toward the predicted position while the ball is not in view [1/s]
 lost_after: 0.1           # no image point for this long: ball lost [s]
-pan_min: -2.6             # the head's joint limits (the tracker's model of the head) [rad]
-pan_max: 2.6
-tilt_min: -1.0
-tilt_max: 1.2
-velocity_max: 12.0        # joint velocity limit [rad/s]
-acceleration_max: 300.0   # joint acceleration limit [rad/s^2]
-latency: 0.008            # the head's command latency (cancelled by the feed-forward) [s]
+heads_ns: "pantilt"       # namespace of the heads' description (config/pan_tilt_heads.yaml: names, base poses, limits), the one the simulated heads read
+image_rate_gain: 1.0      # share of the prediction's error rate measured in the last three images (minmod) added to the command: the image takes over the velocity where the prediction drifts off the ball after a bounce; 0 = off [-]
 prediction_timeout: 0.2   # a prediction whose start is older than this is not used [s]
 max_velocity_sigma: 0.3   # a state or prediction whose velocity sigma (largest axis) exceeds this is not used: a filter just (re)started [m/s]
 max_prediction_px: 15.0   # the prediction's image point further than this from the detected ball: lead the head with the camera's own line of sight instead [px]

@@ -69,8 +69,8 @@
       <param name="start_delay" value="$(arg start_delay)"/>
       <param name="gap_s" value="$(arg gap_s)"/>
       <param name="render_images" value="$(arg render_images)"/>
+      <!-- The heads themselves: /topspin/pantilt, loaded by launch/pantilt.launch. -->
       <param name="render_pantilt" value="$(arg brand)"/>
-      <rosparam command="load" ns="pantilt" file="$(find topspin)/config/pan_tilt_heads.yaml"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"

@@ -15,8 +15,12 @@
   <arg name="observation_topic" default="observation"/>
   <arg name="rate_hz" default="120"/>
   <arg name="machine" default=""/>
+  <!-- The heads' description (names, base poses, limits): read by the trackers here and by
+       BallSimulator's simulated heads; a robot with real heads passes its own file. -->
+  <arg name="heads_config" default="$(find topspin)/config/pan_tilt_heads.yaml"/>
 
   <group ns="topspin">
+    <rosparam command="load" ns="pantilt" file="$(arg heads_config)"/>
     <node pkg="nodelet" type="nodelet" name="pantilt_left_tracker"
           args="load topspin/PanTiltTracker $(arg manager)" output="screen"
           respawn="$(arg respawn)" machine="$(arg machine)">

@@ -2,9 +2,12 @@
 /// `<head>/joint_states`, its long-lens `<head>/image_raw` + `<head>/camera_info`, the predicted
 /// trajectory `prediction` (PredictedTrajectory) and the filter's `state` (BallState, published
 /// every frame, also while a prediction is held back), the newer of the two extended with the
-/// flight model, and tf2 for the head's base (`<head>_base`). Each camera frame: the ball's disc is located (vision::locateBall,
+/// flight model; the head's base pose and limits from the heads' description (`~heads_ns`,
+/// config/pan_tilt_heads.yaml, bridge::readHeadConfigs: the one BallSimulator's heads and their
+/// tf are made from). Each camera frame: the ball's disc is located (vision::locateBall,
 /// around the predicted image point, else the full frame) and vision::PanTiltServo (ViSP vpServo
-/// IBVS on the image point + feed-forward from the prediction over the command latency) gives
+/// IBVS on the image point + feed-forward from the prediction over the command latency,
+/// anticipating the head's acceleration limit along the predicted arc through its bounce) gives
 /// the joint velocity command on `<head>/command` (sensor_msgs/JointState velocity). Without an
 /// image (ball not in view) the joint state drives the cycle and the head points at the
 /// predicted position; with no usable prediction it holds, and looks at ~home after ~home_after. Reports every cycle on
@@ -26,9 +29,6 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
-#include <tf2_eigen/tf2_eigen.h>
-#include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_listener.h>
 
 #include <topspin/BallState.h>
 #include <topspin/PredictedTrajectory.h>
@@ -37,6 +37,7 @@
 #include "topspin/physics/propagator.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/pan_tilt_head_config.h"
 #include "topspin/ros/pan_tilt_tracker_params.h"
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/pan_tilt_servo.h"
@@ -68,6 +69,7 @@ class PanTiltTracker : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
   bridge::PanTiltTrackerParams params_;
+  bridge::PanTiltHeadConfig head_config_;  ///< base pose and limits from the heads' description
   physics::Model model_;
   std::unique_ptr<physics::Propagator> prop_;
   vision::LongLensIntrinsics K_;
@@ -82,8 +84,6 @@ class PanTiltTracker : public nodelet::Nodelet {
   double last_usable_ = -1e300;  ///< time of the last usable start state [s]
   ros::Subscriber joint_sub_, info_sub_, image_sub_, pred_sub_, state_sub_;
   ros::Publisher command_pub_, status_pub_;
-  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::WallTimer timer_;
   std::mutex mutex_;
@@ -98,8 +98,18 @@ bool PanTiltTracker::readParameters(std::string* error) {
   bridge::declare(&params_, &set);
   *error = set.read(getPrivateNodeHandle());
   if (error->empty()) *error = bridge::servoConfig(params_).validate();
-  if (error->empty()) *error = bridge::headLimits(params_).validate();
   if (!error->empty()) return false;
+  // The head's base pose and limits: the heads' description, read as the simulated heads read it.
+  std::vector<bridge::PanTiltHeadConfig> heads;
+  *error = bridge::readHeadConfigs(ros::NodeHandle(getNodeHandle(), params_.heads_ns), &heads);
+  if (!error->empty()) return false;
+  const bridge::PanTiltHeadConfig* own = bridge::findHead(heads, params_.head);
+  if (!own) {
+    *error = "parameter ~head: '" + params_.head + "' is not one of the heads in " +
+             ros::NodeHandle(getNodeHandle(), params_.heads_ns).getNamespace() + "/heads";
+    return false;
+  }
+  head_config_ = *own;
   return bridge::loadModelParam(params_.model, &model_, error);
 }
 
@@ -115,8 +125,6 @@ void PanTiltTracker::onInit() {
   // getNodeHandle(): this nodelet's callbacks run one at a time, in the order published.
   ros::NodeHandle& nh = getNodeHandle();
   const std::string& h = params_.head;
-  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
-  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
   command_pub_ = nh.advertise<sensor_msgs::JointState>(h + "/command", 10);
   status_pub_ = nh.advertise<topspin::TrackingStatus>(h + "/tracking", 50);
   const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
@@ -129,23 +137,15 @@ void PanTiltTracker::onInit() {
   updater_->setHardwareID(h);
   updater_->add("pan-tilt tracking " + h, this, &PanTiltTracker::diagnose);
   timer_ = nh.createWallTimer(ros::WallDuration(1.0), &PanTiltTracker::onTimer, this);
-  NODELET_INFO("PanTiltTracker: head %s at %.0f Hz, latency %.1f ms", h.c_str(), params_.rate_hz,
-               1e3 * params_.latency);
+  const Eigen::Vector3d& b = head_config_.base.position;
+  NODELET_INFO("PanTiltTracker: head %s at (%.2f, %.2f, %.2f) m, %.0f Hz, latency %.1f ms",
+               h.c_str(), b.x(), b.y(), b.z(), params_.rate_hz, 1e3 * head_config_.limits.latency);
 }
 
 bool PanTiltTracker::haveHead() {
   if (head_) return true;
   if (!have_joints_ && !have_info_) return false;
-  try {
-    const Eigen::Isometry3d T = tf2::transformToEigen(
-        tf_buffer_->lookupTransform(params_.frame, params_.head + "_base", ros::Time(0)));
-    head_ = std::make_unique<vision::PanTiltHead>(vision::PanTiltKinematics(T),
-                                                  bridge::headLimits(params_));
-  } catch (const std::exception& e) {
-    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: no tf %s -> %s_base yet: %s", params_.frame.c_str(),
-                          params_.head.c_str(), e.what());
-    return false;
-  }
+  head_ = std::make_unique<vision::PanTiltHead>(head_config_.base.kinematics(), head_config_.limits);
   return true;
 }
 
@@ -239,7 +239,7 @@ void PanTiltTracker::onImage(const sensor_msgs::Image::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   const double t = bridge::toSec(m->header.stamp);
   if (!have_info_ || !haveHead()) {
-    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s image before camera_info, joint state and tf",
+    NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s image before camera_info and joint state",
                           params_.head.c_str());
     return;
   }
@@ -316,7 +316,7 @@ void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
                    (trust ? "no prediction" : "prediction disagrees with the image") +
                    ": led by the line of sight";
   }
-  if (out.qdot.cwiseAbs().maxCoeff() > params_.velocity_max) {
+  if (out.qdot.cwiseAbs().maxCoeff() > head_config_.limits.velocity_max) {
     // The head saturates: the ball crosses the view faster than the head can turn.
     ++fast_cycles_;
     out.message += std::string(out.message.empty() ? "" : "; ") +

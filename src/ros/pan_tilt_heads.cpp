@@ -15,15 +15,7 @@ namespace topspin {
 namespace bridge {
 
 void declare(PanTiltHeadsParams* p, ParamSet* s) {
-  s->add("heads", &p->heads);
   s->add("every", &p->every, 1, 1000);
-  s->add("pan_min", &p->pan_min, -M_PI, M_PI, "rad");
-  s->add("pan_max", &p->pan_max, -M_PI, M_PI, "rad");
-  s->add("tilt_min", &p->tilt_min, -M_PI / 2, M_PI / 2, "rad");
-  s->add("tilt_max", &p->tilt_max, -M_PI / 2, M_PI / 2, "rad");
-  s->add("velocity_max", &p->velocity_max, 0.01, 100.0, "rad/s");
-  s->add("acceleration_max", &p->acceleration_max, 0.1, 1e4, "rad/s^2");
-  s->add("latency", &p->latency, 0.0, 0.5, "s");
   s->add("command_timeout", &p->command_timeout, 1e-3, 10.0, "s");
   s->add("exposure", &p->exposure, 1e-5, 0.02, "s");
   s->add("noise_sigma", &p->noise_sigma, 0.0, 50.0, "grey levels");
@@ -31,31 +23,22 @@ void declare(PanTiltHeadsParams* p, ParamSet* s) {
   s->add("occlusion_prob", &p->occlusion_prob, 0.0, 1.0, "-");
 }
 
-sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* error) {
+sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
+                                  const std::vector<PanTiltHeadConfig>& heads, std::string* error) {
   sim::PanTiltRigConfig c;
   c.names.clear();
-  std::stringstream ss(p.heads);
-  std::string name;
-  while (std::getline(ss, name, ','))
-    if (!name.empty()) c.names.push_back(name);
-  // The default heads: one on each side of the table (001); more names than heads is an error.
-  if (c.names.size() > c.heads.size()) {
-    *error = "parameter ~pantilt/heads: at most " + std::to_string(c.heads.size()) + " heads";
-    return c;
+  c.heads.clear();
+  for (const PanTiltHeadConfig& h : heads) {
+    c.names.push_back(h.base.name);
+    c.heads.push_back(h.base.kinematics());
+    c.head_limits.push_back(h.limits);
   }
-  c.heads.erase(c.heads.begin() + static_cast<long>(c.names.size()), c.heads.end());
-  c.limits.pan_min = p.pan_min;
-  c.limits.pan_max = p.pan_max;
-  c.limits.tilt_min = p.tilt_min;
-  c.limits.tilt_max = p.tilt_max;
-  c.limits.velocity_max = p.velocity_max;
-  c.limits.acceleration_max = p.acceleration_max;
-  c.limits.latency = p.latency;
+  if (!heads.empty()) c.limits = heads.front().limits;
   c.command_timeout = p.command_timeout;
   c.render.exposure = p.exposure;
   c.render.noise_sigma = p.noise_sigma;
   const std::string e = c.validate();
-  *error = e.empty() ? "" : "parameter ~pantilt: " + e;
+  *error = e.empty() ? "" : "parameter pantilt: " + e;
   return c;
 }
 
@@ -95,24 +78,28 @@ std::string parseHeadCommand(const sensor_msgs::JointState& m, std::vector<doubl
 PanTiltHeadsSim::PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh,
                                  const std::string& table_frame, std::uint64_t seed)
     : frame_(table_frame), rng_(seed * 7919ULL + 11) {
+  const ros::NodeHandle shared(nh, "pantilt"), own(pnh, "pantilt");
+  std::vector<PanTiltHeadConfig> heads;
+  std::string error = readHeadConfigs(shared, &heads);
+  if (!error.empty()) throw std::runtime_error(error);
+  // The heads' description has one source, the shared namespace (the trackers read it too).
+  vision::PanTiltLimits unused;
+  ParamSet limit_keys;
+  declareLimits(&unused, &limit_keys);
+  std::vector<std::string> keys = limit_keys.names();
+  keys.push_back("heads");
+  for (const std::string& k : keys)
+    if (own.hasParam(k))
+      throw std::runtime_error("parameter " + own.getNamespace() + "/" + k +
+                               ": head limits and names belong in " + shared.getNamespace() +
+                               " (read by the trackers too), not in the simulator's private namespace");
   ParamSet set;
   declare(&params_, &set);
-  std::string error = set.read(ros::NodeHandle(pnh, "pantilt"));
+  error = set.read(shared);
+  if (error.empty()) error = set.read(own);
   if (!error.empty()) throw std::runtime_error(error);
-  sim::PanTiltRigConfig config = toRigConfig(params_, &error);
+  const sim::PanTiltRigConfig config = toRigConfig(params_, heads, &error);
   if (!error.empty()) throw std::runtime_error(error);
-  // Per-head limits: the same keys under ~pantilt/<head>/ override the common ones.
-  for (const std::string& n : config.names) {
-    PanTiltHeadsParams own = params_;
-    ParamSet own_set;
-    declare(&own, &own_set);
-    error = own_set.read(ros::NodeHandle(pnh, "pantilt/" + n));
-    const sim::PanTiltRigConfig c = error.empty() ? toRigConfig(own, &error) : config;
-    if (!error.empty()) throw std::runtime_error(n + ": " + error);
-    config.head_limits.push_back(c.limits);
-  }
-  error = config.validate();
-  if (!error.empty()) throw std::runtime_error("parameter ~pantilt: " + error);
   rig_ = std::make_unique<sim::PanTiltRig>(config);
   it_ = std::make_unique<image_transport::ImageTransport>(nh);
   last_command_stamp_.assign(rig_->size(), -1.0);

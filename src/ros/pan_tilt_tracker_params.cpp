@@ -13,13 +13,8 @@ void declare(PanTiltTrackerParams* p, ParamSet* s) {
   s->add("lambda", &p->lambda, 0.01, 1000.0, "1/s");
   s->add("pointing_gain", &p->pointing_gain, 0.01, 1000.0, "1/s");
   s->add("lost_after", &p->lost_after, 1e-3, 10.0, "s");
-  s->add("pan_min", &p->pan_min, -M_PI, M_PI, "rad");
-  s->add("pan_max", &p->pan_max, -M_PI, M_PI, "rad");
-  s->add("tilt_min", &p->tilt_min, -M_PI / 2, M_PI / 2, "rad");
-  s->add("tilt_max", &p->tilt_max, -M_PI / 2, M_PI / 2, "rad");
-  s->add("velocity_max", &p->velocity_max, 0.01, 100.0, "rad/s");
-  s->add("acceleration_max", &p->acceleration_max, 0.1, 1e4, "rad/s^2");
-  s->add("latency", &p->latency, 0.0, 0.5, "s");
+  s->add("heads_ns", &p->heads_ns);
+  s->add("image_rate_gain", &p->image_rate_gain, 0.0, 2.0, "-");
   s->add("prediction_timeout", &p->prediction_timeout, 1e-3, 10.0, "s");
   s->add("max_velocity_sigma", &p->max_velocity_sigma, 1e-3, 100.0, "m/s");
   s->add("max_prediction_px", &p->max_prediction_px, 1.0, 5000.0, "px");
@@ -38,19 +33,8 @@ vision::PanTiltServoConfig servoConfig(const PanTiltTrackerParams& p) {
   c.pointing_gain = p.pointing_gain;
   c.lost_after = p.lost_after;
   c.period = 1.0 / p.rate_hz;
+  c.image_rate_gain = p.image_rate_gain;
   return c;
-}
-
-vision::PanTiltLimits headLimits(const PanTiltTrackerParams& p) {
-  vision::PanTiltLimits l;
-  l.pan_min = p.pan_min;
-  l.pan_max = p.pan_max;
-  l.tilt_min = p.tilt_min;
-  l.tilt_max = p.tilt_max;
-  l.velocity_max = p.velocity_max;
-  l.acceleration_max = p.acceleration_max;
-  l.latency = p.latency;
-  return l;
 }
 
 }  // namespace bridge

@@ -9,6 +9,7 @@
 
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/brand_scene.h"
+#include "topspin/vision/pan_tilt_layout.h"
 #include "topspin/vision/pan_tilt_servo.h"
 
 using namespace topspin;
@@ -197,4 +198,71 @@ TEST(PanTiltHead, LatencyVelocityAccelerationAndJointLimits) {
   PanTiltLimits bad;
   bad.velocity_max = -1;
   EXPECT_NE(bad.validate(), "");
+}
+
+namespace {
+/// Tracks s0 (flown by `truth`) through its first bounce with a predictor that flies the same
+/// start state with `predicted` (its rebound a little off); returns the error [px] 8 frames
+/// after the bounce, and prints the error per frame from the bounce on.
+double bounceTransient(const physics::BallState& s0, const PanTiltKinematics& kin,
+                       const physics::Model& truth, const physics::Model& predicted,
+                       double image_rate_gain, const char* what) {
+  const physics::Propagator prop_true(truth), prop_pred(predicted);
+  const LongLensIntrinsics K;
+  PanTiltServoConfig cfg;
+  cfg.image_rate_gain = image_rate_gain;
+  PanTiltServo servo(K, cfg);
+  PanTiltHead head(kin, PanTiltLimits{}, kin.aim(s0.p));
+  const BallPredictor predict = [&](double t) -> std::optional<Eigen::Vector3d> {
+    return prop_pred.statesAt(s0, {std::max(t, s0.t)})[0].p;
+  };
+  physics::FlyOptions fo;
+  fo.record = false;
+  const double tb = prop_true.fly(s0, fo).events.front().before.t;
+  const double T = cfg.period;
+  double worst = 0.0, last = 0.0;
+  std::printf("%s:", what);
+  for (int k = 0; s0.t + k * T < tb + 8.5 * T; ++k) {
+    const double t = s0.t + k * T;
+    head.advanceTo(t);
+    const Eigen::Vector3d pc = head.cameraPose().inverse() * prop_true.statesAt(s0, {t})[0].p;
+    const Eigen::Vector2d uv = K.project(pc);
+    const ServoOutput out = servo.update(t, uv, head, predict);
+    head.command(t, out.qdot);
+    const double err = (uv - K.centre()).norm();
+    if (t >= tb) {
+      worst = std::max(worst, err);
+      last = err;
+      std::printf(" %+.1f:%.1f", (t - tb) / T, err);
+    }
+  }
+  std::printf("  (max %.1f px)\n", worst);
+  return last;
+}
+}  // namespace
+
+TEST(PanTiltServo, ImageRateTakesOverFromAMispredictedRebound) {
+  // The prediction's rebound off by a random 10-20 % in restitution and friction (seeded): the
+  // prediction drifts off the ball after the bounce; the measured error rate brings the head
+  // back within 8 frames, where the feedback alone trails it at a steady lag (rate / lambda).
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> U(0.10, 0.20), S(-1, 1);
+  const physics::Model truth = physics::preset("topspin");
+  const auto layout = defaultPanTiltLayout();
+  double sum_with = 0, sum_without = 0;
+  for (int i = 0; i < 4; ++i) {
+    physics::Model off = truth;
+    off.rebound.restitution *= 1.0 + (S(rng) < 0 ? -1 : 1) * U(rng);
+    off.rebound.friction *= 1.0 + (S(rng) < 0 ? -1 : 1) * U(rng);
+    const physics::BallState s0 = shot(8.0, rng);
+    const PanTiltKinematics kin = layout[i % 2].kinematics();
+    const double with = bounceTransient(s0, kin, truth, off, 1.0, "  with the image rate");
+    const double without = bounceTransient(s0, kin, truth, off, 0.0, "  feedback alone    ");
+    sum_with += with;
+    sum_without += without;
+  }
+  std::printf("mean error 8 frames after the bounce: with the image rate %.1f px, feedback alone "
+              "%.1f px\n", sum_with / 4, sum_without / 4);
+  EXPECT_LT(sum_with / 4, 2.0);
+  EXPECT_GT(sum_without, 3 * sum_with);
 }

@@ -3,13 +3,16 @@
 // by name; the tf chain composes to the kinematics' camera pose; bad head commands are refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <limits>
 #include <random>
 
 #include <tf2_eigen/tf2_eigen.h>
 #include <yaml-cpp/yaml.h>
 
+#include "topspin/ros/pan_tilt_head_config.h"
 #include "topspin/ros/pan_tilt_heads.h"
 #include "topspin/ros/pan_tilt_tracker_params.h"
 #include "topspin/sim/brand_scene.h"
@@ -29,45 +32,82 @@ void expectYamlMatchesCode(const std::string& file) {
   EXPECT_EQ(node.size(), code_set.values().size()) << file;
   EXPECT_EQ(yaml_set.values(), code_set.values()) << file;
 }
+
+YAML::Node headsYaml() {
+  return YAML::LoadFile(std::string(TOPSPIN_SOURCE_DIR) + "/config/pan_tilt_heads.yaml");
+}
 }  // namespace
 
 TEST(PanTiltParams, YamlMatchesCode) {
-  expectYamlMatchesCode<bridge::PanTiltHeadsParams>("pan_tilt_heads.yaml");
   expectYamlMatchesCode<bridge::PanTiltTrackerParams>("pan_tilt_tracker.yaml");
+  // config/pan_tilt_heads.yaml: the heads' description (names, limits, one section per head)
+  // and the simulation keys; nothing else, every key with the code's default.
+  const YAML::Node node = headsYaml();
+  bridge::PanTiltHeadsParams sim_code, sim_yaml;
+  bridge::ParamSet sim_code_set, sim_yaml_set;
+  bridge::declare(&sim_code, &sim_code_set);
+  bridge::declare(&sim_yaml, &sim_yaml_set);
+  vision::PanTiltLimits lim_code;
+  bridge::ParamSet lim_set;
+  bridge::declareLimits(&lim_code, &lim_set);
+  const std::vector<vision::PanTiltBase> layout = vision::defaultPanTiltLayout();
+  YAML::Node sim_keys(YAML::NodeType::Map);
+  size_t described = 0;
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const auto names = sim_code_set.names();
+    if (std::find(names.begin(), names.end(), k) != names.end()) sim_keys[k] = kv.second;
+    else ++described;
+  }
+  ASSERT_EQ(sim_yaml_set.readYaml(sim_keys), "");
+  EXPECT_EQ(sim_yaml_set.values(), sim_code_set.values());
+  EXPECT_EQ(sim_keys.size(), sim_code_set.names().size()) << "undocumented simulation key";
+  EXPECT_EQ(described, 1 + lim_set.names().size() + layout.size()) << "unknown key in pan_tilt_heads.yaml";
+  for (const auto& name : lim_set.names()) EXPECT_TRUE(node[name]) << "undocumented limit " << name;
+  std::vector<bridge::PanTiltHeadConfig> heads;
+  ASSERT_EQ(bridge::readHeadConfigs(node, &heads), "");
+  ASSERT_EQ(heads.size(), layout.size());
+  EXPECT_EQ(node["heads"].as<std::string>(), bridge::defaultHeadNames());
+  for (size_t i = 0; i < layout.size(); ++i) {
+    EXPECT_EQ(heads[i].base.name, layout[i].name);
+    EXPECT_EQ(heads[i].base.position, layout[i].position) << layout[i].name;
+    EXPECT_EQ(heads[i].base.yaw, layout[i].yaw) << layout[i].name;
+    ASSERT_TRUE(node[layout[i].name]) << layout[i].name;
+    EXPECT_EQ(node[layout[i].name].size(), 4u) << layout[i].name << ": base_x, base_y, base_z, base_yaw";
+    const vision::PanTiltLimits& l = heads[i].limits;
+    EXPECT_EQ(std::make_tuple(l.pan_min, l.pan_max, l.tilt_min, l.tilt_max, l.velocity_max,
+                              l.acceleration_max, l.latency),
+              std::make_tuple(lim_code.pan_min, lim_code.pan_max, lim_code.tilt_min, lim_code.tilt_max,
+                              lim_code.velocity_max, lim_code.acceleration_max, lim_code.latency));
+  }
 }
 
 TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   const bridge::PanTiltTrackerParams t;
   const bridge::PanTiltHeadsParams h;
-  const vision::PanTiltLimits l;
   const vision::PanTiltServoConfig s;
   const sim::BrandRenderConfig r;
-  for (const vision::PanTiltLimits& x : {bridge::headLimits(t)}) {
-    EXPECT_DOUBLE_EQ(x.pan_min, l.pan_min);
-    EXPECT_DOUBLE_EQ(x.pan_max, l.pan_max);
-    EXPECT_DOUBLE_EQ(x.tilt_min, l.tilt_min);
-    EXPECT_DOUBLE_EQ(x.tilt_max, l.tilt_max);
-    EXPECT_DOUBLE_EQ(x.velocity_max, l.velocity_max);
-    EXPECT_DOUBLE_EQ(x.acceleration_max, l.acceleration_max);
-    EXPECT_DOUBLE_EQ(x.latency, l.latency);
-  }
+  std::vector<bridge::PanTiltHeadConfig> heads;
+  ASSERT_EQ(bridge::readHeadConfigs(YAML::Node(YAML::NodeType::Map), &heads), "");
   std::string error;
-  const sim::PanTiltRigConfig rig = bridge::toRigConfig(h, &error);
+  const sim::PanTiltRigConfig rig = bridge::toRigConfig(h, heads, &error);
   ASSERT_EQ(error, "");
-  EXPECT_DOUBLE_EQ(rig.limits.pan_min, l.pan_min);
-  EXPECT_DOUBLE_EQ(rig.limits.tilt_max, l.tilt_max);
-  EXPECT_DOUBLE_EQ(rig.limits.velocity_max, l.velocity_max);
-  EXPECT_DOUBLE_EQ(rig.limits.acceleration_max, l.acceleration_max);
-  EXPECT_DOUBLE_EQ(rig.limits.latency, l.latency);
+  const sim::PanTiltRigConfig core;  // the rig's own defaults: 001's layout, PanTiltLimits
+  ASSERT_EQ(rig.names, core.names);
+  for (size_t i = 0; i < rig.heads.size(); ++i)
+    EXPECT_LT((rig.heads[i].base().matrix() - core.heads[i].base().matrix()).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(rig.head_limits[1].tilt_max, core.limits.tilt_max);
+  EXPECT_DOUBLE_EQ(rig.head_limits[0].latency, core.limits.latency);
+  EXPECT_DOUBLE_EQ(rig.command_timeout, core.command_timeout);
   EXPECT_DOUBLE_EQ(rig.render.exposure, r.exposure);
   EXPECT_DOUBLE_EQ(rig.render.noise_sigma, r.noise_sigma);
-  EXPECT_EQ(rig.names.size(), 2u);
   const vision::PanTiltServoConfig sc = bridge::servoConfig(t);
   EXPECT_DOUBLE_EQ(sc.lambda, s.lambda);
   EXPECT_DOUBLE_EQ(sc.pointing_gain, s.pointing_gain);
   EXPECT_DOUBLE_EQ(sc.lost_after, s.lost_after);
+  EXPECT_DOUBLE_EQ(sc.image_rate_gain, s.image_rate_gain);
   EXPECT_NEAR(sc.period, s.period, 1e-12);
-  EXPECT_EQ(t.head + "," + "pantilt_right", h.heads);
+  EXPECT_EQ(t.head + "," + "pantilt_right", bridge::defaultHeadNames());
 }
 
 TEST(PanTiltParams, BadValuesAreRefusedByName) {
@@ -76,27 +116,43 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
   bridge::declare(&p, &set);
   EXPECT_NE(set.readYaml(YAML::Load("lambda: -1.0")).find("lambda"), std::string::npos);
   EXPECT_NE(set.readYaml(YAML::Load("no_such_key: 1")), "");
+  EXPECT_NE(set.readYaml(YAML::Load("image_rate_gain: -1")).find("image_rate_gain"), std::string::npos);
   bridge::PanTiltHeadsParams h;
   bridge::ParamSet hs;
   bridge::declare(&h, &hs);
-  EXPECT_NE(hs.readYaml(YAML::Load("latency: 2.0")).find("latency"), std::string::npos);
   EXPECT_NE(hs.readYaml(YAML::Load("every: 0")).find("every"), std::string::npos);
-  // Inverted limits pass the ranges but not the core's validation; three heads are too many.
-  h.pan_min = 1.0;
-  h.pan_max = -1.0;
-  std::string error;
-  bridge::toRigConfig(h, &error);
-  EXPECT_NE(error.find("pan_min"), std::string::npos) << error;
-  bridge::PanTiltHeadsParams three;
-  three.heads = "a,b,c";
-  bridge::toRigConfig(three, &error);
-  EXPECT_NE(error.find("heads"), std::string::npos) << error;
+  // The heads' description: one sentence naming the key or the head.
+  auto refuse = [](const std::string& yaml, const std::string& says) {
+    std::vector<bridge::PanTiltHeadConfig> heads;
+    const std::string e = bridge::readHeadConfigs(YAML::Load(yaml), &heads);
+    EXPECT_NE(e.find(says), std::string::npos) << yaml << " -> '" << e << "'";
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line";
+  };
+  refuse("latency: 2.0", "latency");
+  refuse("pan_min: 1.0\npan_max: -1.0", "pan_min");                    // inverted limits
+  refuse("pantilt_right: {tilt_min: 0.5, tilt_max: 0.2}", "pantilt_right");
+  refuse("pantilt_left: {base_x: .nan}", "base_x");                      // non-finite
+  refuse("pantilt_left: {base_y: .inf}", "base_y");
+  refuse("pantilt_left: {base_yaw: .nan}", "base_yaw");
+  refuse("heads: \"pantilt_left,pantilt_left\"", "twice");              // duplicate names
+  refuse("pantilt_left: {base_x: 0.5, base_y: 0.2, base_z: 0.3}", "inside the table volume");
+  refuse("pantilt_left: {base_x: 0.0, base_y: 0.0, base_z: -0.5}", "inside the table volume");
+  refuse("heads: \"pantilt_left,extra\"", "extra: no base pose");       // a head with no pose
+  refuse("pantilt_left: 3", "not a map");
+  // A third head with its own pose and limits is fine; above the table is not its volume.
+  std::vector<bridge::PanTiltHeadConfig> heads;
+  ASSERT_EQ(bridge::readHeadConfigs(YAML::Load("heads: \"pantilt_left,pantilt_right,top\"\n"
+                                               "top: {base_x: 0.0, base_y: 0.0, base_z: 2.5, "
+                                               "base_yaw: 0.0, velocity_max: 20.0}"), &heads), "");
+  ASSERT_EQ(heads.size(), 3u);
+  EXPECT_DOUBLE_EQ(heads[2].limits.velocity_max, 20.0);
+  EXPECT_DOUBLE_EQ(heads[0].limits.velocity_max, vision::PanTiltLimits().velocity_max);
 }
 
 TEST(PanTiltHeadsTf, ChainComposesToTheCameraPose) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (const vision::PanTiltKinematics& kin : sim::BrandSceneConfig::defaultHeads()) {
+  for (const vision::PanTiltKinematics& kin : sim::PanTiltRigConfig().heads) {
     for (int i = 0; i < 5; ++i) {
       const Eigen::Vector2d q(2.0 * U(rng), 0.8 * U(rng));
       const auto tfs = bridge::headTransforms(kin, q, "h", "table", ros::Time(1.0));

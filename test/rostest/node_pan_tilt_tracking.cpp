@@ -26,7 +26,7 @@
 #include <topspin/ShotTruth.h>
 #include <topspin/TrackingStatus.h>
 
-#include "topspin/sim/brand_scene.h"
+#include "topspin/ros/pan_tilt_head_config.h"
 #include "topspin/sim/prediction_score.h"
 #include "topspin/vision/long_lens.h"
 
@@ -162,7 +162,13 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
   // (1) Left head: true error on the frames it servos on the ball, once locked on (its measured
   // error came within 10 px in this shot), outside the bounce transient and not at a joint
   // limit (the ball out of reach).
-  const auto kin = sim::BrandSceneConfig::defaultHeads();
+  // The heads as the simulator and the trackers read them (the shared description).
+  std::vector<bridge::PanTiltHeadConfig> head_configs;
+  ASSERT_EQ(bridge::readHeadConfigs(ros::NodeHandle(nh, "pantilt"), &head_configs), "");
+  ASSERT_EQ(head_configs.size(), 2u);
+  std::vector<vision::PanTiltKinematics> kin;
+  for (const bridge::PanTiltHeadConfig& c : head_configs) kin.push_back(c.base.kinematics());
+  EXPECT_DOUBLE_EQ(head_configs[1].limits.tilt_max, tilt_max_right) << "the test's right-head limit";
   const vision::LongLensIntrinsics K;
   std::vector<double> tracked, blocked, acquisition_frames, transient;
   int servo = 0, acquired_after_pointing = 0, over = 0, limit_frames = 0, bounce_frames = 0;
@@ -222,6 +228,21 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
                st.message.find("missed") != std::string::npos) {
       blocked.push_back(err);  // the view was blocked: on the prediction alone
     }
+  }
+  // Per frame around each bounce (3 frames before to 8 after): true error, mode, measured error.
+  for (size_t b = 0; b < rec.bounces.size(); ++b) {
+    std::printf("bounce %zu at t %.4f s:", b, rec.bounces[b]);
+    for (const auto& [k, st] : rec.status[0]) {
+      const double t = k * 1e-6;
+      if (t < rec.bounces[b] - 3 * T || t > rec.bounces[b] + 8 * T) continue;
+      if (!rec.truth.count(k) || !rec.q[0].count(k)) continue;
+      const Eigen::Vector3d pc = kin[0].cameraPose(rec.q[0][k]).inverse() * rec.truth[k];
+      const double err = pc.z() > 0 ? (K.project(pc) - K.centre()).norm() : 1e9;
+      std::printf(" %+.1f:%.1f%s", (t - rec.bounces[b]) / T, err,
+                  st.mode == topspin::TrackingStatus::MODE_SERVO ? "" : st.mode == topspin::TrackingStatus::MODE_POINTING ? "p" : "l");
+      if (st.message.find("line of sight") != std::string::npos) std::printf("s");
+    }
+    std::printf("\n");
   }
   std::sort(worst.rbegin(), worst.rend());
   std::printf("left head: %d servo frames; locked on in %zu shots after %.0f servo frames (median); "

@@ -5,8 +5,9 @@
 /// chain `table` -> `<name>_base` -> `<name>_pan` -> `<name>_tilt` -> `<name>_optical`, and the
 /// long-lens view (`<name>/image_raw` mono8 + `<name>/camera_info`, stamped at the middle of the
 /// exposure) rendered with the true ball orientation when the ball is in the camera's view.
-/// Parameters under `~pantilt/` (config/pan_tilt_heads.yaml, PanTiltHeadsParams); the limit
-/// keys under `~pantilt/<name>/` override them for one head.
+/// The heads themselves (names, base poses, limits) come from the shared `pantilt` namespace
+/// (config/pan_tilt_heads.yaml, bridge::readHeadConfigs, the same reader as the trackers'); the
+/// simulation keys (PanTiltHeadsParams) from there too, `~pantilt/` overriding them.
 #pragma once
 
 #include <condition_variable>
@@ -24,24 +25,18 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "topspin/physics/types.h"
+#include "topspin/ros/pan_tilt_head_config.h"
 #include "topspin/ros/param_set.h"
 #include "topspin/sim/pan_tilt_rig.h"
 
 namespace topspin {
 namespace bridge {
 
-/// Parameters of the simulated heads (config/pan_tilt_heads.yaml); the member initialisers
-/// are the defaults and equal the core's (a test checks both).
+/// Simulation parameters of the heads (config/pan_tilt_heads.yaml, besides the heads' own
+/// description in PanTiltHeadConfig); the member initialisers are the defaults and equal the
+/// core's (a test checks both).
 struct PanTiltHeadsParams {
-  std::string heads = "pantilt_left,pantilt_right";  ///< head names (namespaces), comma-separated
   int every = 1;                 ///< render the long-lens views every N-th simulator frame [-]
-  double pan_min = -2.6;         ///< [rad]
-  double pan_max = 2.6;          ///< [rad]
-  double tilt_min = -1.0;        ///< [rad] (positive looks down)
-  double tilt_max = 1.2;         ///< [rad]
-  double velocity_max = 12.0;    ///< per joint [rad/s]
-  double acceleration_max = 300.0;  ///< per joint [rad/s^2]
-  double latency = 0.008;        ///< command to motion delay [s]
   double command_timeout = 0.05; ///< commands stamped longer ago are stale [s]
   double exposure = 0.3e-3;      ///< shutter time [s]
   double noise_sigma = 2.0;      ///< sensor noise [grey levels]
@@ -49,8 +44,9 @@ struct PanTiltHeadsParams {
   double occlusion_prob = 0.0;   ///< probability a head's view of the ball is blocked (no image) [-]
 };
 void declare(PanTiltHeadsParams* p, ParamSet* set);
-/// The core configuration these parameters describe ("" or a sentence in *error).
-sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* error);
+/// The core configuration these parameters and heads describe ("" or a sentence in *error).
+sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
+                                  const std::vector<PanTiltHeadConfig>& heads, std::string* error);
 
 /// The tf2 chain of one head at joint angles q (pan, tilt) [rad]: table -> base -> pan -> tilt
 /// -> optical; composed, they equal PanTiltKinematics::cameraPose(q).
@@ -63,8 +59,8 @@ std::string parseHeadCommand(const sensor_msgs::JointState& m, std::vector<doubl
 
 class PanTiltHeadsSim {
  public:
-  /// Reads `~pantilt/*` from `pnh` and advertises under `nh`; throws std::runtime_error naming
-  /// the bad parameter.
+  /// Reads the heads from `nh`'s `pantilt/` (simulation keys: `pnh`'s `~pantilt/` overrides)
+  /// and advertises under `nh`; throws std::runtime_error naming the bad parameter.
   PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& table_frame,
                   std::uint64_t seed);
   /// One simulator frame at t [s] with the ball's true state (nullptr: none in flight):

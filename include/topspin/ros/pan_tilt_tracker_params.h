@@ -1,13 +1,13 @@
 /// @file Parameters of topspin/PanTiltTracker (config/pan_tilt_tracker.yaml): the member
 /// initialisers are the defaults (the one place they live), declare() binds them with ranges.
-/// The servo defaults equal vision::PanTiltServoConfig's and the head model's equal
-/// vision::PanTiltLimits' (test/ros/test_pan_tilt_params.cpp).
+/// The servo defaults equal vision::PanTiltServoConfig's (test/ros/test_pan_tilt_params.cpp). The
+/// head's own limits and base pose are not here: they come from the heads' description
+/// (bridge::readHeadConfigs under ~heads_ns), the one the simulated heads read.
 #pragma once
 
 #include <string>
 
 #include "topspin/ros/param_set.h"
-#include "topspin/vision/pan_tilt.h"
 #include "topspin/vision/pan_tilt_servo.h"
 
 namespace topspin {
@@ -15,19 +15,18 @@ namespace bridge {
 
 struct PanTiltTrackerParams {
   std::string head = "pantilt_left";  ///< the head's namespace: <head>/joint_states, /command, ...
-  std::string frame = "table";        ///< frame of the prediction and of the head's base
+  std::string frame = "table";        ///< frame of the prediction and of the heads' base poses
   std::string model = "topspin";      ///< flight model that extends the prediction: preset or YAML
   double rate_hz = 120.0;             ///< camera and control rate (a command holds 1/rate) [Hz]
   double lambda = 60.0;               ///< servo gain [1/s]
   double pointing_gain = 60.0;        ///< gain toward the predicted position [1/s]
   double lost_after = 0.1;            ///< no image point for this long: ball lost [s]
-  double pan_min = -2.6;              ///< the head's joint limits [rad]
-  double pan_max = 2.6;
-  double tilt_min = -1.0;
-  double tilt_max = 1.2;
-  double velocity_max = 12.0;         ///< joint velocity limit [rad/s]
-  double acceleration_max = 300.0;    ///< joint acceleration limit [rad/s^2]
-  double latency = 0.008;             ///< the head's command latency [s]
+  /// Parameter namespace of the heads' description (config/pan_tilt_heads.yaml: names, base
+  /// poses, limits), relative to the nodelet's namespace; the same one BallSimulator's heads read.
+  std::string heads_ns = "pantilt";
+  /// Share of the prediction's measured error rate added to the command
+  /// (vision::PanTiltServoConfig::image_rate_gain; 0: off) [-].
+  double image_rate_gain = 1.0;
   double prediction_timeout = 0.2;    ///< a prediction older than this is not used [s]
   /// A state or prediction whose velocity σ (largest axis) exceeds this is not used (a filter
   /// just restarted) [m/s].
@@ -45,7 +44,6 @@ struct PanTiltTrackerParams {
 };
 void declare(PanTiltTrackerParams* p, ParamSet* set);
 vision::PanTiltServoConfig servoConfig(const PanTiltTrackerParams& p);
-vision::PanTiltLimits headLimits(const PanTiltTrackerParams& p);
 
 }  // namespace bridge
 }  // namespace topspin

@@ -24,7 +24,7 @@ namespace sim {
 struct PanTiltRigConfig {
   /// Head names (the `<name>/...` namespaces); one per entry of `heads`.
   std::vector<std::string> names = {"pantilt_left", "pantilt_right"};
-  /// Head bases in the table frame; default sim::BrandSceneConfig::defaultHeads().
+  /// Head bases in the table frame; default vision::defaultPanTiltLayout() (001's layout).
   std::vector<vision::PanTiltKinematics> heads;
   vision::PanTiltLimits limits;
   /// Per-head limits (entry h for head h); empty: every head has `limits`.

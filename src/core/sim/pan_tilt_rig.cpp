@@ -3,12 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
-#include "topspin/sim/brand_scene.h"
+#include "topspin/vision/pan_tilt_layout.h"
 
 namespace topspin {
 namespace sim {
 
-PanTiltRigConfig::PanTiltRigConfig() : heads(BrandSceneConfig::defaultHeads()) {}
+PanTiltRigConfig::PanTiltRigConfig() {
+  names.clear();
+  for (const vision::PanTiltBase& b : vision::defaultPanTiltLayout()) {
+    names.push_back(b.name);
+    heads.push_back(b.kinematics());
+  }
+}
 
 std::string PanTiltRigConfig::validate() const {
   if (heads.empty()) return "no pan-tilt head";

@@ -16,6 +16,7 @@ std::string PanTiltServoConfig::validate() const {
   if (!(pointing_gain > 0)) return "pointing_gain must be positive [1/s]";
   if (!(lost_after > 0)) return "lost_after must be positive [s]";
   if (!(period > 0)) return "period must be positive [s]";
+  if (!(image_rate_gain >= 0 && image_rate_gain <= 2)) return "image_rate_gain must be in [0, 2]";
   return "";
 }
 
@@ -34,6 +35,10 @@ struct PanTiltServo::Impl {
   vpServo task;
   vpFeaturePoint s, sd;  // current and desired (image centre) features, owned here
   double last_seen = -1e300;
+  // The last two measurements (newest first): time [s] and the aim at the ball's ray [rad].
+  int seen_count = 0;
+  double seen_t[2] = {-1e300, -1e300};
+  Eigen::Vector2d seen_aim[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
 };
 
 PanTiltServo::PanTiltServo(const LongLensIntrinsics& camera, const PanTiltServoConfig& config)
@@ -58,32 +63,84 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
   out.at_joint_limit = head.atLimit(kPan) || head.atLimit(kTilt);
   // A command acts from t + latency for one period: aim for the middle of that interval.
   const double L = head.limits().latency + 0.5 * m.cfg.period;
+  // The command acts on [t_a, t_a + T): the slot the feed-forward spans.
+  const double t_a = t + head.limits().latency, T = m.cfg.period;
   const PanTiltKinematics& kin = head.kinematics();
-  std::optional<Eigen::Vector3d> p_now, p_late, p_late2;
+  std::optional<Eigen::Vector3d> p_now, p_late, p_a, p_b;
   if (predict) {
     p_now = predict(t);
     p_late = predict(t + L);
-    p_late2 = predict(t + L + 1e-3);
+    p_a = predict(t_a);
+    p_b = predict(t_a + T);
   }
-  const bool have_pred = p_now && p_late && p_late2 && p_now->allFinite() &&
-                         p_late->allFinite() && p_late2->allFinite();
+  const bool have_pred = p_now && p_late && p_a && p_b && p_now->allFinite() &&
+                         p_late->allFinite() && p_a->allFinite() && p_b->allFinite();
   const bool seen = ball_px && ball_px->allFinite();
   if (seen) {
     m.last_seen = t;
     out.error_px = (*ball_px - m.cam.centre()).norm();
   }
-  // Feed-forward: joint rates that keep aiming at the predicted ball when the command lands.
+  // Feed-forward: the chord of the predicted aim over the slot the command acts on. Through a
+  // bounce the line of sight turns within the slot; the chord follows the arc's kink where the
+  // rate at one instant (before or after it) would miss it by up to half a slot's turn.
   Eigen::Vector2d qdot_ff = Eigen::Vector2d::Zero();
-  if (have_pred) qdot_ff = (kin.aim(*p_late2) - kin.aim(*p_late)) / 1e-3;
+  if (have_pred) {
+    Eigen::Vector2d d = kin.aim(*p_b) - kin.aim(*p_a);
+    d(kPan) = std::remainder(d(kPan), 2 * M_PI);
+    qdot_ff = d / T;
+  }
   const Eigen::Vector2d q_late = head.predictQ(head.time() + L);
+  // The prediction's own error rate, measured: the aim at the ball's measured ray against the
+  // predicted aim over the last three frames (all against the current prediction, so that a
+  // new prediction is not read as motion), the two rates combined by minmod (the smaller where
+  // they agree in sign, else none): a prediction that missed the bounce or its rebound drifts
+  // off the ball at a steady rate, which the feedback alone would trail by rate / lambda, while
+  // the one interval that holds the bounce (true and predicted a little apart) gives a spike
+  // that minmod drops.
+  Eigen::Vector2d residual_rate = Eigen::Vector2d::Zero();
   if (seen) {
-    // The measured point moved over the latency by what the prediction and the commands in
-    // flight say (latency compensation), in normalised coordinates.
+    const Eigen::Vector3d ray = head.cameraPose() * (m.cam.ray(ball_px->x(), ball_px->y()) * 2.0);
+    const Eigen::Vector2d aim_meas = kin.aim(ray);
+    auto rate = [&](double t0, const Eigen::Vector2d& m0, double t1, const Eigen::Vector2d& m1,
+                    Eigen::Vector2d* r) {
+      if (!(t1 - t0 > 1e-6 && t1 - t0 <= 1.5 * T)) return false;
+      const std::optional<Eigen::Vector3d> p0 = predict(t0), p1 = predict(t1);
+      if (!p0 || !p1) return false;
+      Eigen::Vector2d d = (m1 - m0) - (kin.aim(*p1) - kin.aim(*p0));
+      d(kPan) = std::remainder(d(kPan), 2 * M_PI);
+      *r = d / (t1 - t0);
+      return r->allFinite();
+    };
+    Eigen::Vector2d r1, r2;
+    if (have_pred && m.cfg.image_rate_gain > 0 && m.seen_count >= 2 &&
+        rate(m.seen_t[1], m.seen_aim[1], m.seen_t[0], m.seen_aim[0], &r1) &&
+        rate(m.seen_t[0], m.seen_aim[0], t, aim_meas, &r2)) {
+      for (int j = 0; j < kPanTiltJoints; ++j)
+        residual_rate(j) = r1(j) * r2(j) <= 0 ? 0.0
+                           : (r1(j) > 0 ? std::min(r1(j), r2(j)) : std::max(r1(j), r2(j)));
+      residual_rate *= m.cfg.image_rate_gain;
+    }
+    m.seen_t[1] = m.seen_t[0];
+    m.seen_aim[1] = m.seen_aim[0];
+    m.seen_t[0] = t;
+    m.seen_aim[0] = aim_meas;
+    m.seen_count = std::min(m.seen_count + 1, 2);
+  }
+  if (seen) {
+    // The measured point moved over the latency by what the prediction (corrected by its
+    // measured error rate) and the commands in flight say (latency compensation), in
+    // normalised coordinates.
     double x = (ball_px->x() - m.cam.cx) / m.cam.fx, y = (ball_px->y() - m.cam.cy) / m.cam.fy;
     double Z = 2.0;
     if (have_pred) {
       const Eigen::Vector3d a = kin.cameraPose(head.q()).inverse() * *p_now;
-      const Eigen::Vector3d b = kin.cameraPose(q_late).inverse() * *p_late;
+      Eigen::Vector3d b = kin.cameraPose(q_late).inverse() * *p_late;
+      if (residual_rate.squaredNorm() > 0 && b.z() > 0) {
+        // Where the corrected aim points at t + L, at the predicted depth.
+        const Eigen::Vector2d aim_b = kin.aim(*p_late) + residual_rate * L;
+        b = kin.cameraPose(q_late).inverse() *
+            (kin.cameraPose(aim_b) * Eigen::Vector3d(0, 0, (*p_late - kin.cameraPose(q_late).translation()).norm()));
+      }
       if (a.z() > 0 && b.z() > 0) {
         x += b.x() / b.z() - a.x() / a.z();
         y += b.y() / b.z() - a.y() / a.z();
@@ -97,7 +154,7 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
       for (int c = 0; c < 2; ++c) eJe[r][c] = J(r, c);
     m.task.set_eJe(eJe);
     const vpColVector qd = m.task.computeControlLaw();
-    out.qdot = Eigen::Vector2d(qd[0], qd[1]) + qdot_ff;
+    out.qdot = Eigen::Vector2d(qd[0], qd[1]) + qdot_ff + residual_rate;
     out.mode = TrackingMode::kServo;
   } else if (have_pred) {
     // Not in view (yet): point at the predicted position.
