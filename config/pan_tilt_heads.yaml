@@ -23,7 +23,7 @@ latency: 0.008            # command to motion delay [s]
 # rate: v over the horizontal distance). The shots fly from x 1.4..2.4 m, |y| <= 0.6 m to the
 # robot's end over |y| <= 0.76 m; 2.2 m to the side of the centre line keeps the ball at least
 # 1.4 m (median 2.8 m) from the heads, and a 10 m/s ball then asks at most about 3.6 (left) and
-# 5.4 (right, nearer the launch) rad/s, under half of velocity_max, leaving the other half to
+# 5.5 (right, nearer the launch) rad/s, under half of velocity_max, leaving the other half to
 # the feedback and the turn at the bounce (test_pan_tilt_layout measures it on simulated shots).
 # The heads of the previous layout, 1.3 m from the centre on both axes, were asked 11-12 rad/s.
 pantilt_left:

@@ -230,7 +230,17 @@ void PanTiltTracker::takeStart(const topspin::BallState& m, const std::string& f
 std::optional<Eigen::Vector3d> PanTiltTracker::predicted(double t) const {
   if (!have_prediction_ || t - pred_start_.t > params_.prediction_timeout || t < pred_start_.t - 0.05)
     return std::nullopt;
-  const Eigen::Vector3d p = prop_->statesAt(pred_start_, {std::max(t, pred_start_.t)})[0].p;
+  if (t < pred_start_.t) {
+    // The servo reads the arc at its last images' times, a frame or two before the newest
+    // start: one RK4 step back; none across the table (a bounce between t and the start).
+    const physics::BallState b = prop_->rk4Step(pred_start_, t - pred_start_.t);
+    const physics::TableGeometry& g = model_.table;
+    const bool over_table = std::abs(b.p.x()) <= g.halfLength() && std::abs(b.p.y()) <= g.halfWidth();
+    if (!b.p.allFinite() || (over_table && b.p.z() < g.surface_z + model_.flight.ball.radius))
+      return std::nullopt;
+    return b.p;
+  }
+  const Eigen::Vector3d p = prop_->statesAt(pred_start_, {t})[0].p;
   if (!p.allFinite()) return std::nullopt;
   return p;
 }

@@ -3,7 +3,8 @@
 // /clock: it advances simulated time one camera frame at a time once both trackers answered the
 // frame, so the loop is the same on a loaded machine. Shots up to 10 m/s. Checks: (1) the left
 // head keeps the true ball centre within 10 px of the image centre on the frames it servos on
-// the ball (after it settled, outside the bounce transient), distribution printed; it acquires
+// the ball once locked on, between the bounces and through each bounce (2 frames before to 6
+// after; 15 px where the filter restarted after the bounce), errors per frame printed; it acquires
 // the ball by pointing at the prediction first and falls back to the prediction when its view is
 // blocked (occlusion); (2) the right head, whose tilt is limited so that the ball is out of
 // reach, reports the joint limit, holds there and never sends a non-finite command;
@@ -183,11 +184,17 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
     return s;
   };
   auto nearBounce = [&](double t) {
-    // The transient through a bounce (reported, not hidden): the line of sight turns within a
-    // frame, the filter and the sight line need a few frames to follow.
-    for (double b : rec.bounces) if (t > b - 2 * T && t < b + 6 * T) return true;
-    return false;
+    // Through a bounce (2 frames before to 6 after): the line of sight turns within a frame,
+    // the filter and the image need a few frames to follow.
+    for (size_t b = 0; b < rec.bounces.size(); ++b)
+      if (t > rec.bounces[b] - 2 * T && t < rec.bounces[b] + 6 * T) return static_cast<int>(b);
+    return -1;
   };
+  // Per bounce: the servo frames' true errors, and the cycles led by the line of sight because
+  // the filter's prediction was missing or off the ball by more than max_prediction_px (it
+  // gated the post-bounce observations and restarted).
+  std::vector<std::vector<double>> per_bounce(rec.bounces.size());
+  std::vector<int> restart_cycles(rec.bounces.size(), 0);
   std::vector<std::pair<double, std::string>> worst;
   for (const auto& [k, st] : rec.status[0]) {
     if (!rec.truth.count(k) || !rec.q[0].count(k)) continue;
@@ -212,9 +219,11 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
       ++limit_frames;
       continue;
     }
-    if (nearBounce(t)) {
+    if (const int b = nearBounce(t); b >= 0) {
       ++bounce_frames;
-      if (servoing) transient.push_back(err);
+      if (servoing) transient.push_back(err), per_bounce[b].push_back(err);
+      if (st.message.find("led by the line of sight") != std::string::npos)
+        ++restart_cycles[b];
       continue;
     }
     char what[160];
@@ -260,10 +269,27 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
               sim::quantile(transient, 0.5), sim::quantile(transient, 1.0), transient_over);
   for (size_t i = 0; i < std::min<size_t>(5, worst.size()); ++i)
     std::printf("  worst: %s\n", worst[i].second.c_str());
+  // Through the bounces: within 10 px while the filter's prediction stays usable (one cycle on
+  // the line of sight right after the bounce, while its post-bounce velocity is uncertain);
+  // where the filter lost the ball after the bounce (3 or more cycles on the line of sight) the
+  // first frames are the filter's (bounded by 15 px, printed).
+  int restarted = 0;
+  for (size_t b = 0; b < rec.bounces.size(); ++b) {
+    const bool restart = restart_cycles[b] >= 3;
+    restarted += restart;
+    const double worst_b = sim::quantile(per_bounce[b], 1.0);
+    std::printf("  bounce %zu: %zu servo frames, max %.2f px, %ld over 10 px%s\n", b,
+                per_bounce[b].size(), worst_b,
+                static_cast<long>(std::count_if(per_bounce[b].begin(), per_bounce[b].end(),
+                                                [](double e) { return e > 10.0; })),
+                restart ? " (the filter lost the ball: led by the line of sight)" : "");
+    EXPECT_GE(per_bounce[b].size(), 4u) << "bounce " << b << " not followed";
+    EXPECT_LE(worst_b, restart ? 15.0 : 10.0) << "bounce " << b;
+  }
+  EXPECT_LE(restarted, 1) << "the filter lost the ball after more bounces than it used to";
   ASSERT_GT(tracked.size(), 100u);
   EXPECT_LE(sim::quantile(tracked, 1.0), 10.0);
   EXPECT_GE(acquired_after_pointing, 1);
-  EXPECT_LE(transient_over, 4 * static_cast<long>(rec.bounces.size())) << "long bounce transients";
   EXPECT_GT(blocked.size(), 0u) << "no blocked frame seen: occlusion_prob not applied";
   EXPECT_LE(sim::quantile(blocked, 1.0), 10.0);
 

@@ -33,7 +33,7 @@ constexpr double kHeadClearanceAboveTable = 0.5;
 
 /// 001's layout: one head on each side of the table, diagonally (the lines of sight avoid the
 /// common topspin y and sidespin z axes), 2.2 m to the side of the centre line and 1.0 m above
-/// the surface, facing the table centre. A 10 m/s ball asks at most about 3.6 (left) and 5.4
+/// the surface, facing the table centre. A 10 m/s ball asks at most about 3.6 (left) and 5.5
 /// (right) rad/s of a head there, under half of PanTiltLimits::velocity_max
 /// (test_pan_tilt_layout measures it on simulated shots).
 std::vector<PanTiltBase> defaultPanTiltLayout();

@@ -1,5 +1,6 @@
 #include "topspin/vision/pan_tilt_servo.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <visp3/core/vpColVector.h>
@@ -160,7 +161,15 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
     // Not in view (yet): point at the predicted position.
     Eigen::Vector2d e = kin.aim(*p_late) - q_late;
     e(kPan) = std::remainder(e(kPan), 2 * M_PI);
-    out.qdot = m.cfg.pointing_gain * e + qdot_ff;
+    // Toward the target no faster than the head can stop there (acceleration limit, with a
+    // margin for the latency): a head that slews past the ball at full speed overshoots by
+    // more than the view.
+    Eigen::Vector2d approach = m.cfg.pointing_gain * e;
+    for (int j = 0; j < kPanTiltJoints; ++j) {
+      const double stop = std::sqrt(2.0 * 0.5 * head.limits().acceleration_max * std::abs(e(j)));
+      approach(j) = std::clamp(approach(j), -stop, stop);
+    }
+    out.qdot = approach + qdot_ff;
     out.mode = TrackingMode::kPointing;
     out.message = t - m.last_seen > m.cfg.lost_after ? "ball not in view: pointing at prediction"
                                                       : "ball missed this frame: pointing at prediction";
