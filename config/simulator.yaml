@@ -21,4 +21,4 @@ start_delay: 1.0        # wait this long before the first shot (subscribers conn
 publish_spin: false     # also publish the true spin on `spin` (METHOD_GIVEN); false = spin from the trajectory
 cameras_file: ""        # YAML of static camera frames (config/cameras.yaml) broadcast on tf2; "" = none
 render_images: false    # image mode: render and publish the stereo pair (Image + CameraInfo) instead of the observation; drives /clock (needs /use_sim_time)
-render_pantilt: false   # also simulate the two pan-tilt heads: joint states, commands, tf, long-lens views (parameters under pantilt/, config/pan_tilt_heads.yaml)
+render_pantilt: false   # also simulate the pan-tilt heads: joint states, commands, tf, long-lens views (the heads: the shared pantilt/ namespace, config/pan_tilt_heads.yaml)

@@ -1,4 +1,5 @@
-// The pan-tilt heads (BallSimulator ~pantilt/) and topspin/PanTiltTracker: config YAML documents
+// The pan-tilt heads (their shared description and BallSimulator's simulation keys) and
+// topspin/PanTiltTracker: config YAML documents
 // every parameter with the code's default, the defaults equal the core's, bad values are refused
 // by name; the tf chain composes to the kinematics' camera pose; bad head commands are refused.
 #include <gtest/gtest.h>

@@ -38,7 +38,7 @@ struct SimulatorParams {
   /// drives /clock (run with /use_sim_time) and advances it frame by frame.
   bool render_images = false;
   /// Also simulate the two pan-tilt heads (joint states, commands, tf, long-lens views when
-  /// the ball is in view; parameters under ~pantilt/, config/pan_tilt_heads.yaml).
+  /// the ball is in view; the heads from the shared pantilt/ namespace, config/pan_tilt_heads.yaml).
   bool render_pantilt = false;
 };
 void declare(SimulatorParams* p, ParamSet* set);
