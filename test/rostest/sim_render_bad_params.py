@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """rostest node: BallSimulator's image mode refuses a bad set-up with a one-line error naming
-it and exits: ~render_images without ~cameras_file, and ~render_images without /use_sim_time
-(the simulator drives /clock, so the run must be on simulated time)."""
+it and exits: ~render_images without ~cameras_file, ~render_images without /use_sim_time
+(the simulator drives /clock, so the run must be on simulated time), and ~render_pantilt with
+a bad heads' description (a head inside the table volume; head limits in the simulator's
+private namespace, where the trackers would not see them); a PanTiltTracker refuses a head that
+the description does not list."""
 import os
 import subprocess
 import sys
@@ -12,9 +15,8 @@ import rospy
 import rostest
 
 
-def run_simulator(name, *params):
-    exe = subprocess.check_output(["catkin_find", "topspin", "ball_simulator_node"],
-                                  text=True).split()[0]
+def run_simulator(name, *params, node="ball_simulator_node"):
+    exe = subprocess.check_output(["catkin_find", "topspin", node], text=True).split()[0]
     p = subprocess.run([exe, "__name:=" + name] + list(params), capture_output=True, text=True,
                        timeout=30)
     return p.returncode, p.stdout + p.stderr
@@ -34,6 +36,30 @@ class SimRenderBadParams(unittest.TestCase):
                                 "_cameras_file:=" + cameras)
         self.assertNotEqual(rc, 0, out)
         self.assertIn("set /use_sim_time true", out)
+
+    def test_render_pantilt_refuses_a_head_inside_the_table(self):
+        rospy.init_node("sim_render_bad_params", anonymous=True)
+        rospy.set_param("/pantilt/pantilt_left", {"base_x": 0.3, "base_y": -0.2, "base_z": 0.1})
+        try:
+            rc, out = run_simulator("sim_bad_head_pose", "_render_pantilt:=true")
+        finally:
+            rospy.delete_param("/pantilt")
+        self.assertNotEqual(rc, 0, out)
+        self.assertIn("pantilt_left: base (0.3, -0.2, 0.1) m is inside the table volume", out)
+
+    def test_render_pantilt_refuses_private_head_limits(self):
+        rospy.init_node("sim_render_bad_params", anonymous=True)
+        rc, out = run_simulator("sim_bad_private_limits", "_render_pantilt:=true",
+                                "_pantilt/velocity_max:=20.0")
+        self.assertNotEqual(rc, 0, out)
+        self.assertIn("velocity_max: head limits and names belong in /pantilt", out)
+
+    def test_tracker_refuses_a_head_missing_from_the_description(self):
+        rospy.init_node("sim_render_bad_params", anonymous=True)
+        rc, out = run_simulator("tracker_bad_head", "_head:=pantilt_middle",
+                                node="pan_tilt_tracker_node")
+        self.assertNotEqual(rc, 0, out)
+        self.assertIn("'pantilt_middle' is not one of the heads in /pantilt/heads", out)
 
 
 if __name__ == "__main__":
