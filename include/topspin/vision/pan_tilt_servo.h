@@ -2,9 +2,9 @@
 /// with the head's Jacobian, on a vpFeaturePoint of the ball's image point toward the image
 /// centre) plus feed-forward from the predicted trajectory: the chord of the predicted aim over
 /// the period the command acts on (through the arc's bounce), the prediction's own error rate
-/// as measured in the last two images, and the measured image point moved forward over the
-/// command latency.
-/// Before the ball is in view the head points at the predicted position.
+/// as measured in the last three images, and the measured image point moved forward over the
+/// command latency. Before the ball is in view the head points at the predicted position, no
+/// faster than its acceleration limit lets it stop there.
 #pragma once
 
 #include <functional>
@@ -26,8 +26,9 @@ struct PanTiltServoConfig {
   double lost_after = 0.1;      ///< no image point for this long: "ball lost" [s]
   double period = 1.0 / 120.0;  ///< control period: a command holds this long [s]
   /// Share of the prediction's measured error rate (the ball's measured aim rate minus the
-  /// predicted one, over the last two frames) added to the command: the image takes over the
-  /// velocity where the prediction drifts off the ball (after a bounce it mispredicted); 0 off [-].
+  /// predicted one over the last three images: two rates, minmod) added to the command: the
+  /// image takes over the velocity where the prediction drifts off the ball (after a bounce it
+  /// mispredicted); 0 off [-].
   double image_rate_gain = 1.0;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;

@@ -139,8 +139,8 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
       if (residual_rate.squaredNorm() > 0 && b.z() > 0) {
         // Where the corrected aim points at t + L, at the predicted depth.
         const Eigen::Vector2d aim_b = kin.aim(*p_late) + residual_rate * L;
-        b = kin.cameraPose(q_late).inverse() *
-            (kin.cameraPose(aim_b) * Eigen::Vector3d(0, 0, (*p_late - kin.cameraPose(q_late).translation()).norm()));
+        const double depth = (*p_late - kin.cameraPose(q_late).translation()).norm();
+        b = kin.cameraPose(q_late).inverse() * (kin.cameraPose(aim_b) * Eigen::Vector3d(0, 0, depth));
       }
       if (a.z() > 0 && b.z() > 0) {
         x += b.x() / b.z() - a.x() / a.z();
@@ -166,7 +166,8 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
     // more than the view.
     Eigen::Vector2d approach = m.cfg.pointing_gain * e;
     for (int j = 0; j < kPanTiltJoints; ++j) {
-      const double stop = std::sqrt(2.0 * 0.5 * head.limits().acceleration_max * std::abs(e(j)));
+      // sqrt(2 a |e|) with half the acceleration limit a.
+      const double stop = std::sqrt(head.limits().acceleration_max * std::abs(e(j)));
       approach(j) = std::clamp(approach(j), -stop, stop);
     }
     out.qdot = approach + qdot_ff;
