@@ -16,3 +16,4 @@ exposure: 0.0003          # long-lens shutter time [s]
 noise_sigma: 2.0          # sensor noise [grey levels]
 wait_commands: 0.05       # image mode: longest wall wait per frame for the trackers' commands [s]
 occlusion_prob: 0.0       # probability a head's view of the ball is blocked (racket, hand): no image that frame [-]
+trigger_offsets: "0.0,0.5"  # per head: hardware-trigger phase as a share of the frame period, in [0, 1); head 1 half a frame after head 0 (brand read at two interleaved phases: the 2 pi / T rate alias must fit both); its tf, joint state and image are stamped at its own exposure

@@ -29,6 +29,8 @@
   <arg name="respawn" default="false"/>
   <arg name="use_rebound_parameters" default="true"/>
   <arg name="render_images" default="$(arg brand)"/>
+  <!-- brand: the pan-tilt heads' trigger phases (share of the frame period, per head) -->
+  <arg name="pantilt_trigger_offsets" default="0.0,0.5"/>
   <!-- SCHED_RR priority of the nodelet manager (pipeline.launch; 0 = normal scheduling). -->
   <arg name="realtime_priority" default="20"/>
 
@@ -71,6 +73,7 @@
       <param name="render_images" value="$(arg render_images)"/>
       <param name="render_pantilt" value="$(arg brand)"/>
       <rosparam command="load" ns="pantilt" file="$(find topspin)/config/pan_tilt_heads.yaml"/>
+      <param name="pantilt/trigger_offsets" value="$(arg pantilt_trigger_offsets)"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"

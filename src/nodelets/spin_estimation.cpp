@@ -5,6 +5,8 @@
 /// BRAND with covariance; when the brand cannot be read it republishes the trajectory estimate
 /// from `spin_prior` as METHOD_TRAJECTORY, and publishes nothing when neither exists).
 /// All logic is in core (vision/brand_*.h); this file converts and routes.
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -68,6 +70,10 @@ class SpinEstimation : public nodelet::Nodelet {
   double frame_t_ = -1.0;
   std::vector<vision::BrandSample> frame_samples_;
   std::vector<bool> frame_seen_;
+  /// Per camera: the stamp of its latest image [s] (NaN: none yet). Cameras whose latest
+  /// images shared a stamp are triggered together and are awaited for one instant; a camera on
+  /// another trigger phase (staggered heads) is its own instant.
+  std::vector<double> last_stamp_;
   int trajectory_id_ = -1, bounces_ = -1;
 };
 
@@ -109,6 +115,7 @@ void SpinEstimation::onInit() {
   brand_pub_ = nh.advertise<topspin::BrandObservation>("brand", 50);
   spin_pub_ = nh.advertise<topspin::BallSpin>("spin", 20);
   frame_seen_.assign(cams_.size(), false);
+  last_stamp_.assign(cams_.size(), std::nan(""));
   for (size_t i = 0; i < cams_.size(); ++i) {
     cams_[i].recognizer = std::make_unique<vision::BrandRecognizer>(recog_cfg_);
     cams_[i].info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
@@ -196,6 +203,8 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
   if (frame_t_ >= 0 && t > frame_t_ + params_.frame_tolerance) flushFrame();
   if (frame_t_ < 0) frame_t_ = t;
   frame_seen_[cam] = true;
+  const double prev_stamp = last_stamp_[cam];
+  last_stamp_[cam] = t;
   cv_bridge::CvImageConstPtr img;
   try {
     img = cv_bridge::toCvShare(msg, "mono8");
@@ -262,7 +271,14 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
       }
     }
   }
-  if (std::all_of(frame_seen_.begin(), frame_seen_.end(), [](bool b) { return b; })) flushFrame();
+  // The instant is complete when every camera triggered with this one has been seen: those
+  // whose latest image shared this camera's previous stamp (all of them before any history).
+  bool complete = true;
+  for (size_t o = 0; o < cams_.size(); ++o)
+    if (!frame_seen_[o] && (std::isnan(prev_stamp) ||
+                            std::abs(last_stamp_[o] - prev_stamp) <= params_.frame_tolerance))
+      complete = false;
+  if (complete) flushFrame();
 }
 
 void SpinEstimation::flushFrame() {

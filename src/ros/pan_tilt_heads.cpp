@@ -1,7 +1,9 @@
 #include "topspin/ros/pan_tilt_heads.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -29,6 +31,7 @@ void declare(PanTiltHeadsParams* p, ParamSet* s) {
   s->add("noise_sigma", &p->noise_sigma, 0.0, 50.0, "grey levels");
   s->add("wait_commands", &p->wait_commands, 0.0, 1.0, "s");
   s->add("occlusion_prob", &p->occlusion_prob, 0.0, 1.0, "-");
+  s->add("trigger_offsets", &p->trigger_offsets);
 }
 
 sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* error) {
@@ -54,6 +57,18 @@ sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p, std::string* erro
   c.command_timeout = p.command_timeout;
   c.render.exposure = p.exposure;
   c.render.noise_sigma = p.noise_sigma;
+  c.trigger_offset.clear();
+  std::stringstream os(p.trigger_offsets);
+  std::string item;
+  while (std::getline(os, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v)) {
+      *error = "parameter ~pantilt/trigger_offsets: '" + item + "' is not a number";
+      return c;
+    }
+    c.trigger_offset.push_back(v);
+  }
   const std::string e = c.validate();
   *error = e.empty() ? "" : "parameter ~pantilt: " + e;
   return c;
@@ -146,10 +161,10 @@ void PanTiltHeadsSim::onCommand(std::size_t h, const sensor_msgs::JointState::Co
 }
 
 void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
-  const ros::Time stamp = toRosTime(t);
   const bool render_now = frames_++ % params_.every == 0;
   std::vector<cv::Mat> images(rig_->size());
   std::vector<Eigen::Vector2d> q(rig_->size()), qdot(rig_->size());
+  std::vector<double> t_exp(rig_->size());
   std::vector<vision::PanTiltKinematics> kin;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -157,6 +172,7 @@ void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
     for (std::size_t h = 0; h < rig_->size(); ++h) {
       q[h] = rig_->head(h).q();
       qdot[h] = rig_->head(h).qdot();
+      t_exp[h] = rig_->exposureTime(h);
       kin.push_back(rig_->head(h).kinematics());
       const bool wanted = image_pubs_[h].getNumSubscribers() > 0;
       const bool blocked = std::uniform_real_distribution<double>(0, 1)(rng_) < params_.occlusion_prob;
@@ -164,8 +180,15 @@ void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
     }
   }
   const vision::LongLensIntrinsics& K = rig_->config().render.camera;
-  for (std::size_t h = 0; h < rig_->size(); ++h) {
+  // In exposure order (a staggered head's exposure lies before this frame's).
+  std::vector<std::size_t> order;
+  for (std::size_t h = 0; h < rig_->size(); ++h)
+    if (std::isfinite(t_exp[h])) order.push_back(h);  // no exposure yet: nothing to publish
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return t_exp[a] < t_exp[b]; });
+  for (std::size_t h : order) {
     const std::string& n = rig_->config().names[h];
+    const ros::Time stamp = toRosTime(t_exp[h]);
     // tf, then the image, then the joint state: a tracker in the same manager sees the image
     // before the joint state of the same frame (and cycles once per frame).
     tf_.sendTransform(headTransforms(kin[h], q[h], n, frame_, stamp));
@@ -197,9 +220,13 @@ void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
 void PanTiltHeadsSim::waitForCommands(double t) {
   std::unique_lock<std::mutex> lock(mutex_);
   commanded_.wait_for(lock, std::chrono::duration<double>(params_.wait_commands), [&] {
-    for (std::size_t h = 0; h < rig_->size(); ++h)
-      if (command_subs_[h].getNumPublishers() > 0 && last_command_stamp_[h] < t - 1e-7)
+    for (std::size_t h = 0; h < rig_->size(); ++h) {
+      // Each head's tracker answers its own exposure (a staggered head's lies before t).
+      const double expected = std::min(t, rig_->exposureTime(h));
+      if (command_subs_[h].getNumPublishers() > 0 && std::isfinite(expected) &&
+          last_command_stamp_[h] < expected - 1e-7)
         return false;
+    }
     return true;
   });
 }

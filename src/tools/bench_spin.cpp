@@ -27,11 +27,14 @@ namespace cli {
 namespace {
 
 const char* kUsage =
-    "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--trigger-offset F] [--json FILE]\n"
+    "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--trigger-offset F]\n"
+    "                         [--spin-min R] [--spin-max R] [--json FILE]\n"
     "Spin from the brand on simulated pan-tilt long-lens views at 120 fps, with the trajectory\n"
     "estimator's spin (150 Hz stereo, 2 mm) as the prior that resolves the rate's alias: rate\n"
     "and axis error (median, p90), valid and confidently-wrong (> 20 % or > 20 deg) shares after\n"
-    "k frames, spins 60-600 rad/s about random axes; refusal reasons; bounce-point error at 1/4\n"
+    "k frames, spins 60-600 rad/s about random axes; over all shots, the spin the system reports\n"
+    "(brand where valid, else the trajectory fallback); refusal reasons; where the per-head\n"
+    "readings are lost (by the brand's true view angle); bounce-point error at 1/4\n"
     "table with no / trajectory / brand spin (001 Table I Methods 1-3). --json writes\n"
     "spin_rate_error_median_pct, spin_axis_error_median_deg, spin_valid_fraction,\n"
     "spin_confidently_wrong_fraction (k = 10), the table and the bounce errors.\n\n"
@@ -45,6 +48,8 @@ const char* kUsage =
     "                 once). k frames = each head's first k frames\n"
     "  --alias-margin X  χ² margin by which the chosen alias must beat the others (default\n"
     "                 the estimator's alias_margin)\n"
+    "  --spin-min R   smallest spin rate [rad/s] (default 60)\n"
+    "  --spin-max R   largest spin rate [rad/s] (default 600; 001's own range: 200)\n"
     "  --json FILE    summary JSON\n";
 
 constexpr double kWrongPct = 20.0, kWrongDeg = 20.0;  // "confidently wrong" thresholds
@@ -70,6 +75,7 @@ struct Row {
   std::vector<double> fb_rate, fb_axis;    // trajectory fallback, where the brand refused
   std::vector<double> prior_z;             // |prior error| / σ along the true axis
   std::vector<double> prior_m2;            // its Mahalanobis² in 3-D (χ²₃: median 2.37)
+  std::vector<double> all_rate, all_axis;  // what the system reports: brand, else the fallback
   int total = 0, valid = 0, wrong = 0, prior = 0, fallback = 0, alone_valid = 0;
 };
 
@@ -100,6 +106,32 @@ std::string wrongMechanism(const vision::BrandSpinEstimate& e, const Eigen::Vect
   return ae > kWrongDeg ? "plane fit (axis)" : "rate fit";
 }
 
+/// Per-head frames grouped by the true brand centre's view cosine (brand direction . line of
+/// sight): where the readings are lost.
+struct ViewBin {
+  int frames = 0;
+  std::map<std::string, int> notes;   // recognition result per frame
+  std::vector<double> dir_err, conf;  // the readings' direction error [deg] and confidence
+};
+// Bin edges of cos(view): far hemisphere; the disc (half-angle 0.35 rad) partly beyond the limb
+// (view > 70 deg); the whole disc visible below / above the recognition's confidence floor 0.55.
+constexpr double kViewEdges[] = {-1.0, 0.0, 0.34, 0.55, 0.75, 1.0};
+constexpr int kViewBins = 5;
+int viewBin(double c) {
+  if (!std::isfinite(c)) return kViewBins;  // not filmed
+  for (int b = 0; b < kViewBins; ++b)
+    if (c < kViewEdges[b + 1]) return b;
+  return kViewBins - 1;
+}
+std::string viewBinName(int b) {
+  if (b >= kViewBins) return "not filmed (bounce between triggers)";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "cos(view) %.2f..%.2f (%2.0f-%2.0f deg)", kViewEdges[b],
+                kViewEdges[b + 1], std::acos(std::min(1.0, kViewEdges[b + 1])) * 180 / M_PI,
+                std::acos(kViewEdges[b]) * 180 / M_PI);
+  return buf;
+}
+
 int run(const std::vector<std::string>& argv) {
   Args a(argv, kUsage);
   if (a.help()) return 0;
@@ -110,8 +142,11 @@ int run(const std::vector<std::string>& argv) {
   const double prior_scale = a.num("prior-scale", cfg.spin.prior_cov_scale, 0.01, 100.0);
   const double alias_margin = a.num("alias-margin", cfg.spin.alias_margin, 0.0, 1000.0);
   const double trigger = a.num("trigger-offset", cfg.trigger_offset.at(1), 0.0, 0.999);
+  const double spin_min = a.num("spin-min", 60.0, 0.0, 2000.0);
+  const double spin_max = a.num("spin-max", 600.0, 0.0, 2000.0);
   const std::string json = a.str("json");
   a.finish();
+  if (spin_max < spin_min) throw UsageError("--spin-max must not be below --spin-min");
   cfg.trigger_offset = {0.0, trigger};
   cfg.spin.prior_cov_scale = prior_scale;
   cfg.spin.alias_margin = alias_margin;
@@ -121,8 +156,8 @@ int run(const std::vector<std::string>& argv) {
   sim::ShotConfig sc;
   sc.shots = shots;
   sc.seed = static_cast<std::uint64_t>(seed);
-  sc.spin_min = 60;
-  sc.spin_max = 600;
+  sc.spin_min = spin_min;
+  sc.spin_max = spin_max;
   sc.spin_axes = "any";
   sc.speed_min = 4;
   sc.speed_max = 12;
@@ -143,6 +178,7 @@ int run(const std::vector<std::string>& argv) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 7919 + 13);
   std::vector<Row> rows(K + 1);
   std::map<std::string, int> refusals10, wrong_all, notes;
+  std::map<int, ViewBin> view_bins;  // per-head frames 1-10 by the brand's true view angle
   // 001 Table I in our scene: bounce-point error [m] of Methods 1-3 (and the true spin).
   std::vector<double> b_none, b_traj, b_brand, b_true, b_brand_valid_only, b_traj_same;
   int bounce_brand_valid = 0;
@@ -186,8 +222,22 @@ int run(const std::vector<std::string>& argv) {
       if (n < estimation::minimumSamples(traj)) return estimation::TrajectoryEstimate{};
       return flat.fit(obs_all.head(n));
     };
-    for (int k = 0; k < std::min(10, K); ++k)
-      for (const std::string& n : frames[k].notes) ++notes[n];
+    for (int k = 0; k < std::min(10, K); ++k) {
+      const sim::BrandFrame& fr = frames[k];
+      for (size_t h = 0; h < fr.notes.size(); ++h) {
+        ++notes[fr.notes[h]];
+        const double c = h < fr.head_cos_view.size() ? fr.head_cos_view[h] : std::nan("");
+        ViewBin& b = view_bins[viewBin(c)];
+        ++b.frames;
+        ++b.notes[fr.notes[h]];
+        for (size_t j = 0; j < fr.samples.size(); ++j)
+          if (j < fr.sample_head.size() && fr.sample_head[j] == static_cast<int>(h)) {
+            b.dir_err.push_back(std::acos(std::clamp(fr.samples[j].dir.dot(fr.sample_truth[j]),
+                                                     -1.0, 1.0)) * 180 / M_PI);
+            b.conf.push_back(fr.samples[j].confidence);
+          }
+      }
+    }
     for (const sim::BrandFrame& fr : frames)
       for (size_t j = 0; j < fr.samples.size(); ++j)
         dir_err.push_back(
@@ -236,6 +286,8 @@ int run(const std::vector<std::string>& argv) {
           ++row.fallback;
           row.fb_rate.push_back(sim::rateErrorPct(te.state.w, w_true));
           row.fb_axis.push_back(sim::axisErrorDeg(te.state.w, w_true));
+          row.all_rate.push_back(row.fb_rate.back());
+          row.all_axis.push_back(row.fb_axis.back());
         }
         continue;
       }
@@ -243,6 +295,8 @@ int run(const std::vector<std::string>& argv) {
       const double re = sim::rateErrorPct(e.w, w_true), ae = sim::axisErrorDeg(e.w, w_true);
       row.rate.push_back(re);
       row.axis.push_back(ae);
+      row.all_rate.push_back(re);
+      row.all_axis.push_back(ae);
       if (re > kWrongPct || ae > kWrongDeg) {
         ++row.wrong;
         ++wrong_all["k=" + std::to_string(k) + ": " + wrongMechanism(e, w_true, frames, f, T)];
@@ -291,9 +345,9 @@ int run(const std::vector<std::string>& argv) {
     }
   }
 
-  std::printf("spin from the brand: %d shots, spin 60-600 rad/s, random axes, %.0f fps, 2 heads "
-              "(head 1 triggered %.2f frame = %.2f ms after head 0);\n", shots, cfg.rate_hz,
-              trigger, trigger * T * 1e3);
+  std::printf("spin from the brand: %d shots, spin %.0f-%.0f rad/s, random axes, %.0f fps, 2 heads "
+              "(head 1 triggered %.2f frame = %.2f ms after head 0);\n", shots, spin_min, spin_max,
+              cfg.rate_hz, trigger, trigger * T * 1e3);
   std::printf(
               "prior = trajectory estimator (ours, Ceres window) on %.0f Hz stereo positions "
               "(%.0f mm)\n", meas.rate_hz, meas.noise_sigma * 1e3);
@@ -320,6 +374,30 @@ int run(const std::vector<std::string>& argv) {
   std::printf("(prior%%: trajectory spin available; brand%%: valid BRAND spin, its rate and axis "
               "error median/p90 [%%, deg];\n fallb%%: brand refused, trajectory spin reported, its "
               "errors; alone%%: brand valid without any prior)\n");
+  std::printf("\nall shots: the spin the system reports (BRAND where valid, else the trajectory "
+              "fallback)\n%3s | %6s %6s | %8s %8s %8s %8s\n", "k", "brand%", "spin%", "rate50%",
+              "rate90%", "axis50", "axis90");
+  for (int k = 3; k <= K; ++k) {
+    const Row& r = rows[k];
+    std::printf("%3d | %6.1f %6.1f | %8.2f %8.2f %8.2f %8.2f\n", k, 100.0 * r.valid / r.total,
+                100.0 * r.all_rate.size() / r.total, median(r.all_rate), quantile(r.all_rate, 0.9),
+                median(r.all_axis), quantile(r.all_axis, 0.9));
+  }
+  std::printf("(spin%%: shots with any spin reported; no trajectory spin before 5 stereo samples)\n");
+  std::printf("\nper-head frames 1-10 by the true brand centre's view angle (where readings are lost):\n");
+  for (const auto& kv : view_bins) {
+    const ViewBin& b = kv.second;
+    const int read = b.notes.count("brand read") ? b.notes.at("brand read") : 0;
+    std::printf("  %-40s %5d frames, read %5.1f %%", viewBinName(kv.first).c_str(), b.frames,
+                100.0 * read / std::max(1, b.frames));
+    if (!b.dir_err.empty())
+      std::printf(" (direction error median %.1f p90 %.1f deg, confidence median %.2f)",
+                  median(b.dir_err), quantile(b.dir_err, 0.9), median(b.conf));
+    std::printf(";");
+    for (const auto& n : b.notes)
+      if (n.first != "brand read") std::printf(" [%s] %d", n.first.c_str(), n.second);
+    std::printf("\n");
+  }
   std::printf("\nk = 10 refusals:");
   for (const auto& kv : refusals10) std::printf(" [%s] %d;", kv.first.c_str(), kv.second);
   std::printf("\nconfidently wrong, by mechanism:");
@@ -347,9 +425,11 @@ int run(const std::vector<std::string>& argv) {
               median(b_true) * 1e3);
   const Row& r10 = rows[10];
   std::printf("\nk = 10: valid %.1f %% (aim > 90), confidently wrong %.1f %% (aim 0), rate error "
-              "median %.2f %% (target <= 3), axis error median %.2f deg (target <= 5)\n",
+              "median %.2f %% (target <= 3), axis error median %.2f deg (target <= 5);\n"
+              "  all shots (brand, else trajectory): rate error median %.2f %%, axis error median "
+              "%.2f deg\n",
               100.0 * r10.valid / r10.total, 100.0 * r10.wrong / r10.total, median(r10.rate),
-              median(r10.axis));
+              median(r10.axis), median(r10.all_rate), median(r10.all_axis));
   if (!json.empty()) {
     std::ofstream out(json);
     if (!out) throw UsageError("cannot write --json " + json);
@@ -359,6 +439,9 @@ int run(const std::vector<std::string>& argv) {
         << ", \"spin_axis_error_median_deg\": " << num(median(r10.axis))
         << ", \"spin_valid_fraction\": " << num(double(r10.valid) / r10.total)
         << ", \"spin_confidently_wrong_fraction\": " << num(double(r10.wrong) / r10.total)
+        << ", \"spin_min\": " << num(spin_min) << ", \"spin_max\": " << num(spin_max)
+        << ", \"all_shots_rate_error_median_pct\": " << num(median(r10.all_rate))
+        << ", \"all_shots_axis_error_median_deg\": " << num(median(r10.all_axis))
         << ", \"bounce_error_median_m\": {\"no_spin\": " << num(median(b_none))
         << ", \"trajectory_spin\": " << num(median(b_traj))
         << ", \"brand_spin\": " << num(median(b_brand)) << ", \"true_spin\": " << num(median(b_true))
@@ -378,7 +461,12 @@ int run(const std::vector<std::string>& argv) {
           << ", \"fallback\": " << num(double(r.fallback) / r.total)
           << ", \"fallback_rate_pct\": " << num(median(r.fb_rate))
           << ", \"fallback_axis_deg\": " << num(median(r.fb_axis))
-          << ", \"valid_no_prior\": " << num(double(r.alone_valid) / r.total) << "}";
+          << ", \"valid_no_prior\": " << num(double(r.alone_valid) / r.total)
+          << ", \"all_rate_pct\": " << num(median(r.all_rate))
+          << ", \"all_rate_pct_p90\": " << num(quantile(r.all_rate, 0.9))
+          << ", \"all_axis_deg\": " << num(median(r.all_axis))
+          << ", \"all_axis_deg_p90\": " << num(quantile(r.all_axis, 0.9))
+          << ", \"spin_reported\": " << num(double(r.all_rate.size()) / r.total) << "}";
     }
     out << "]}\n";
   }

@@ -47,6 +47,7 @@ TEST(PanTiltRig, CommandActsAfterTheLatencyWithinTheLimits) {
   std::uniform_real_distribution<double> U(0.5, 3.0);
   sim::PanTiltRigConfig c;
   c.limits.latency = 0.005 + 0.01 * std::uniform_real_distribution<double>(0, 1)(rng);
+  c.trigger_offset = {0.0, 0.0};  // head 1 advanced to each call's time
   sim::PanTiltRig rig(c);
   const double rate = U(rng);  // [rad/s]
   rig.advanceTo(1.0, nullptr);
@@ -83,7 +84,9 @@ TEST(PanTiltRig, BallOrientationFollowsTheTrueSpin) {
 }
 
 TEST(PanTiltRig, ViewShowsTheBallWhereTheHeadPointsIt) {
-  sim::PanTiltRig rig{sim::PanTiltRigConfig()};
+  sim::PanTiltRigConfig c;
+  c.trigger_offset = {0.0, 0.0};  // both heads expose at the frame (one call)
+  sim::PanTiltRig rig{c};
   std::mt19937_64 rng(9);
   const physics::BallState s = ballAt(1.0, Eigen::Vector3d(0, 0, 0.25), Eigen::Vector3d(0, -100, 0));
   rig.advanceTo(1.0, &s);  // the heads start aimed at (0, 0, 0.25)
@@ -104,6 +107,54 @@ TEST(PanTiltRig, ViewShowsTheBallWhereTheHeadPointsIt) {
   rig.advanceTo(1.2, nullptr);
   EXPECT_FALSE(rig.inView(0));
   EXPECT_FALSE(rig.ballPixel(0).has_value());
+}
+
+TEST(PanTiltRig, StaggeredHeadExposesBetweenFrames) {
+  // Random offset, spin and flight (seeded): head 1 films the ball at its own trigger time.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  sim::PanTiltRigConfig c;
+  const double off = u(rng);
+  c.trigger_offset = {0.0, off};
+  sim::PanTiltRig rig{c};
+  EXPECT_DOUBLE_EQ(rig.triggerOffset(1), off);
+  const double T = 1.0 / 120;
+  const Eigen::Vector3d w = Eigen::Vector3d(u(rng), -u(rng), u(rng)).normalized() * 500.0;
+  // A parabola (constant acceleration): the cubic interpolation is exact.
+  auto at = [&](double t) {
+    physics::BallState s = ballAt(t, Eigen::Vector3d(0.4 - 5 * (t - 1), 0.1, 0.25 - 2 * (t - 1) * (t - 1)), w);
+    s.v = Eigen::Vector3d(-5, 0, -4 * (t - 1));
+    return s;
+  };
+  const physics::BallState a = at(1.0), b = at(1.0 + T);
+  rig.advanceTo(a.t, &a);
+  EXPECT_DOUBLE_EQ(rig.exposureTime(0), a.t);
+  EXPECT_TRUE(std::isnan(rig.exposureTime(1))) << "no exposure before a frame interval";
+  EXPECT_FALSE(rig.ballPixel(1).has_value());
+  rig.advanceTo(b.t, &b);
+  const double th = a.t + off * T;
+  EXPECT_NEAR(rig.exposureTime(1), th, 1e-12);
+  EXPECT_NEAR(rig.head(1).time(), th, 1e-12);
+  EXPECT_NEAR(rig.head(0).time(), b.t, 1e-12);
+  // Its view shows the ball where it is at th, not at the frame.
+  const Eigen::Vector3d pc = rig.head(1).cameraPose().inverse() * at(th).p;
+  ASSERT_TRUE(rig.ballPixel(1).has_value());
+  EXPECT_LT((*rig.ballPixel(1) - rig.config().render.camera.project(pc)).norm(), 1e-6);
+  const Eigen::Vector3d pb = rig.head(1).cameraPose().inverse() * b.p;
+  EXPECT_GT((*rig.ballPixel(1) - rig.config().render.camera.project(pb)).norm(), 1.0);
+  // Across a bounce (v_z from down to up) the staggered head has no truth: no ball.
+  physics::BallState up = at(1.0 + 2 * T);
+  up.v.z() = 3.0;
+  rig.advanceTo(up.t, &up);
+  EXPECT_FALSE(rig.ballPixel(1).has_value());
+  EXPECT_TRUE(rig.ballPixel(0).has_value());
+  // Bad offsets are refused by name.
+  for (const std::vector<double>& bad : {std::vector<double>{0.0, 1.0}, {0.0, -0.1},
+                                         {0.0, 0.5, 0.5}}) {
+    sim::PanTiltRigConfig x;
+    x.trigger_offset = bad;
+    EXPECT_NE(x.validate().find("trigger_offset"), std::string::npos);
+  }
 }
 
 TEST(PanTiltHeadSync, FollowsTheMeasuredStateAndKeepsCommandsInFlight) {

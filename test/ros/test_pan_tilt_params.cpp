@@ -68,6 +68,9 @@ TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   EXPECT_DOUBLE_EQ(sc.lost_after, s.lost_after);
   EXPECT_NEAR(sc.period, s.period, 1e-12);
   EXPECT_EQ(t.head + "," + "pantilt_right", h.heads);
+  // The heads' trigger phases: as the core's rig and the bench's scene (head 1 half a frame on).
+  EXPECT_EQ(rig.trigger_offset, sim::PanTiltRigConfig().trigger_offset);
+  EXPECT_EQ(rig.trigger_offset, sim::BrandSceneConfig().trigger_offset);
 }
 
 TEST(PanTiltParams, BadValuesAreRefusedByName) {
@@ -91,6 +94,13 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
   three.heads = "a,b,c";
   bridge::toRigConfig(three, &error);
   EXPECT_NE(error.find("heads"), std::string::npos) << error;
+  for (const char* bad : {"0.0,x", "0.0,1.0", "0.0,-0.5", "0,0.5,0.5"}) {
+    bridge::PanTiltHeadsParams o;
+    o.trigger_offsets = bad;
+    error.clear();
+    bridge::toRigConfig(o, &error);
+    EXPECT_NE(error.find("trigger_offset"), std::string::npos) << bad << ": " << error;
+  }
 }
 
 TEST(PanTiltHeadsTf, ChainComposesToTheCameraPose) {

@@ -2,7 +2,10 @@
 // ball (core renderer, 120 fps), publishes images, camera_info, tf, the ball state and a coarse
 // trajectory spin, and checks the nodelet's BrandObservation and BallSpin (METHOD_BRAND) against
 // the truth; then the brand vanishes (plain ball) and the nodelet must fall back to the
-// trajectory spin and say so in `method`.
+// trajectory spin and say so in `method`. Above the single-head Nyquist rate (377 rad/s at
+// 120 fps), with a trajectory prior too loose to pick the alias: with head 1 triggered half a
+// frame after head 0 (each image stamped at its own exposure) the nodelet must report the
+// brand spin correctly; with both triggered together it must refuse the brand and fall back.
 #include <gtest/gtest.h>
 
 #include <cv_bridge/cv_bridge.h>
@@ -51,8 +54,11 @@ struct Rig {
   }
 };
 
-/// Films `frames` frames of the flight from s0; `printed` false renders a plain ball.
-void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int trajectory_id) {
+/// Films `frames` frames of the flight from s0; `printed` false renders a plain ball. Head 1
+/// exposes `offset` frame periods after head 0 (its image and tf stamped then). The trajectory
+/// prior is 0.8 of the true spin with σ `prior_sigma` [rad/s] per axis.
+void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int trajectory_id,
+          double offset = 0.0, double prior_sigma = 100.0) {
   const physics::Propagator prop(physics::preset("topspin"));
   sim::BrandSceneConfig cfg;
   cfg.render.brand.printed = printed;
@@ -79,16 +85,23 @@ void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int 
     bridge::Spin prior;
     prior.t = s.t;
     prior.w = s.w * 0.8;
-    prior.cov = Eigen::Matrix3d::Identity() * 100 * 100;
+    prior.cov = Eigen::Matrix3d::Identity() * prior_sigma * prior_sigma;
     prior.method = topspin::BallSpin::METHOD_TRAJECTORY;
     prior.confidence = 0.3;
     prior.trajectory_id = trajectory_id;
     rig.prior.publish(bridge::toMsg(prior));
+    // Each head at its own exposure: head 1 `offset` frames later (the truth interpolated).
+    physics::BallState sh[2] = {s, s};
+    Eigen::Quaterniond qh[2] = {q, q};
+    const double dt1 = offset / 120.0;
+    sh[1] = prop.statesAt(s0, {s0.t + k / 120.0 + dt1})[0];
+    sh[1].t = s.t + dt1;
+    qh[1] = sim::spinOrientation(q, s.w, dt1);
     for (int i = 0; i < 2; ++i) {
       const vision::PanTiltKinematics& kin = cfg.heads[i];
-      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(s.p));
+      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(sh[i].p));
       geometry_msgs::TransformStamped ts = tf2::eigenToTransform(T);
-      ts.header.stamp = stamp;
+      ts.header.stamp = bridge::toRosTime(sh[i].t);
       ts.header.frame_id = "table";
       ts.child_frame_id = std::string(rig.names[i]) + "_optical";
       rig.tf.sendTransform(ts);
@@ -96,10 +109,11 @@ void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int 
     ros::Duration(0.004).sleep();
     for (int i = 0; i < 2; ++i) {
       const vision::PanTiltKinematics& kin = cfg.heads[i];
-      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(s.p));
-      const cv::Mat img = sim::renderBrandView(cfg.render, T, {s.p, s.v, q, s.w}, &rng);
+      const Eigen::Isometry3d T = kin.cameraPose(kin.aim(sh[i].p));
+      const cv::Mat img =
+          sim::renderBrandView(cfg.render, T, {sh[i].p, sh[i].v, qh[i], sh[i].w}, &rng);
       std_msgs::Header h;
-      h.stamp = stamp;
+      h.stamp = bridge::toRosTime(sh[i].t);
       h.frame_id = std::string(rig.names[i]) + "_optical";
       rig.image[i].publish(cv_bridge::CvImage(h, "mono8", img).toImageMsg());
     }
@@ -160,6 +174,49 @@ TEST(SpinEstimationNodelet, UnreadableBrandFallsBackToTheTrajectory) {
   EXPECT_TRUE(rig.brands.empty());
   ASSERT_FALSE(rig.spins.empty());
   for (const auto& m : rig.spins) EXPECT_EQ(m.method, topspin::BallSpin::METHOD_TRAJECTORY);
+}
+
+/// Brand spins of one flight at 120 fps with head 1 `offset` frames after head 0 and a prior
+/// too loose (σ 1000 rad/s) to choose between rate aliases 754 rad/s apart.
+std::vector<topspin::BallSpin> fastSpin(double offset, int trajectory_id) {
+  Rig rig;
+  for (int i = 0; i < 100 && !rig.connected(); ++i) ros::Duration(0.1).sleep();
+  EXPECT_TRUE(rig.connected());
+  ros::Duration(0.3).sleep();
+  physics::BallState s0 = shot();
+  s0.w = Eigen::Vector3d(150, -450, 120);  // 497 rad/s, above π / T = 377 rad/s
+  for (int attempt = 0; attempt < 3 && rig.brands.size() < 6; ++attempt) {
+    rig.spins.clear();
+    rig.brands.clear();
+    film(rig, s0, 24, true, trajectory_id + attempt, offset, 1000.0);
+  }
+  EXPECT_GE(rig.brands.size(), 6u) << "too few brand readings to test the alias";
+  return rig.spins;
+}
+
+TEST(SpinEstimationNodelet, StaggeredTriggersResolveTheRateAlias) {
+  const Eigen::Vector3d w_true(150, -450, 120);
+  const std::vector<topspin::BallSpin> spins = fastSpin(0.5, 20);
+  const topspin::BallSpin* last = nullptr;
+  for (const auto& m : spins)
+    if (m.method == topspin::BallSpin::METHOD_BRAND) {
+      last = &m;
+      const Eigen::Vector3d w(m.spin.x, m.spin.y, m.spin.z);
+      EXPECT_LT(sim::rateErrorPct(w, w_true), 20.0) << "confidently wrong: " << w.transpose();
+      EXPECT_LT(sim::axisErrorDeg(w, w_true), 20.0) << "confidently wrong: " << w.transpose();
+    }
+  ASSERT_NE(last, nullptr) << "no METHOD_BRAND spin with staggered triggers";
+  const Eigen::Vector3d w(last->spin.x, last->spin.y, last->spin.z);
+  EXPECT_LT(sim::rateErrorPct(w, w_true), 3.0) << w.transpose();
+  EXPECT_LT(sim::axisErrorDeg(w, w_true), 5.0) << w.transpose();
+}
+
+TEST(SpinEstimationNodelet, SimultaneousTriggersRefuseTheAliasedRate) {
+  const std::vector<topspin::BallSpin> spins = fastSpin(0.0, 30);
+  ASSERT_FALSE(spins.empty()) << "no spin at all: the trajectory fallback is missing";
+  for (const auto& m : spins)
+    EXPECT_EQ(m.method, topspin::BallSpin::METHOD_TRAJECTORY)
+        << "a brand spin from one sampling phase above the Nyquist rate";
 }
 
 int main(int argc, char** argv) {

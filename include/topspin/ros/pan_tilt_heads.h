@@ -5,6 +5,8 @@
 /// chain `table` -> `<name>_base` -> `<name>_pan` -> `<name>_tilt` -> `<name>_optical`, and the
 /// long-lens view (`<name>/image_raw` mono8 + `<name>/camera_info`, stamped at the middle of the
 /// exposure) rendered with the true ball orientation when the ball is in the camera's view.
+/// Heads can be triggered at different phases of the frame (`trigger_offsets`, default head 1
+/// half a frame after head 0): each head's messages carry its own exposure time.
 /// Parameters under `~pantilt/` (config/pan_tilt_heads.yaml, PanTiltHeadsParams); the limit
 /// keys under `~pantilt/<name>/` override them for one head.
 #pragma once
@@ -47,6 +49,11 @@ struct PanTiltHeadsParams {
   double noise_sigma = 2.0;      ///< sensor noise [grey levels]
   double wait_commands = 0.05;   ///< image mode: longest wall wait for the trackers' commands [s]
   double occlusion_prob = 0.0;   ///< probability a head's view of the ball is blocked (no image) [-]
+  /// Per head, comma-separated: hardware-trigger phase as a share of the frame period, in
+  /// [0, 1) [-] (sim::PanTiltRigConfig::trigger_offset). A staggered head's tf, joint state and
+  /// image are stamped at its own exposure, between the previous frame and this one (published
+  /// at this frame's clock: never stamped in the future).
+  std::string trigger_offsets = "0.0,0.5";
 };
 void declare(PanTiltHeadsParams* p, ParamSet* set);
 /// The core configuration these parameters describe ("" or a sentence in *error).
@@ -68,11 +75,12 @@ class PanTiltHeadsSim {
   PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& table_frame,
                   std::uint64_t seed);
   /// One simulator frame at t [s] with the ball's true state (nullptr: none in flight):
-  /// advances the heads, publishes the views of the heads that see the ball (every N-th frame),
-  /// then every head's joint state and tf.
+  /// advances the heads, publishes in exposure order each head's tf, its view when it sees the
+  /// ball (every N-th frame) and its joint state, stamped at the head's exposure.
   void frame(double t, const physics::BallState* ball);
   /// Image mode: waits (wall time, at most ~pantilt/wait_commands) until every head with a
-  /// connected tracker has sent a command stamped t.
+  /// connected tracker has sent a command stamped at its head's latest exposure (t, or before t
+  /// for a staggered head).
   void waitForCommands(double t);
 
  private:

@@ -49,8 +49,13 @@ struct BrandFrame {
   std::vector<std::string> notes;       ///< per camera: "brand read" or why not
   std::vector<vision::BrandSample> samples;  ///< the brand directions read this frame
   std::vector<double> sample_t;         ///< each sample's exposure time (its head's trigger) [s]
+  std::vector<int> sample_head;         ///< each sample's head (index into the heads)
   std::vector<Eigen::Vector3d> sample_truth;  ///< true brand direction at each sample's time [-]
   Eigen::Vector3d brand_truth;          ///< true brand direction at t, ball frame [-]
+  /// Per head: cosine between the true brand centre's direction and the line of sight to the
+  /// head's camera at its exposure (< 0: the brand centre on the far hemisphere); NaN when the
+  /// head filmed nothing (no truth between triggers) [-].
+  std::vector<double> head_cos_view;
   bool restarted = false;               ///< the track restarted here (a bounce before it)
 };
 
@@ -76,6 +81,12 @@ vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
                                      const std::vector<BrandFrame>& frames, size_t k,
                                      const std::optional<Eigen::Vector3d>& prior,
                                      const std::optional<Eigen::Matrix3d>& prior_cov);
+
+/// The ball dt [s] after `a` (0 <= dt <= b.t - a.t) between two true states: cubic Hermite in
+/// p, v, ω held at a's (a staggered camera's exposure between two frames); nullopt across a
+/// bounce (v_z turning from down to up) or when b is not after a.
+std::optional<physics::BallState> stateBetween(const physics::BallState& a,
+                                               const physics::BallState& b, double dt);
 
 /// Angle between two spin axes [deg] and relative rate error [%] of an estimate.
 double axisErrorDeg(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true);

@@ -54,28 +54,36 @@ bool bounceBetween(const physics::BallState& a, const physics::BallState& b) {
   return a.v.z() < 0.0 && b.v.z() > 0.0;
 }
 
-/// The ball dt after truth[i] (0 <= dt < the frame period): cubic Hermite between frames i and
-/// i + 1 in p, v (ω_i held), after the last frame a constant-acceleration extrapolation with
-/// the last interval's mean acceleration; nullopt across a bounce or with one frame only.
+}  // namespace
+
+std::optional<physics::BallState> stateBetween(const physics::BallState& a,
+                                               const physics::BallState& b, double dt) {
+  if (!(b.t > a.t) || !(dt >= 0.0) || dt > b.t - a.t || bounceBetween(a, b)) return std::nullopt;
+  physics::BallState s = a;
+  s.t = a.t + dt;
+  const double h = b.t - a.t, u = dt / h;
+  const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+  const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+  s.p = h00 * a.p + h10 * h * a.v + h01 * b.p + h11 * h * b.v;
+  const double d00 = (6 * u * u - 6 * u) / h, d10 = 3 * u * u - 4 * u + 1;
+  const double d01 = (-6 * u * u + 6 * u) / h, d11 = 3 * u * u - 2 * u;
+  s.v = d00 * a.p + d10 * a.v + d01 * b.p + d11 * b.v;
+  return s;
+}
+
+namespace {
+
+/// The ball dt after truth[i] (0 <= dt < the frame period): between frames i and i + 1
+/// stateBetween(), after the last frame a constant-acceleration extrapolation with the last
+/// interval's mean acceleration; nullopt across a bounce or with one frame only.
 std::optional<physics::BallState> stateAfter(const std::vector<physics::BallState>& truth,
                                              size_t i, double dt) {
   const physics::BallState& a = truth[i];
   if (dt == 0.0) return a;
+  if (i + 1 < truth.size()) return stateBetween(a, truth[i + 1], dt);
+  if (i == 0 || bounceBetween(truth[i - 1], a)) return std::nullopt;
   physics::BallState s = a;
   s.t = a.t + dt;
-  if (i + 1 < truth.size()) {
-    const physics::BallState& b = truth[i + 1];
-    if (bounceBetween(a, b)) return std::nullopt;
-    const double h = b.t - a.t, u = dt / h;
-    const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
-    const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
-    s.p = h00 * a.p + h10 * h * a.v + h01 * b.p + h11 * h * b.v;
-    const double d00 = (6 * u * u - 6 * u) / h, d10 = 3 * u * u - 4 * u + 1;
-    const double d01 = (-6 * u * u + 6 * u) / h, d11 = 3 * u * u - 2 * u;
-    s.v = d00 * a.p + d10 * a.v + d01 * b.p + d11 * b.v;
-    return s;
-  }
-  if (i == 0 || bounceBetween(truth[i - 1], a)) return std::nullopt;
   const Eigen::Vector3d acc = (a.v - truth[i - 1].v) / (a.t - truth[i - 1].t);
   s.p = a.p + a.v * dt + 0.5 * acc * dt * dt;
   s.v = a.v + acc * dt;
@@ -112,6 +120,7 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
         config.position_noise * Eigen::Vector3d(g(rng), g(rng), g(rng));
     BrandFrame f;
     f.notes.resize(config.heads.size());
+    f.head_cos_view.assign(config.heads.size(), std::nan(""));
     // A bounce between the frames changes the spin: restart the track (001 section VI).
     if (i > 0 && bounceBetween(truth[i - 1], s0)) {
       est.restart();
@@ -145,6 +154,8 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
           config.tracking_noise_px * g(rng) / K.fy * bc.z(), 0.0);
       const Eigen::Isometry3d T_cam = kin.cameraPose(kin.aim(T0 * off_cam));
       const cv::Mat img = renderBrandView(config.render, T_cam, pose, &rng);
+      f.head_cos_view[h] = (qh * config.render.brand.dir_body.normalized())
+                               .dot((T_cam.translation() - s.p).normalized());
       // Ball in the image: the predicted pixel of the measured position, refined in the image.
       const Eigen::Vector3d pc_meas = T_cam.inverse() * p_meas;
       const Eigen::Vector2d guess = K.project(pc_meas);
@@ -176,6 +187,7 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       group.push_back(smp);
       f.samples.push_back(smp);
       f.sample_t.push_back(s.t);
+      f.sample_head.push_back(static_cast<int>(h));
       f.sample_truth.push_back(qh * config.render.brand.dir_body.normalized());
     }
     flush();

@@ -17,6 +17,10 @@ std::string PanTiltRigConfig::validate() const {
     if (n.empty()) return "a pan-tilt head has an empty name";
   if (!(command_timeout > 0)) return "command_timeout must be positive [s]";
   if (!home.allFinite()) return "home must be finite [m]";
+  if (trigger_offset.size() > heads.size())
+    return "trigger_offset has more entries than there are heads";
+  for (double o : trigger_offset)
+    if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
   if (!head_limits.empty() && head_limits.size() != heads.size())
     return "head_limits needs one entry per head";
   for (const vision::PanTiltLimits& l : head_limits)
@@ -32,6 +36,15 @@ PanTiltRig::PanTiltRig(const PanTiltRigConfig& config) : config_(config) {
     heads_.emplace_back(k, h < config_.head_limits.size() ? config_.head_limits[h] : config_.limits,
                         k.aim(config_.home));
   }
+  exposure_.resize(heads_.size());
+}
+
+double PanTiltRig::triggerOffset(std::size_t h) const {
+  return h < config_.trigger_offset.size() ? config_.trigger_offset[h] : 0.0;
+}
+
+double PanTiltRig::exposureTime(std::size_t h) const {
+  return h < exposure_.size() ? exposure_[h].t : std::nan("");
 }
 
 std::string PanTiltRig::command(std::size_t h, double t_now, double t_stamp,
@@ -51,21 +64,46 @@ std::string PanTiltRig::command(std::size_t h, double t_now, double t_stamp,
 }
 
 void PanTiltRig::advanceTo(double t, const physics::BallState* ball) {
-  for (vision::PanTiltHead& h : heads_)
-    if (t > h.time()) h.advanceTo(t);
-  if (!ball) {
-    have_ball_ = false;
-    return;
+  const bool had_ball = have_ball_;
+  const physics::BallState prev = ball_;
+  const Eigen::Quaterniond q_prev = q_ball_;
+  const double t_prev = last_t_;
+  if (ball) {
+    // Orientation: constant spin between two true states.
+    if (have_ball_ && ball->t > ball_.t) q_ball_ = spinOrientation(q_ball_, ball_.w, ball->t - ball_.t);
+    ball_ = *ball;
   }
-  // Orientation: constant spin between two true states.
-  if (have_ball_ && ball->t > ball_.t) q_ball_ = spinOrientation(q_ball_, ball_.w, ball->t - ball_.t);
-  ball_ = *ball;
-  have_ball_ = true;
+  have_ball_ = ball != nullptr;
+  for (std::size_t h = 0; h < heads_.size(); ++h) {
+    const double off = triggerOffset(h);
+    Exposure& e = exposure_[h];
+    if (off == 0.0) {
+      if (t > heads_[h].time()) heads_[h].advanceTo(t);
+      e.t = t;
+      e.have_ball = have_ball_;
+      e.ball = ball_;
+      e.q = q_ball_;
+      continue;
+    }
+    // A staggered head: its exposure between the previous frame and this one.
+    if (!(t > t_prev)) continue;  // first call (NaN) or time not moving: no exposure
+    const double th = t_prev + off * (t - t_prev);
+    if (th > heads_[h].time()) heads_[h].advanceTo(th);
+    e.t = th;
+    e.have_ball = false;
+    if (!had_ball || !ball) continue;
+    const std::optional<physics::BallState> s = stateBetween(prev, *ball, th - prev.t);
+    if (!s) continue;
+    e.have_ball = true;
+    e.ball = *s;
+    e.q = spinOrientation(q_prev, prev.w, th - prev.t);
+  }
+  if (std::isnan(last_t_) || t > last_t_) last_t_ = t;
 }
 
 std::optional<Eigen::Vector2d> PanTiltRig::ballPixel(std::size_t h) const {
-  if (!have_ball_ || h >= heads_.size()) return std::nullopt;
-  const Eigen::Vector3d pc = heads_[h].cameraPose().inverse() * ball_.p;
+  if (h >= heads_.size() || !exposure_[h].have_ball) return std::nullopt;
+  const Eigen::Vector3d pc = heads_[h].cameraPose().inverse() * exposure_[h].ball.p;
   if (pc.z() <= config_.render.radius) return std::nullopt;
   return config_.render.camera.project(pc);
 }
@@ -74,18 +112,19 @@ bool PanTiltRig::inView(std::size_t h) const {
   const std::optional<Eigen::Vector2d> px = ballPixel(h);
   if (!px) return false;
   const vision::LongLensIntrinsics& K = config_.render.camera;
-  const double z = (heads_[h].cameraPose().inverse() * ball_.p).z();
+  const double z = (heads_[h].cameraPose().inverse() * exposure_[h].ball.p).z();
   const double r = K.fx * config_.render.radius / z;  // apparent radius [px]
   return px->x() > -r && px->x() < K.width + r && px->y() > -r && px->y() < K.height + r;
 }
 
 cv::Mat PanTiltRig::render(std::size_t h, std::mt19937_64* rng) const {
   BallPose pose;
-  if (have_ball_) {
-    pose.p = ball_.p;
-    pose.v = ball_.v;
-    pose.w = ball_.w;
-    pose.q_table_body = q_ball_;
+  if (h < exposure_.size() && exposure_[h].have_ball) {
+    const Exposure& e = exposure_[h];
+    pose.p = e.ball.p;
+    pose.v = e.ball.v;
+    pose.w = e.ball.w;
+    pose.q_table_body = e.q;
   } else {
     pose.p = Eigen::Vector3d(0, 0, -100.0);  // far below the floor: an empty view
   }
