@@ -94,6 +94,7 @@ bool SpinEstimation::readParameters(std::string* error) {
   recog_cfg_.relative_threshold = params_.relative_threshold;
   recog_cfg_.alpha = params_.alpha;
   recog_cfg_.min_confidence = params_.min_confidence;
+  recog_cfg_.brand_angular_radius = params_.brand_angular_radius;
   spin_cfg_.min_frames = params_.min_frames;
   spin_cfg_.max_rate = params_.max_rate;
   spin_cfg_.min_confidence = std::min(spin_cfg_.min_confidence, params_.min_confidence);

@@ -15,6 +15,7 @@ void declare(SpinEstimationParams* p, ParamSet* s) {
   s->add("alpha", &p->alpha, 0.0, 1.0, "-");
   s->add("min_confidence", &p->min_confidence, 0.0, 0.99, "-");
   s->add("min_frames", &p->min_frames, 3, 1000);
+  s->add("brand_angular_radius", &p->brand_angular_radius, 0.0, 1.19, "rad");
   s->add("max_rate", &p->max_rate, 10.0, 5000.0, "rad/s");
   s->add("prior_from_state", &p->prior_from_state);
   s->add("tf_wait", &p->tf_wait, 0.0, 1.0, "s");

@@ -48,6 +48,10 @@ const char* kUsage =
     "                 once). k frames = each head's first k frames\n"
     "  --alias-margin X  χ² margin by which the chosen alias must beat the others (default\n"
     "                 the estimator's alias_margin)\n"
+    "  --min-confidence C  smallest brand reading confidence, recognition and estimator\n"
+    "                 (default the recognition's)\n"
+    "  --rim-radius R  printed disc's half-angle for the rim fit of brands cut by the limb\n"
+    "                 [rad] (default the recognition's; 0: no rim fit)\n"
     "  --spin-min R   smallest spin rate [rad/s] (default 60)\n"
     "  --spin-max R   largest spin rate [rad/s] (default 600; 001's own range: 200)\n"
     "  --json FILE    summary JSON\n";
@@ -142,6 +146,8 @@ int run(const std::vector<std::string>& argv) {
   const double prior_scale = a.num("prior-scale", cfg.spin.prior_cov_scale, 0.01, 100.0);
   const double alias_margin = a.num("alias-margin", cfg.spin.alias_margin, 0.0, 1000.0);
   const double trigger = a.num("trigger-offset", cfg.trigger_offset.at(1), 0.0, 0.999);
+  const double min_conf = a.num("min-confidence", cfg.recognition.min_confidence, 0.0, 0.99);
+  const double rim = a.num("rim-radius", cfg.recognition.brand_angular_radius, 0.0, 1.19);
   const double spin_min = a.num("spin-min", 60.0, 0.0, 2000.0);
   const double spin_max = a.num("spin-max", 600.0, 0.0, 2000.0);
   const std::string json = a.str("json");
@@ -150,6 +156,9 @@ int run(const std::vector<std::string>& argv) {
   cfg.trigger_offset = {0.0, trigger};
   cfg.spin.prior_cov_scale = prior_scale;
   cfg.spin.alias_margin = alias_margin;
+  cfg.recognition.min_confidence = min_conf;
+  cfg.spin.min_confidence = std::min(cfg.spin.min_confidence, min_conf);
+  cfg.recognition.brand_angular_radius = rim;
 
   const physics::Model model = physics::preset("topspin");
   const physics::Propagator prop(model);

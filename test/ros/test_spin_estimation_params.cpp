@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "topspin/ros/spin_estimation_params.h"
+#include "topspin/sim/brand_render.h"
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/brand_spin.h"
 
@@ -31,6 +32,9 @@ TEST(SpinEstimationParams, DefaultsAgreeWithTheCore) {
   EXPECT_DOUBLE_EQ(p.relative_threshold, r.relative_threshold);
   EXPECT_DOUBLE_EQ(p.alpha, r.alpha);
   EXPECT_DOUBLE_EQ(p.min_confidence, r.min_confidence);
+  EXPECT_DOUBLE_EQ(p.min_confidence, s.min_confidence);
+  EXPECT_DOUBLE_EQ(p.brand_angular_radius, r.brand_angular_radius);
+  EXPECT_DOUBLE_EQ(p.brand_angular_radius, sim::BrandRenderConfig().brand.angular_radius);
   EXPECT_EQ(p.min_frames, s.min_frames);
   EXPECT_DOUBLE_EQ(p.max_rate, s.max_rate);
 }

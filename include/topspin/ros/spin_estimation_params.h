@@ -19,8 +19,11 @@ struct SpinEstimationParams {
   double threshold = 12.0;            ///< smallest T_r of 001 eq (5) [grey levels]
   double relative_threshold = 0.3;    ///< T_r(x, y) share of the background [-]
   double alpha = 0.5;                 ///< background update rate of 001 eq (6) [-]
-  double min_confidence = 0.55;       ///< brand readings below this are dropped [-]
+  double min_confidence = 0.3;        ///< brand readings below this are dropped [-]
   int min_frames = 3;                 ///< brand frames before a spin [-]
+  /// Half-angle of the ball's printed brand disc seen from its centre [rad]: brands cut by
+  /// the limb are located by a fit of their rim to this size (0: not used).
+  double brand_angular_radius = 0.35;
   double max_rate = 700.0;            ///< largest spin rate searched [rad/s]
   /// Take the trajectory prior from the ball state's spin (a filter with spin as state) as
   /// well as from `spin_prior`.

@@ -2,7 +2,9 @@
 /// ball crop is normalised to a fixed size, differenced against an adaptive background of the
 /// plain ball (eq 5-6), thresholded, and the largest blob is verified by its contour (size,
 /// solidity, and an elongation that foreshortening alone explains: a motion-blurred smear is
-/// refused). The confidence falls with the brand's distance from the ball's centre.
+/// refused). The confidence falls with the brand's distance from the ball's centre. Near the
+/// limb, where the search disc cuts the blob, the brand centre comes from a fit of the blob's
+/// visible rim to the printed disc's known size.
 #pragma once
 
 #include <string>
@@ -34,8 +36,17 @@ struct BrandRecognitionConfig {
   double min_solidity = 0.75;     ///< blob area over its convex hull's [-]
   double max_blur_ratio = 3.5;    ///< refused when the blob is this much more elongated than
                                   ///< foreshortening predicts (motion blur) [-]
-  double min_confidence = 0.55;   ///< detections below this confidence are refused [-]
+  double min_confidence = 0.3;    ///< detections below this confidence (72.5 deg from the
+                                  ///< line of sight) are refused [-]
   double min_roundness = 0.85;    ///< a less round ball silhouette is motion-blurred [-]
+  /// Half-angle of the printed brand disc seen from the ball centre [rad] (the ball's logo,
+  /// measured once). A blob cut by the search disc's edge (the brand near the limb) is located
+  /// by fitting its uncut rim to a circle of this size on the sphere, not by its area-weighted
+  /// normal (which the cut pulls toward the ball centre); 0: no rim fit (cut blobs keep the
+  /// area-weighted centre).
+  double brand_angular_radius = 0.35;
+  double min_rim_arc = 1.6;       ///< a cut blob's rim must span this much of the circle [rad]
+  double max_rim_rms = 0.06;      ///< the rim's RMS distance from the fitted circle [rad]
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };
@@ -46,6 +57,7 @@ struct BrandDetection {
   double u = 0.0, v = 0.0;   ///< brand centre in the full image [px]
   double confidence = 0.0;   ///< sqrt(1 - (d/R)^2), d the distance to the ball centre [0..1]
   double area = 0.0;         ///< blob area in the normalised crop [px^2]
+  bool rim_fit = false;      ///< the blob was cut by the limb: centre from the rim fit
   std::string reason;        ///< why nothing was found ("" when found)
 };
 

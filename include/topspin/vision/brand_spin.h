@@ -33,7 +33,8 @@ struct BrandTrackPoint {
 
 struct BrandSpinConfig {
   int min_frames = 3;                ///< frames with a brand before any estimate
-  double min_confidence = 0.5;       ///< samples below this are ignored [-]
+  double min_confidence = 0.3;       ///< samples below this are ignored [-] (weighted by
+                                     ///< confidence², error direction_sigma / confidence)
   double inlier_distance = 0.06;     ///< RANSAC plane distance threshold (unit sphere) [-]
   int ransac_iterations = 100;       ///< RANSAC hypotheses
   double min_inlier_fraction = 0.6;  ///< refuse below this share of inliers [-]

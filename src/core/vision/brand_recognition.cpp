@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 namespace topspin {
@@ -25,6 +26,10 @@ std::string BrandRecognitionConfig::validate() const {
   if (!(max_blur_ratio >= 1.0)) return "max_blur_ratio must be >= 1";
   if (!(min_confidence >= 0.0 && min_confidence < 1.0)) return "min_confidence must be in [0, 1)";
   if (!(min_roundness >= 0.0 && min_roundness <= 1.0)) return "min_roundness must be in [0, 1]";
+  if (!(brand_angular_radius >= 0.0 && brand_angular_radius < 1.2))
+    return "brand_angular_radius must be in [0, 1.2) rad";
+  if (!(min_rim_arc > 0.0 && min_rim_arc <= 2 * M_PI)) return "min_rim_arc must be in (0, 2 pi] rad";
+  if (!(max_rim_rms > 0.0)) return "max_rim_rms must be positive [rad]";
   return "";
 }
 
@@ -128,6 +133,42 @@ cv::Mat plainBallShading(const cv::Mat& crop, const cv::Mat& mask, double thresh
   return bk;
 }
 
+/// Brand centre from the visible rim of a disc of half-angle rho on the unit sphere: the rim
+/// normals n_i satisfy angle(n_i, c) = rho; Gauss-Newton on c from `c0` (tangent-plane steps).
+/// Returns the RMS angle residual [rad] and in *arc the rim's span about c [rad].
+double fitRim(const std::vector<Eigen::Vector3d>& rim, double rho, Eigen::Vector3d* c,
+              double* arc) {
+  for (int iter = 0; iter < 25; ++iter) {
+    const Eigen::Vector3d e1 = c->unitOrthogonal(), e2 = c->cross(e1);
+    Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d Jtr = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector3d& n : rim) {
+      const double cc = std::clamp(n.dot(*c), -1.0, 1.0);
+      const double s = std::max(1e-6, std::sqrt(1.0 - cc * cc));
+      const Eigen::Vector2d J(-n.dot(e1) / s, -n.dot(e2) / s);
+      const double r = std::acos(cc) - rho;
+      JtJ += J * J.transpose();
+      Jtr += J * r;
+    }
+    const Eigen::Vector2d d = -JtJ.ldlt().solve(Jtr);
+    if (!d.allFinite()) break;
+    *c = (*c + d.x() * e1 + d.y() * e2).normalized();
+    if (d.norm() < 1e-7) break;
+  }
+  const Eigen::Vector3d e1 = c->unitOrthogonal(), e2 = c->cross(e1);
+  std::vector<double> phi;
+  double ss = 0.0;
+  for (const Eigen::Vector3d& n : rim) {
+    ss += std::pow(std::acos(std::clamp(n.dot(*c), -1.0, 1.0)) - rho, 2);
+    phi.push_back(std::atan2(n.dot(e2), n.dot(e1)));
+  }
+  std::sort(phi.begin(), phi.end());
+  double gap = phi.front() + 2 * M_PI - phi.back();
+  for (size_t i = 1; i < phi.size(); ++i) gap = std::max(gap, phi[i] - phi[i - 1]);
+  *arc = 2 * M_PI - gap;
+  return std::sqrt(ss / static_cast<double>(rim.size()));
+}
+
 }  // namespace
 
 BrandRecognizer::BrandRecognizer(const BrandRecognitionConfig& config) : config_(config) {}
@@ -226,6 +267,37 @@ BrandDetection BrandRecognizer::process(const cv::Mat& image, const BallImage& b
     return out;
   }
   nsum.normalize();
+  // Cut by the search disc (the brand near the limb): the blob lacks its outer part and its
+  // area-weighted normal lies too near the ball centre. Its uncut rim lies on the printed
+  // disc's circle of known size about the brand centre: fit that instead.
+  bool cut = false;
+  for (const cv::Point& p : contours[idx])
+    if (std::hypot(p.x - c0, p.y - c0) >= rin - 1.5) cut = true;
+  if (cut && config_.brand_angular_radius > 0.0) {
+    const double mx = m.m10 / m.m00, my = m.m01 / m.m00;
+    std::vector<Eigen::Vector3d> rim;
+    for (const cv::Point& p : contours[idx]) {
+      if (std::hypot(p.x - c0, p.y - c0) >= rin - 1.5) continue;  // the cut, not the rim
+      // Boundary pixel centres lie about half a pixel inside the blob's edge.
+      const double ex = p.x - mx, ey = p.y - my, el = std::max(1e-9, std::hypot(ex, ey));
+      const double px = (p.x + 0.5 * ex / el - c0) / half, py = (p.y + 0.5 * ey / el - c0) / half;
+      const double rho2 = px * px + py * py;
+      if (rho2 >= 0.999) continue;
+      rim.emplace_back(px, py, std::sqrt(1.0 - rho2));
+    }
+    double arc = 0.0;
+    const double rms =
+        rim.size() >= 8 ? fitRim(rim, config_.brand_angular_radius, &nsum, &arc) : 1e9;
+    if (rim.size() < 8 || arc < config_.min_rim_arc) {
+      out.reason = "brand cut by the limb (rim too short to fit)";
+      return out;
+    }
+    if (rms > config_.max_rim_rms || !(nsum.z() > 0.0)) {
+      out.reason = "brand rim does not fit the printed disc";
+      return out;
+    }
+    out.rim_fit = true;
+  }
   const double dx = nsum.x() * half, dy = nsum.y() * half;
   const double d = std::hypot(dx, dy) / half;  // distance from the ball centre / R
   out.confidence = d < 1.0 ? std::sqrt(1.0 - d * d) : 0.0;
@@ -237,7 +309,8 @@ BrandDetection BrandRecognizer::process(const cv::Mat& image, const BallImage& b
   const double l2 = tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det));
   const double ratio = std::sqrt(std::max(l2, 1e-9) / std::max(l1, 1e-9));
   const double expected = std::max(0.2, out.confidence);
-  if (ratio * config_.max_blur_ratio < expected) {
+  // (A cut blob is elongated by the cut; its rim fit's residual checks its shape instead.)
+  if (!out.rim_fit && ratio * config_.max_blur_ratio < expected) {
     out.reason = "brand smeared (motion blur)";
     out.confidence = 0.0;
     return out;

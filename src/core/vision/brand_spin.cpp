@@ -199,20 +199,24 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     return out;
   }
   // The axis's own uncertainty: the plane's tilt δn (⊥ n) from the readings' spread within
-  // the plane, cov(δn) = σ² (Σ (q - q̄)(q - q̄)ᵀ)⁻¹, σ the plane residual (at least the
-  // readings' direction error). A short arc leaves the axis loose: refused.
+  // the plane, cov(δn) = σ² (Σ w (q - q̄)(q - q̄)ᵀ)⁻¹ with each reading's error σ / confidence
+  // (w = confidence², the plane fit's weights: a reading near the limb widens the arc only as
+  // much as its accuracy allows), σ the weighted plane residual (at least the readings'
+  // direction error at full confidence). A short arc leaves the axis loose: refused.
   Eigen::Matrix3d axis_cov = Eigen::Matrix3d::Zero();
   {
     const Eigen::Vector3d b1 = nrm.unitOrthogonal(), b2 = nrm.cross(b1);
     const double N = static_cast<double>(inl.size());
+    double swi = 0;
+    for (int i : inl) swi += wts[i];
     Eigen::Vector2d qm = Eigen::Vector2d::Zero();
-    for (int i : inl) qm += Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) / N;
+    for (int i : inl) qm += wts[i] * Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) / swi;
     Eigen::Matrix2d Sq = Eigen::Matrix2d::Zero();
     double plane_ss = 0;
     for (int i : inl) {
       const Eigen::Vector2d q = Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) - qm;
-      Sq += q * q.transpose();
-      plane_ss += std::pow(nrm.dot(pts[i]) - d, 2);
+      Sq += wts[i] * q * q.transpose();
+      plane_ss += wts[i] * std::pow(nrm.dot(pts[i]) - d, 2);
     }
     const double sig2 = std::max(N > 3 ? plane_ss / (N - 3) : 0.0,
                                  config_.direction_sigma * config_.direction_sigma);
@@ -294,11 +298,13 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
   // Angle noise variance [rad^2]: the fit's residual (corrected for the two fitted parameters)
   // but at least the readings' direction error over the circle radius; a few frames that
   // happen to fit well must not make one alias look certain.
+  // Each reading's angle error is σ / confidence (weights w = confidence²): χ² of the phase
+  // residuals = Σ w ε² / σ² ≈ 2 (Σ w) J(r) / σ².
   const double N = static_cast<double>(ts.size());
   const double sig_floor = config_.direction_sigma / std::max(out.circle_radius, 1e-3);
-  const double sig2 = std::max(2.0 * best_c * N / std::max(N - 2.0, 1.0), sig_floor * sig_floor);
+  const double sig2 = std::max(2.0 * best_c * sw / std::max(N - 2.0, 1.0), sig_floor * sig_floor);
   auto total = [&](int k) {
-    const double data = 2.0 * N * grid_c[k] / sig2;  // ~ chi^2 of the phase residuals
+    const double data = 2.0 * sw * grid_c[k] / sig2;  // ~ chi^2 of the phase residuals
     double log_det = 0.0;
     const double pr = use_prior ? priorMahalanobis(grid_r[k], &log_det) + log_det : 0.0;
     return data + pr;
