@@ -4,6 +4,8 @@
 /// Publishes `brand` (BrandObservation, per camera and frame) and `spin` (BallSpin, method
 /// BRAND with covariance; when the brand cannot be read it republishes the trajectory estimate
 /// from `spin_prior` as METHOD_TRAJECTORY, and publishes nothing when neither exists).
+/// Each image enters at its stamp; cameras whose previous images shared a stamp are one instant
+/// (fused by confidence), a camera on another trigger phase (staggered heads) is its own.
 /// All logic is in core (vision/brand_*.h); this file converts and routes.
 #include <algorithm>
 #include <cmath>
