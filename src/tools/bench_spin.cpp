@@ -52,6 +52,10 @@ const char* kUsage =
     "                 (default the recognition's)\n"
     "  --rim-radius R  printed disc's half-angle for the rim fit of brands cut by the limb\n"
     "                 [rad] (default the recognition's; 0: no rim fit)\n"
+    "  --min-rim-arc A  shortest rim arc of a brand cut by the limb [rad] (default the\n"
+    "                 recognition's)\n"
+    "  --max-axis-sigma S  refuse a track whose axis sigma exceeds S [rad] (default the\n"
+    "                 estimator's)\n"
     "  --spin-min R   smallest spin rate [rad/s] (default 60)\n"
     "  --spin-max R   largest spin rate [rad/s] (default 600; 001's own range: 200)\n"
     "  --json FILE    summary JSON\n";
@@ -148,6 +152,8 @@ int run(const std::vector<std::string>& argv) {
   const double trigger = a.num("trigger-offset", cfg.trigger_offset.at(1), 0.0, 0.999);
   const double min_conf = a.num("min-confidence", cfg.recognition.min_confidence, 0.0, 0.99);
   const double rim = a.num("rim-radius", cfg.recognition.brand_angular_radius, 0.0, 1.19);
+  const double rim_arc = a.num("min-rim-arc", cfg.recognition.min_rim_arc, 0.01, 2 * M_PI);
+  const double axis_sigma = a.num("max-axis-sigma", cfg.spin.max_axis_sigma, 1e-3, 3.0);
   const double spin_min = a.num("spin-min", 60.0, 0.0, 2000.0);
   const double spin_max = a.num("spin-max", 600.0, 0.0, 2000.0);
   const std::string json = a.str("json");
@@ -159,6 +165,8 @@ int run(const std::vector<std::string>& argv) {
   cfg.recognition.min_confidence = min_conf;
   cfg.spin.min_confidence = std::min(cfg.spin.min_confidence, min_conf);
   cfg.recognition.brand_angular_radius = rim;
+  cfg.recognition.min_rim_arc = rim_arc;
+  cfg.spin.max_axis_sigma = axis_sigma;
 
   const physics::Model model = physics::preset("topspin");
   const physics::Propagator prop(model);

@@ -37,7 +37,7 @@ struct LimbReadings {
 };
 
 /// Rendered views (random ball positions, orientations and spins) whose true brand centre lies
-/// 53-72 deg from the line of sight (cos 0.3-0.6: the whole disc on the near side, cut by the
+/// 53-66 deg from the line of sight (cos 0.4-0.6: the whole disc on the near side, cut by the
 /// search disc), read by `config`.
 LimbReadings readNearTheLimb(const BrandRecognitionConfig& config, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -55,7 +55,7 @@ LimbReadings readNearTheLimb(const BrandRecognitionConfig& config, std::uint64_t
     const Eigen::Vector3d ball_cam = T.inverse() * pose.p;
     const Eigen::Vector3d dir = pose.q_table_body * render.brand.dir_body;
     const BrandProjection truth = projectBrand(render.camera, T.linear(), ball_cam, dir, render.radius);
-    if (truth.cos_view < 0.3 || truth.cos_view > 0.6) continue;
+    if (truth.cos_view < 0.4 || truth.cos_view > 0.6) continue;
     ++out.frames;
     const cv::Mat img = sim::renderBrandView(render, T, pose, &rng);
     const Eigen::Vector2d bpx = render.camera.project(ball_cam);
@@ -86,7 +86,7 @@ TEST(BrandLimb, RimFitLocatesBrandsCutByTheLimb) {
   area.brand_angular_radius = 0.0;  // the cut blob's area-weighted centre
   const LimbReadings a = readNearTheLimb(rim, 31), b = readNearTheLimb(area, 31);
   ASSERT_GE(a.frames, 40);
-  std::printf("near the limb (cos view 0.3-0.6), %d views: rim fit read %d (%d rim fits), "
+  std::printf("near the limb (cos view 0.4-0.6), %d views: rim fit read %d (%d rim fits), "
               "direction error median %.2f deg, |confidence - cos view| median %.3f; area-weighted "
               "centre read %d, median %.2f deg\n", a.frames, a.found, a.rim_fits,
               median(a.dir_err_deg), median(a.conf_err), b.found, median(b.dir_err_deg));
@@ -111,7 +111,7 @@ TEST(BrandLimb, RandomRenderedShotsAreNeverConfidentlyWrong) {
   sc.speed_max = 12;
   sc.serve_fraction = 0.0;
   const std::vector<physics::BallState> starts = sim::generateShots(sc, model);
-  const sim::BrandSceneConfig cfg;  // staggered heads, rim fit, confidence floor 0.3
+  const sim::BrandSceneConfig cfg;  // staggered heads, rim fit, confidence floor 0.4
   std::mt19937_64 rng(78);
   int valid10 = 0, wrong = 0, limb_readings = 0, readings = 0;
   std::vector<double> rate10, axis10;

@@ -19,7 +19,7 @@ struct SpinEstimationParams {
   double threshold = 12.0;            ///< smallest T_r of 001 eq (5) [grey levels]
   double relative_threshold = 0.3;    ///< T_r(x, y) share of the background [-]
   double alpha = 0.5;                 ///< background update rate of 001 eq (6) [-]
-  double min_confidence = 0.3;        ///< brand readings below this are dropped [-]
+  double min_confidence = 0.4;        ///< brand readings below this are dropped [-]
   int min_frames = 3;                 ///< brand frames before a spin [-]
   /// Half-angle of the ball's printed brand disc seen from its centre [rad]: brands cut by
   /// the limb are located by a fit of their rim to this size (0: not used).

@@ -36,7 +36,7 @@ struct BrandRecognitionConfig {
   double min_solidity = 0.75;     ///< blob area over its convex hull's [-]
   double max_blur_ratio = 3.5;    ///< refused when the blob is this much more elongated than
                                   ///< foreshortening predicts (motion blur) [-]
-  double min_confidence = 0.3;    ///< detections below this confidence (72.5 deg from the
+  double min_confidence = 0.4;    ///< detections below this confidence (66.4 deg from the
                                   ///< line of sight) are refused [-]
   double min_roundness = 0.85;    ///< a less round ball silhouette is motion-blurred [-]
   /// Half-angle of the printed brand disc seen from the ball centre [rad] (the ball's logo,

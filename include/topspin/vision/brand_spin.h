@@ -33,7 +33,7 @@ struct BrandTrackPoint {
 
 struct BrandSpinConfig {
   int min_frames = 3;                ///< frames with a brand before any estimate
-  double min_confidence = 0.3;       ///< samples below this are ignored [-] (weighted by
+  double min_confidence = 0.4;       ///< samples below this are ignored [-] (weighted by
                                      ///< confidence², error direction_sigma / confidence)
   double inlier_distance = 0.06;     ///< RANSAC plane distance threshold (unit sphere) [-]
   int ransac_iterations = 100;       ///< RANSAC hypotheses
