@@ -71,8 +71,9 @@
       <param name="start_delay" value="$(arg start_delay)"/>
       <param name="gap_s" value="$(arg gap_s)"/>
       <param name="render_images" value="$(arg render_images)"/>
+      <!-- The heads themselves: /topspin/pantilt, loaded by launch/pantilt.launch. -->
       <param name="render_pantilt" value="$(arg brand)"/>
-      <rosparam command="load" ns="pantilt" file="$(find topspin)/config/pan_tilt_heads.yaml"/>
+      <!-- brand: head 1's trigger phase (a simulation key: the private ~pantilt/ overrides) -->
       <param name="pantilt/trigger_offsets" value="$(arg pantilt_trigger_offsets)"/>
     </node>
 
