@@ -109,6 +109,9 @@ TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   EXPECT_DOUBLE_EQ(sc.image_rate_gain, s.image_rate_gain);
   EXPECT_NEAR(sc.period, s.period, 1e-12);
   EXPECT_EQ(t.head + "," + "pantilt_right", bridge::defaultHeadNames());
+  // The heads' trigger phases: as the core's rig and the bench's scene (head 1 half a frame on).
+  EXPECT_EQ(rig.trigger_offset, core.trigger_offset);
+  EXPECT_EQ(rig.trigger_offset, sim::BrandSceneConfig().trigger_offset);
 }
 
 TEST(PanTiltParams, BadValuesAreRefusedByName) {
@@ -148,6 +151,17 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
   ASSERT_EQ(heads.size(), 3u);
   EXPECT_DOUBLE_EQ(heads[2].limits.velocity_max, 20.0);
   EXPECT_DOUBLE_EQ(heads[0].limits.velocity_max, vision::PanTiltLimits().velocity_max);
+  // Trigger phases: numbers in [0, 1), at most one per head (the two default heads).
+  std::vector<bridge::PanTiltHeadConfig> two;
+  ASSERT_EQ(bridge::readHeadConfigs(YAML::Node(YAML::NodeType::Map), &two), "");
+  ASSERT_EQ(two.size(), 2u);
+  for (const char* bad : {"0.0,x", "0.0,1.0", "0.0,-0.5", "0,0.5,0.5"}) {
+    bridge::PanTiltHeadsParams o;
+    o.trigger_offsets = bad;
+    std::string error;
+    bridge::toRigConfig(o, two, &error);
+    EXPECT_NE(error.find("trigger_offset"), std::string::npos) << bad << ": " << error;
+  }
 }
 
 TEST(PanTiltHeadsTf, ChainComposesToTheCameraPose) {

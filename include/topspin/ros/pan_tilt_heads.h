@@ -8,6 +8,8 @@
 /// The heads themselves (names, base poses, limits) come from the shared `pantilt` namespace
 /// (config/pan_tilt_heads.yaml, bridge::readHeadConfigs, the same reader as the trackers'); the
 /// simulation keys (PanTiltHeadsParams) from there too, `~pantilt/` overriding them.
+/// Heads can be triggered at different phases of the frame (`trigger_offsets`, default head 1
+/// half a frame after head 0): each head's messages carry its own exposure time.
 #pragma once
 
 #include <condition_variable>
@@ -42,6 +44,11 @@ struct PanTiltHeadsParams {
   double noise_sigma = 2.0;      ///< sensor noise [grey levels]
   double wait_commands = 0.05;   ///< image mode: longest wall wait for the trackers' commands [s]
   double occlusion_prob = 0.0;   ///< probability a head's view of the ball is blocked (no image) [-]
+  /// Per head, comma-separated: hardware-trigger phase as a share of the frame period, in
+  /// [0, 1) [-] (sim::PanTiltRigConfig::trigger_offset). A staggered head's tf, joint state and
+  /// image are stamped at its own exposure, between the previous frame and this one (published
+  /// at this frame's clock: never stamped in the future).
+  std::string trigger_offsets = "0.0,0.5";
 };
 void declare(PanTiltHeadsParams* p, ParamSet* set);
 /// The core configuration these parameters and heads describe ("" or a sentence in *error).
@@ -64,11 +71,12 @@ class PanTiltHeadsSim {
   PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& table_frame,
                   std::uint64_t seed);
   /// One simulator frame at t [s] with the ball's true state (nullptr: none in flight):
-  /// advances the heads, publishes the views of the heads that see the ball (every N-th frame),
-  /// then every head's joint state and tf.
+  /// advances the heads, publishes in exposure order each head's tf, its view when it sees the
+  /// ball (every N-th frame) and its joint state, stamped at the head's exposure.
   void frame(double t, const physics::BallState* ball);
   /// Image mode: waits (wall time, at most ~pantilt/wait_commands) until every head with a
-  /// connected tracker has sent a command stamped t.
+  /// connected tracker has sent a command stamped at its head's latest exposure (t, or before t
+  /// for a staggered head).
   void waitForCommands(double t);
 
  private:
