@@ -7,20 +7,10 @@
 #include "topspin/estimation/flight_dynamics.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/prediction_score.h"
+#include "topspin/io/json_number.h"
 
 namespace topspin {
 namespace sim {
-
-namespace {
-
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.6g", v);
-  return b;
-}
-
-}  // namespace
 
 int FilterBounceSummary::bouncesWithGating() const {
   int n = 0;
@@ -116,13 +106,13 @@ std::string FilterBounceSummary::json() const {
      << "  \"hypothesis_searches\": " << searches << ",\n"
      << "  \"frames_after\": " << frames_after << ",\n"
      << "  \"error_frame\": " << error_frame << ",\n"
-     << "  \"position_error_at_frame_median_m\": " << num(quantile(pk, 0.5)) << ",\n"
-     << "  \"position_error_at_frame_p90_m\": " << num(quantile(pk, 0.9)) << ",\n"
-     << "  \"velocity_error_at_frame_median_mps\": " << num(quantile(vk, 0.5)) << ",\n"
-     << "  \"velocity_error_at_frame_p90_mps\": " << num(quantile(vk, 0.9)) << ",\n"
-     << "  \"position_error_after_median_m\": " << num(quantile(all, 0.5)) << ",\n"
-     << "  \"position_error_after_p90_m\": " << num(quantile(all, 0.9)) << ",\n"
-     << "  \"position_error_after_max_m\": " << num(quantile(all, 1.0)) << "\n"
+     << "  \"position_error_at_frame_median_m\": " << io::jsonNumber(quantile(pk, 0.5)) << ",\n"
+     << "  \"position_error_at_frame_p90_m\": " << io::jsonNumber(quantile(pk, 0.9)) << ",\n"
+     << "  \"velocity_error_at_frame_median_mps\": " << io::jsonNumber(quantile(vk, 0.5)) << ",\n"
+     << "  \"velocity_error_at_frame_p90_mps\": " << io::jsonNumber(quantile(vk, 0.9)) << ",\n"
+     << "  \"position_error_after_median_m\": " << io::jsonNumber(quantile(all, 0.5)) << ",\n"
+     << "  \"position_error_after_p90_m\": " << io::jsonNumber(quantile(all, 0.9)) << ",\n"
+     << "  \"position_error_after_max_m\": " << io::jsonNumber(quantile(all, 1.0)) << "\n"
      << "}\n";
   return os.str();
 }

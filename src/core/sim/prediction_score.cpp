@@ -1,4 +1,5 @@
 #include "topspin/sim/prediction_score.h"
+#include "topspin/io/json_number.h"
 
 #include <algorithm>
 #include <cmath>
@@ -159,49 +160,40 @@ void PredictionScorer::addSpinMessage(bool brand) {
   if (brand) ++spin_brand_;
 }
 
-namespace {
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-}  // namespace
-
 std::string ScoreSummary::toJson() const {
   std::ostringstream os;
   os << "{\n"
      << "  \"shots\": " << shots << ",\n"
-     << "  \"triangulation_rmse_m\": " << num(triangulationRmse()) << ",\n"
+     << "  \"triangulation_rmse_m\": " << io::jsonNumber(triangulationRmse()) << ",\n"
      << "  \"triangulated_observations\": " << triangulation_errors.size() << ",\n"
-     << "  \"bounce_error_median_m\": " << num(quantile(bounce_errors, 0.5)) << ",\n"
-     << "  \"bounce_error_p90_m\": " << num(quantile(bounce_errors, 0.9)) << ",\n"
-     << "  \"hit_error_median_m\": " << num(quantile(hit_errors, 0.5)) << ",\n"
-     << "  \"hit_error_p90_m\": " << num(quantile(hit_errors, 0.9)) << ",\n"
-     << "  \"hit_error_after_bounce_median_m\": " << num(quantile(hit_errors_after_bounce, 0.5)) << ",\n"
-     << "  \"hit_error_after_bounce_p90_m\": " << num(quantile(hit_errors_after_bounce, 0.9)) << ",\n"
-     << "  \"prediction_gap_after_bounce_median_s\": " << num(quantile(prediction_gaps_after_bounce, 0.5)) << ",\n"
-     << "  \"prediction_gap_after_bounce_max_s\": " << num(quantile(prediction_gaps_after_bounce, 1.0)) << ",\n"
+     << "  \"bounce_error_median_m\": " << io::jsonNumber(quantile(bounce_errors, 0.5)) << ",\n"
+     << "  \"bounce_error_p90_m\": " << io::jsonNumber(quantile(bounce_errors, 0.9)) << ",\n"
+     << "  \"hit_error_median_m\": " << io::jsonNumber(quantile(hit_errors, 0.5)) << ",\n"
+     << "  \"hit_error_p90_m\": " << io::jsonNumber(quantile(hit_errors, 0.9)) << ",\n"
+     << "  \"hit_error_after_bounce_median_m\": " << io::jsonNumber(quantile(hit_errors_after_bounce, 0.5)) << ",\n"
+     << "  \"hit_error_after_bounce_p90_m\": " << io::jsonNumber(quantile(hit_errors_after_bounce, 0.9)) << ",\n"
+     << "  \"prediction_gap_after_bounce_median_s\": " << io::jsonNumber(quantile(prediction_gaps_after_bounce, 0.5)) << ",\n"
+     << "  \"prediction_gap_after_bounce_max_s\": " << io::jsonNumber(quantile(prediction_gaps_after_bounce, 1.0)) << ",\n"
      << "  \"filter_restarts\": " << filter_restarts << ",\n"
-     << "  \"latency_p50_s\": " << num(quantile(latencies, 0.5)) << ",\n"
-     << "  \"latency_p99_s\": " << num(quantile(latencies, 0.99)) << ",\n"
-     << "  \"spin_rate_error_median_pct\": " << num(quantile(spin_rate_pct, 0.5)) << ",\n"
-     << "  \"spin_axis_error_median_deg\": " << num(quantile(spin_axis_deg, 0.5)) << ",\n"
-     << "  \"tracking_error_median_px\": " << num(quantile(tracking_errors_px, 0.5)) << ",\n"
-     << "  \"tracking_error_p90_px\": " << num(quantile(tracking_errors_px, 0.9)) << ",\n"
-     << "  \"tracking_error_max_px\": " << num(quantile(tracking_errors_px, 1.0)) << ",\n"
+     << "  \"latency_p50_s\": " << io::jsonNumber(quantile(latencies, 0.5)) << ",\n"
+     << "  \"latency_p99_s\": " << io::jsonNumber(quantile(latencies, 0.99)) << ",\n"
+     << "  \"spin_rate_error_median_pct\": " << io::jsonNumber(quantile(spin_rate_pct, 0.5)) << ",\n"
+     << "  \"spin_axis_error_median_deg\": " << io::jsonNumber(quantile(spin_axis_deg, 0.5)) << ",\n"
+     << "  \"tracking_error_median_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.5)) << ",\n"
+     << "  \"tracking_error_p90_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.9)) << ",\n"
+     << "  \"tracking_error_max_px\": " << io::jsonNumber(quantile(tracking_errors_px, 1.0)) << ",\n"
      << "  \"tracking_frames\": " << tracking_errors_px.size() << ",\n"
      << "  \"spin_brand_share\": "
-     << num(spin_messages > 0 ? double(spin_brand_messages) / spin_messages : NAN) << ",\n"
+     << io::jsonNumber(spin_messages > 0 ? double(spin_brand_messages) / spin_messages : NAN) << ",\n"
      << "  \"shots_predicted\": " << shots_predicted << ",\n"
      << "  \"shots_tracked\": " << shots_tracked << ",\n"
      << "  \"predictions\": " << predictions << ",\n"
-     << "  \"bounce_lead_s\": " << num(config.bounce_lead) << ",\n"
-     << "  \"hit_lead_s\": " << num(config.hit_lead) << ",\n"
+     << "  \"bounce_lead_s\": " << io::jsonNumber(config.bounce_lead) << ",\n"
+     << "  \"hit_lead_s\": " << io::jsonNumber(config.hit_lead) << ",\n"
      << "  \"rebound_restitution_learnt\": "
-     << (has_rebound ? num(rebound_restitution) : std::string("null")) << ",\n"
+     << (has_rebound ? io::jsonNumber(rebound_restitution) : std::string("null")) << ",\n"
      << "  \"rebound_friction_learnt\": "
-     << (has_rebound ? num(rebound_friction) : std::string("null")) << ",\n"
+     << (has_rebound ? io::jsonNumber(rebound_friction) : std::string("null")) << ",\n"
      << "  \"rebound_bounces_used\": " << (has_rebound ? rebound_samples : 0) << "\n"
      << "}\n";
   return os.str();

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "topspin/sim/prediction_score.h"
+#include "topspin/io/json_number.h"
 
 namespace topspin {
 namespace sim {
@@ -16,12 +17,6 @@ namespace sim {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[64];
-  std::snprintf(b, sizeof(b), "%.6g", v);
-  return b;
-}
 }  // namespace
 
 StageProfile::StageProfile(std::vector<std::string> stages) : stages_(std::move(stages)) {
@@ -146,13 +141,13 @@ std::string StageSummary::json() const {
   os << "{\"frames\": " << frames << ", \"incomplete\": " << incomplete
      << ", \"tail_frames\": " << tail_frames << ", \"full_frame_frames\": " << full_frame_frames
      << ", \"tail_full_frame_frames\": " << tail_full_frame_frames
-     << ", \"total_p50_s\": " << num(total_p50) << ", \"total_p99_s\": " << num(total_p99)
-     << ", \"total_max_s\": " << num(total_max) << ", \"intervals\": [";
+     << ", \"total_p50_s\": " << io::jsonNumber(total_p50) << ", \"total_p99_s\": " << io::jsonNumber(total_p99)
+     << ", \"total_max_s\": " << io::jsonNumber(total_max) << ", \"intervals\": [";
   for (std::size_t i = 0; i < intervals.size(); ++i) {
     const StageInterval& iv = intervals[i];
     os << (i ? ", " : "") << "{\"from\": \"" << iv.from << "\", \"to\": \"" << iv.to
-       << "\", \"p50_s\": " << num(iv.p50) << ", \"p99_s\": " << num(iv.p99)
-       << ", \"max_s\": " << num(iv.max) << ", \"tail_mean_s\": " << num(iv.tail_mean) << "}";
+       << "\", \"p50_s\": " << io::jsonNumber(iv.p50) << ", \"p99_s\": " << io::jsonNumber(iv.p99)
+       << ", \"max_s\": " << io::jsonNumber(iv.max) << ", \"tail_mean_s\": " << io::jsonNumber(iv.tail_mean) << "}";
   }
   os << "]}";
   return os.str();

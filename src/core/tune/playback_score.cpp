@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "topspin/sim/prediction_score.h"
+#include "topspin/io/json_number.h"
 
 namespace topspin {
 namespace tune {
@@ -23,16 +24,10 @@ std::string mm(double v) {
   return b;
 }
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 
 std::string stats(const std::vector<double>& v) {
-  return "{\"median\": " + num(sim::quantile(v, 0.5)) + ", \"p90\": " +
-         num(sim::quantile(v, 0.9)) + ", \"n\": " + std::to_string(v.size()) + "}";
+  return "{\"median\": " + io::jsonNumber(sim::quantile(v, 0.5)) + ", \"p90\": " +
+         io::jsonNumber(sim::quantile(v, 0.9)) + ", \"n\": " + std::to_string(v.size()) + "}";
 }
 
 }  // namespace
@@ -230,7 +225,7 @@ std::string PlaybackScore::toJson() const {
     << ", \"bounce_error_m\": " << stats(bounce_errors)
     << ", \"bins\": [";
   for (size_t i = 0; i < bins.size(); ++i) {
-    o << (i ? ", " : "") << "{\"lo_s\": " << num(bins[i].lo) << ", \"hi_s\": " << num(bins[i].hi)
+    o << (i ? ", " : "") << "{\"lo_s\": " << io::jsonNumber(bins[i].lo) << ", \"hi_s\": " << io::jsonNumber(bins[i].hi)
       << ", \"position_error_m\": " << stats(bins[i].position_errors)
       << ", \"bounce_error_m\": " << stats(bins[i].bounce_errors) << "}";
   }

@@ -4,17 +4,12 @@
 #include <sstream>
 
 #include "topspin/tune/tune.h"
+#include "topspin/io/json_number.h"
 
 namespace topspin {
 namespace tune {
 
 namespace {
-std::string num(double v, const char* fmt = "%.6g") {
-  if (!std::isfinite(v)) return "null";
-  char b[64];
-  std::snprintf(b, sizeof(b), fmt, v);
-  return b;
-}
 int bounces(const TuneResult& r) {
   int n = 0;
   for (const auto& f : r.flights) n += f.bounces;
@@ -31,17 +26,17 @@ std::string reportMarkdown(const TuneResult& r) {
               "robust least-squares start"
             : "robust least squares, Cauchy loss per flight")
     << "). " << r.flights.size() << " flights, " << r.samples << " samples, " << bounces(r)
-    << " bounces seen, " << num(r.seconds, "%.1f") << " s.\n\n"
+    << " bounces seen, " << io::jsonNumber(r.seconds, "%.1f") << " s.\n\n"
     << "| fit quality | base model | tuned |\n|---|---|---|\n"
-    << "| position RMSE [mm] | " << num(1e3 * r.rmse_before_m, "%.2f") << " | "
-    << num(1e3 * r.rmse_after_m, "%.2f") << " |\n"
-    << "| largest sample error [mm] | " << num(1e3 * r.max_err_before_m, "%.2f") << " | "
-    << num(1e3 * r.max_err_after_m, "%.2f") << " |\n"
-    << "| median sample error [mm] | | " << num(1e3 * r.median_err_after_m, "%.2f") << " |\n\n"
+    << "| position RMSE [mm] | " << io::jsonNumber(1e3 * r.rmse_before_m, "%.2f") << " | "
+    << io::jsonNumber(1e3 * r.rmse_after_m, "%.2f") << " |\n"
+    << "| largest sample error [mm] | " << io::jsonNumber(1e3 * r.max_err_before_m, "%.2f") << " | "
+    << io::jsonNumber(1e3 * r.max_err_after_m, "%.2f") << " |\n"
+    << "| median sample error [mm] | | " << io::jsonNumber(1e3 * r.median_err_after_m, "%.2f") << " |\n\n"
     << "| parameter | base | tuned | σ (Jacobian) |\n|---|---|---|---|\n";
   for (const auto& p : r.parameters)
-    o << "| " << p.name << " | " << num(p.initial) << " | " << num(p.value) << " | "
-      << (std::isfinite(p.sigma) ? num(p.sigma) : std::string("not identifiable")) << " |\n";
+    o << "| " << p.name << " | " << io::jsonNumber(p.initial) << " | " << io::jsonNumber(p.value) << " | "
+      << (std::isfinite(p.sigma) ? io::jsonNumber(p.sigma) : std::string("not identifiable")) << " |\n";
   o << "\nσ is the square root of the diagonal of σ̂² (JᵀJ)⁻¹ at the optimum (per-flight "
        "initial states"
     << (r.latents.empty() || r.latents.front().size() < 9 ? "" : " and spins")
@@ -50,8 +45,8 @@ std::string reportMarkdown(const TuneResult& r) {
   for (size_t i = 0; i < r.flights.size(); ++i) {
     const auto& f = r.flights[i];
     o << "| " << f.data.id << " | " << f.data.size() << " | " << f.bounces << " | "
-      << toString(f.end) << " | " << num(1e3 * r.flight_rmse_before_m[i], "%.2f") << " | "
-      << num(1e3 * r.flight_rmse_after_m[i], "%.2f") << " |\n";
+      << toString(f.end) << " | " << io::jsonNumber(1e3 * r.flight_rmse_before_m[i], "%.2f") << " | "
+      << io::jsonNumber(1e3 * r.flight_rmse_after_m[i], "%.2f") << " |\n";
   }
   return o.str();
 }
@@ -60,19 +55,19 @@ std::string reportJson(const TuneResult& r) {
   std::ostringstream o;
   o << "{\"objective\": \"" << toString(r.objective) << "\", \"flights\": " << r.flights.size()
     << ", \"samples\": " << r.samples << ", \"bounces\": " << bounces(r)
-    << ", \"rmse_before_m\": " << num(r.rmse_before_m) << ", \"rmse_after_m\": "
-    << num(r.rmse_after_m) << ", \"max_error_before_m\": " << num(r.max_err_before_m)
-    << ", \"max_error_after_m\": " << num(r.max_err_after_m)
-    << ", \"median_error_after_m\": " << num(r.median_err_after_m)
-    << ", \"seconds\": " << num(r.seconds) << ",\n \"parameters\": {";
+    << ", \"rmse_before_m\": " << io::jsonNumber(r.rmse_before_m) << ", \"rmse_after_m\": "
+    << io::jsonNumber(r.rmse_after_m) << ", \"max_error_before_m\": " << io::jsonNumber(r.max_err_before_m)
+    << ", \"max_error_after_m\": " << io::jsonNumber(r.max_err_after_m)
+    << ", \"median_error_after_m\": " << io::jsonNumber(r.median_err_after_m)
+    << ", \"seconds\": " << io::jsonNumber(r.seconds) << ",\n \"parameters\": {";
   for (size_t i = 0; i < r.parameters.size(); ++i) {
     const auto& p = r.parameters[i];
-    o << (i ? ", " : "") << "\"" << p.name << "\": {\"initial\": " << num(p.initial)
-      << ", \"value\": " << num(p.value) << ", \"sigma\": " << num(p.sigma) << "}";
+    o << (i ? ", " : "") << "\"" << p.name << "\": {\"initial\": " << io::jsonNumber(p.initial)
+      << ", \"value\": " << io::jsonNumber(p.value) << ", \"sigma\": " << io::jsonNumber(p.sigma) << "}";
   }
   o << "},\n \"theta\": {";
   for (size_t i = 0; i < r.theta.size(); ++i)
-    o << (i ? ", " : "") << "\"" << r.theta_names[i] << "\": " << num(r.theta[i]);
+    o << (i ? ", " : "") << "\"" << r.theta_names[i] << "\": " << io::jsonNumber(r.theta[i]);
   o << "}}\n";
   return o.str();
 }
