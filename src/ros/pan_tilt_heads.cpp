@@ -11,6 +11,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_eigen/tf2_eigen.h>
 
+#include "topspin/io/number_list.h"
 #include "topspin/ros/converters.h"
 
 namespace topspin {
@@ -24,6 +25,7 @@ void declare(PanTiltHeadsParams* p, ParamSet* s) {
   s->add("wait_commands", &p->wait_commands, 0.0, 1.0, "s");
   s->add("occlusion_prob", &p->occlusion_prob, 0.0, 1.0, "-");
   s->add("trigger_offsets", &p->trigger_offsets);
+  s->add("trigger_jitter", &p->trigger_jitter);
 }
 
 sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
@@ -40,17 +42,15 @@ sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
   c.command_timeout = p.command_timeout;
   c.render.exposure = p.exposure;
   c.render.noise_sigma = p.noise_sigma;
-  c.trigger_offset.clear();
-  std::stringstream os(p.trigger_offsets);
-  std::string item;
-  while (std::getline(os, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v)) {
-      *error = "parameter ~pantilt/trigger_offsets: '" + item + "' is not a number";
-      return c;
-    }
-    c.trigger_offset.push_back(v);
+  if (const std::string bad = io::parseNumberList(p.trigger_offsets, &c.trigger_offset);
+      !bad.empty()) {
+    *error = "parameter ~pantilt/trigger_offsets: " + bad;
+    return c;
+  }
+  if (const std::string bad = io::parseNumberList(p.trigger_jitter, &c.trigger_jitter);
+      !bad.empty()) {
+    *error = "parameter ~pantilt/trigger_jitter: " + bad;
+    return c;
   }
   const std::string e = c.validate();
   *error = e.empty() ? "" : "parameter pantilt: " + e;

@@ -18,6 +18,8 @@
 #include "bench.h"
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/trajectory_fit.h"
+#include "topspin/io/json_number.h"
+#include "topspin/io/number_list.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/brand_scene.h"
 #include "topspin/sim/scene.h"
@@ -28,6 +30,7 @@ namespace {
 
 const char* kUsage =
     "usage: topspin bench spin [--shots N] [--seed S] [--frames K] [--trigger-offset F]\n"
+    "                         [--trigger-jitter J,...]\n"
     "                         [--spin-min R] [--spin-max R] [--json FILE]\n"
     "Spin from the brand on simulated pan-tilt long-lens views at 120 fps, with the trajectory\n"
     "estimator's spin (150 Hz stereo, 2 mm) as the prior that resolves the rate's alias: rate\n"
@@ -45,7 +48,9 @@ const char* kUsage =
     "                 estimator's prior_cov_scale)\n"
     "  --trigger-offset F  head 1's hardware-trigger delay after head 0 as a share of the frame\n"
     "                 period, in [0, 1) (default 0.5: interleaved brand readings; 0: both at\n"
-    "                 once). k frames = each head's first k frames\n"
+    "                 once). k frames = each head's first k frames\n"    "  --trigger-jitter J,..  every head's frame i delayed by a further J[i mod n] of the frame\n"
+    "                 period (default 0,0.1: spacings 1.1 T / 0.9 T, no rate alias in range even\n"
+    "                 with one head; \"\": uniform frames)\n"
     "  --alias-margin X  χ² margin by which the chosen alias must beat the others (default\n"
     "                 the estimator's alias_margin)\n"
     "  --min-confidence C  smallest brand reading confidence, recognition and estimator\n"
@@ -156,10 +161,14 @@ int run(const std::vector<std::string>& argv) {
   const double axis_sigma = a.num("max-axis-sigma", cfg.spin.max_axis_sigma, 1e-3, 3.0);
   const double spin_min = a.num("spin-min", 60.0, 0.0, 2000.0);
   const double spin_max = a.num("spin-max", 600.0, 0.0, 2000.0);
+  const std::string jitter = a.str("trigger-jitter");
   const std::string json = a.str("json");
   a.finish();
   if (spin_max < spin_min) throw UsageError("--spin-max must not be below --spin-min");
   cfg.trigger_offset = {0.0, trigger};
+  if (a.has("trigger-jitter"))
+    if (const std::string bad = io::parseNumberList(jitter, &cfg.trigger_jitter); !bad.empty())
+      throw UsageError("--trigger-jitter: " + bad);
   cfg.spin.prior_cov_scale = prior_scale;
   cfg.spin.alias_margin = alias_margin;
   cfg.recognition.min_confidence = min_conf;
@@ -167,6 +176,7 @@ int run(const std::vector<std::string>& argv) {
   cfg.recognition.brand_angular_radius = rim;
   cfg.recognition.min_rim_arc = rim_arc;
   cfg.spin.max_axis_sigma = axis_sigma;
+  if (const std::string bad = cfg.validate(); !bad.empty()) throw UsageError(bad);
 
   const physics::Model model = physics::preset("topspin");
   const physics::Propagator prop(model);
@@ -293,9 +303,8 @@ int run(const std::vector<std::string>& argv) {
               if (frames[j].restarted) first = j;
             bool ph0 = false, ph1 = false;
             for (size_t j = first; j <= f; ++j)
-              for (double ts : frames[j].sample_t)
-                (std::abs(ts - frames[j].t) < 1e-9 ? ph0 : ph1) = true;
-            key += ph0 && ph1 ? " (both phases read)" : " (one phase read)";
+              for (int h : frames[j].sample_head) (h == 0 ? ph0 : ph1) = true;
+            key += ph0 && ph1 ? " [both heads read]" : " [one head read]";
           }
           ++refusals10[key];
         }
@@ -362,9 +371,12 @@ int run(const std::vector<std::string>& argv) {
     }
   }
 
+  std::string jit_text;
+  for (double j : cfg.trigger_jitter) jit_text += (jit_text.empty() ? "" : ",") + io::jsonNumber(j);
   std::printf("spin from the brand: %d shots, spin %.0f-%.0f rad/s, random axes, %.0f fps, 2 heads "
-              "(head 1 triggered %.2f frame = %.2f ms after head 0);\n", shots, spin_min, spin_max,
-              cfg.rate_hz, trigger, trigger * T * 1e3);
+              "(head 1 triggered %.2f frame = %.2f ms after head 0; frame jitter %s);\n", shots,
+              spin_min, spin_max, cfg.rate_hz, trigger, trigger * T * 1e3,
+              jit_text.empty() ? "none" : jit_text.c_str());
   std::printf(
               "prior = trajectory estimator (ours, Ceres window) on %.0f Hz stereo positions "
               "(%.0f mm)\n", meas.rate_hz, meas.noise_sigma * 1e3);
@@ -452,6 +464,7 @@ int run(const std::vector<std::string>& argv) {
     if (!out) throw UsageError("cannot write --json " + json);
     auto num = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string("null"); };
     out << "{\"shots\": " << shots << ", \"frames\": 10, \"trigger_offset\": " << num(trigger)
+        << ", \"trigger_jitter\": [" << jit_text << "]"
         << ", \"spin_rate_error_median_pct\": " << num(median(r10.rate))
         << ", \"spin_axis_error_median_deg\": " << num(median(r10.axis))
         << ", \"spin_valid_fraction\": " << num(double(r10.valid) / r10.total)

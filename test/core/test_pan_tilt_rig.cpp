@@ -48,6 +48,7 @@ TEST(PanTiltRig, CommandActsAfterTheLatencyWithinTheLimits) {
   sim::PanTiltRigConfig c;
   c.limits.latency = 0.005 + 0.01 * std::uniform_real_distribution<double>(0, 1)(rng);
   c.trigger_offset = {0.0, 0.0};  // head 1 advanced to each call's time
+  c.trigger_jitter.clear();       // uniform frames
   sim::PanTiltRig rig(c);
   const double rate = U(rng);  // [rad/s]
   rig.advanceTo(1.0, nullptr);
@@ -86,6 +87,7 @@ TEST(PanTiltRig, BallOrientationFollowsTheTrueSpin) {
 TEST(PanTiltRig, ViewShowsTheBallWhereTheHeadPointsIt) {
   sim::PanTiltRigConfig c;
   c.trigger_offset = {0.0, 0.0};  // both heads expose at the frame (one call)
+  c.trigger_jitter.clear();
   sim::PanTiltRig rig{c};
   std::mt19937_64 rng(9);
   const physics::BallState s = ballAt(1.0, Eigen::Vector3d(0, 0, 0.25), Eigen::Vector3d(0, -100, 0));
@@ -116,6 +118,7 @@ TEST(PanTiltRig, StaggeredHeadExposesBetweenFrames) {
   sim::PanTiltRigConfig c;
   const double off = u(rng);
   c.trigger_offset = {0.0, off};
+  c.trigger_jitter.clear();  // uniform frames (JitterDelaysAlternateFrames below)
   sim::PanTiltRig rig{c};
   EXPECT_DOUBLE_EQ(rig.triggerOffset(1), off);
   const double T = 1.0 / 120;
@@ -204,4 +207,31 @@ TEST(SightLinePredictor, ExtrapolatesTheLineOfSightOverTheLatency) {
   EXPECT_FALSE(pred.predict(ahead + 0.2).has_value());
   pred.add(1.0, T, K, K.centre(), 2.0);
   EXPECT_FALSE(pred.predict(1.005).has_value());
+}
+
+TEST(PanTiltRig, JitterDelaysAlternateFrames) {
+  // Random offset and jitter (seeded): frame i of every head is exposed a further
+  // jitter[i mod 2] of the frame period later; an unjittered frame of head 0 exposes at the call.
+  std::mt19937_64 rng(23);
+  const double off = std::uniform_real_distribution<double>(0.2, 0.6)(rng);
+  const double jit = std::uniform_real_distribution<double>(0.05, 0.3)(rng);
+  sim::PanTiltRigConfig c;
+  c.trigger_offset = {0.0, off};
+  c.trigger_jitter = {0.0, jit};
+  ASSERT_EQ(c.validate(), "");
+  sim::PanTiltRig rig{c};
+  const double T = 1.0 / 120;
+  rig.advanceTo(1.0, nullptr);
+  EXPECT_DOUBLE_EQ(rig.exposureTime(0), 1.0);
+  rig.advanceTo(1.0 + T, nullptr);  // frame 1: jittered
+  EXPECT_NEAR(rig.exposureTime(0), 1.0 + jit * T, 1e-12);
+  EXPECT_NEAR(rig.exposureTime(1), 1.0 + (off + jit) * T, 1e-12);
+  rig.advanceTo(1.0 + 2 * T, nullptr);  // frame 2: not
+  EXPECT_NEAR(rig.exposureTime(0), 1.0 + 2 * T, 1e-12);
+  EXPECT_NEAR(rig.exposureTime(1), 1.0 + (1 + off) * T, 1e-12);
+  // Offset + jitter must stay inside the frame.
+  c.trigger_jitter = {0.0, 1.0 - off};
+  EXPECT_NE(c.validate().find("trigger_jitter"), std::string::npos);
+  c.trigger_jitter = {-0.1};
+  EXPECT_NE(c.validate().find("trigger_jitter"), std::string::npos);
 }

@@ -112,6 +112,8 @@ TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   // The heads' trigger phases: as the core's rig and the bench's scene (head 1 half a frame on).
   EXPECT_EQ(rig.trigger_offset, core.trigger_offset);
   EXPECT_EQ(rig.trigger_offset, sim::BrandSceneConfig().trigger_offset);
+  EXPECT_EQ(rig.trigger_jitter, core.trigger_jitter);
+  EXPECT_EQ(rig.trigger_jitter, sim::BrandSceneConfig().trigger_jitter);
 }
 
 TEST(PanTiltParams, BadValuesAreRefusedByName) {
@@ -161,6 +163,21 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
     std::string error;
     bridge::toRigConfig(o, two, &error);
     EXPECT_NE(error.find("trigger_offset"), std::string::npos) << bad << ": " << error;
+  }
+  // Jitter: numbers >= 0 that keep every head's offset + jitter below one frame ("" uniform).
+  for (const char* bad : {"0.0,y", "0.0,-0.1", "0.0,0.6", "0.0,"}) {
+    bridge::PanTiltHeadsParams o;
+    o.trigger_jitter = bad;
+    std::string error;
+    bridge::toRigConfig(o, two, &error);
+    EXPECT_NE(error.find("trigger_jitter"), std::string::npos) << bad << ": " << error;
+  }
+  for (const char* good : {"", "0.0,0.1", "0.2"}) {
+    bridge::PanTiltHeadsParams o;
+    o.trigger_jitter = good;
+    std::string error;
+    bridge::toRigConfig(o, two, &error);
+    EXPECT_EQ(error, "") << good;
   }
 }
 

@@ -20,8 +20,9 @@ namespace sim {
 
 struct BrandSceneConfig {
   BrandRenderConfig render;
-  /// Head bases in the table frame; default: one head on each side of the table, raised and
-  /// diagonal, at (-1.3, -1.3, 1.0) and (1.3, 1.3, 1.0) m, facing the table centre.
+  /// Head bases in the table frame; default: the pipeline's (vision::defaultPanTiltLayout,
+  /// config/pan_tilt_heads.yaml), one head on each side of the table, raised and diagonal, at
+  /// (-1.3, -2.2, 1.0) and (1.3, 2.2, 1.0) m, facing the table centre.
   std::vector<vision::PanTiltKinematics> heads = defaultHeads();
   double rate_hz = 120.0;             ///< pan-tilt camera rate [Hz]
   /// Hardware-trigger phase of each head as a share of the frame period, in [0, 1) [-]: head h
@@ -30,13 +31,21 @@ struct BrandSceneConfig {
   /// (2π/T = 754 rad/s becomes 4π/T = 1508 rad/s at 120 fps). Missing entries are 0; all 0
   /// gives the simultaneous triggers (readings at one instant fused by confidence).
   std::vector<double> trigger_offset = {0.0, 0.5};
+  /// Every head's frame i is delayed by a further trigger_jitter[i mod size] frame periods
+  /// (non-uniform frame spacing, same mean rate). Default {0, 0.1}: spacings 1.1 T and 0.9 T
+  /// (the camera must run at 1 / 0.9 T = 133 fps at peak, 120 fps on average). A rate alias
+  /// must then fit both spacings: r' - r = 2π m / 1.1T = 2π m' / 0.9T has its smallest
+  /// solution at 10 · 2π / T, beyond any spin, so even one head alone pins the rate (with
+  /// uniform frames one head leaves aliases 2π/T = 754 rad/s apart, which a weak trajectory
+  /// prior cannot tell apart). Empty: uniform. Each offset + jitter must stay below 1.
+  std::vector<double> trigger_jitter = {0.0, 0.1};
   double position_noise = 0.009;      ///< position vision error per axis [m] (001: < 0.9 cm)
   double tracking_noise_px = 3.0;     ///< ball offset from the image centre (tracking) [px]
   vision::BrandRecognitionConfig recognition;
   vision::BrandSpinConfig spin;
   static std::vector<vision::PanTiltKinematics> defaultHeads();
   /// Head h's trigger offset [s] (0 when not given).
-  double triggerDelay(size_t h) const;
+  double triggerDelay(size_t h, size_t frame = 0) const;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

@@ -37,6 +37,11 @@ struct PanTiltRigConfig {
   /// (t - t_prev) between two advanceTo() calls at t_prev and t. Default: head 1 half a frame
   /// after head 0, so that the brand is read at two interleaved phases. Missing entries are 0.
   std::vector<double> trigger_offset = {0.0, 0.5};
+  /// Every head's frame i is delayed by a further trigger_jitter[i mod size] frame periods
+  /// (as sim::BrandSceneConfig::trigger_jitter): non-uniform frame spacing at the same mean
+  /// rate, so that a rate alias must fit every spacing even when one head alone reads the
+  /// brand. Empty: uniform frames. Each offset + jitter must stay below 1.
+  std::vector<double> trigger_jitter = {0.0, 0.1};
   /// Initial aim point of every head, table frame [m].
   Eigen::Vector3d home = Eigen::Vector3d(0.0, 0.0, 0.25);
   PanTiltRigConfig();
@@ -93,6 +98,7 @@ class PanTiltRig {
   physics::BallState ball_;
   Eigen::Quaterniond q_ball_ = Eigen::Quaterniond::Identity();
   double last_t_ = std::nan("");
+  std::size_t frames_ = 0;  ///< advanceTo() calls that moved time: the frame index of the jitter
   std::vector<Exposure> exposure_;
 };
 

@@ -5,23 +5,17 @@
 #include <stdexcept>
 
 #include "topspin/vision/brand_pose.h"
+#include "topspin/vision/pan_tilt_layout.h"
 
 namespace topspin {
 namespace sim {
 
 std::vector<vision::PanTiltKinematics> BrandSceneConfig::defaultHeads() {
-  // One head on each side of the table (001), raised and set diagonally so that neither line
-  // of sight lies along the common topspin (y) or sidespin (z) axes: viewed along its axis the
-  // brand's circle stays on the limb.
+  // The pipeline's heads (vision::defaultPanTiltLayout, config/pan_tilt_heads.yaml): one on
+  // each side of the table (001), raised and set diagonally so that neither line of sight lies
+  // along the common topspin (y) or sidespin (z) axes, facing the table centre at zero pan.
   std::vector<vision::PanTiltKinematics> h;
-  const Eigen::Vector3d bases[2] = {Eigen::Vector3d(-1.3, -1.3, 1.0), Eigen::Vector3d(1.3, 1.3, 1.0)};
-  for (const Eigen::Vector3d& b : bases) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = b;
-    T.linear() = Eigen::AngleAxisd(std::atan2(-b.y(), -b.x()), Eigen::Vector3d::UnitZ())
-                     .toRotationMatrix();  // facing the table centre at zero pan
-    h.emplace_back(T);
-  }
+  for (const vision::PanTiltBase& b : vision::defaultPanTiltLayout()) h.emplace_back(b.pose());
   return h;
 }
 
@@ -35,8 +29,10 @@ double rateErrorPct(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true)
   return std::abs(w_est.norm() - w_true.norm()) / w_true.norm() * 100.0;
 }
 
-double BrandSceneConfig::triggerDelay(size_t h) const {
-  return h < trigger_offset.size() ? trigger_offset[h] / rate_hz : 0.0;
+double BrandSceneConfig::triggerDelay(size_t h, size_t frame) const {
+  const double o = h < trigger_offset.size() ? trigger_offset[h] : 0.0;
+  const double j = trigger_jitter.empty() ? 0.0 : trigger_jitter[frame % trigger_jitter.size()];
+  return (o + j) / rate_hz;
 }
 
 std::string BrandSceneConfig::validate() const {
@@ -45,6 +41,11 @@ std::string BrandSceneConfig::validate() const {
     return "trigger_offset has more entries than there are heads";
   for (double o : trigger_offset)
     if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
+  for (double j : trigger_jitter)
+    for (size_t h = 0; h < heads.size(); ++h)
+      if (!(j >= 0.0 && triggerDelay(h) * rate_hz + j < 1.0))
+        return "trigger_jitter entries must be >= 0 and keep every head's offset + jitter below "
+               "1 frame period";
   return spin.validate();
 }
 
@@ -133,7 +134,7 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       group.clear();
     };
     for (size_t h : order) {
-      const double delay = config.triggerDelay(h);
+      const double delay = config.triggerDelay(h, i);
       const std::optional<physics::BallState> sh = stateAfter(truth, i, delay);
       if (!sh) {
         recog[h].reset();

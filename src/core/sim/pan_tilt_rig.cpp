@@ -28,6 +28,11 @@ std::string PanTiltRigConfig::validate() const {
     return "trigger_offset has more entries than there are heads";
   for (double o : trigger_offset)
     if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
+  for (double j : trigger_jitter)
+    for (std::size_t h = 0; h < heads.size(); ++h)
+      if (!(j >= 0.0 && (h < trigger_offset.size() ? trigger_offset[h] : 0.0) + j < 1.0))
+        return "trigger_jitter entries must be >= 0 and keep every head's offset + jitter below "
+               "1 frame period";
   if (!head_limits.empty() && head_limits.size() != heads.size())
     return "head_limits needs one entry per head";
   for (const vision::PanTiltLimits& l : head_limits)
@@ -81,8 +86,11 @@ void PanTiltRig::advanceTo(double t, const physics::BallState* ball) {
     ball_ = *ball;
   }
   have_ball_ = ball != nullptr;
+  const std::vector<double>& jit = config_.trigger_jitter;
+  const double j = jit.empty() ? 0.0 : jit[frames_ % jit.size()];
+  if (t > t_prev || std::isnan(t_prev)) ++frames_;
   for (std::size_t h = 0; h < heads_.size(); ++h) {
-    const double off = triggerOffset(h);
+    const double off = triggerOffset(h) + j;
     Exposure& e = exposure_[h];
     if (off == 0.0) {
       if (t > heads_[h].time()) heads_[h].advanceTo(t);
