@@ -44,4 +44,4 @@ noise_sigma: 2.0          # sensor noise [grey levels]
 wait_commands: 0.05       # image mode: longest wall wait per frame for the trackers' commands [s]
 occlusion_prob: 0.0       # probability a head's view of the ball is blocked (racket, hand): no image that frame [-]
 trigger_offsets: "0.0,0.5"  # per head: hardware-trigger phase as a share of the frame period, in [0, 1); head 1 half a frame after head 0 (brand read at two interleaved phases: the 2 pi / T rate alias must fit both); its tf, joint state and image are stamped at its own exposure
-trigger_jitter: "0.0,0.1"   # every head's frame i is delayed by a further entry (i mod 2) of the frame period: spacings 1.1 T and 0.9 T (peak 133 fps, mean 120 fps), so a rate alias must fit both and even one head alone pins the rate ("0.0": uniform frames)
+trigger_jitter: "0.0,0.1"   # every head's frame i is exposed entry (i mod 2) of the frame period earlier (in [0, 1), not above a staggered head's offset): spacings 0.9 T and 1.1 T (peak 133 fps, mean 120 fps), so a rate alias must fit both and even one head alone pins the rate ("0.0": uniform frames)

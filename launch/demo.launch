@@ -32,6 +32,8 @@
   <arg name="render_images" default="$(arg brand)"/>
   <!-- brand: the pan-tilt heads' trigger phases (share of the frame period, per head) -->
   <arg name="pantilt_trigger_offsets" default="0.0,0.5"/>
+  <!-- brand: every head's frame i exposed entry (i mod n) earlier, share of the frame period -->
+  <arg name="pantilt_trigger_jitter" default="0.0,0.1"/>
   <!-- SCHED_RR priority of the nodelet manager (pipeline.launch; 0 = normal scheduling). -->
   <arg name="realtime_priority" default="20"/>
 
@@ -77,6 +79,7 @@
       <param name="render_pantilt" value="$(arg brand)"/>
       <!-- brand: head 1's trigger phase (a simulation key: the private ~pantilt/ overrides) -->
       <param name="pantilt/trigger_offsets" value="$(arg pantilt_trigger_offsets)"/>
+      <param name="pantilt/trigger_jitter" type="str" value="$(arg pantilt_trigger_jitter)"/>
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"

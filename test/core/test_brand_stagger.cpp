@@ -153,8 +153,8 @@ TEST(BrandStagger, SceneTriggersHeadOneHalfAFrameLater) {
   ASSERT_EQ(cfg.trigger_offset.size(), 2u);
   ASSERT_EQ(cfg.trigger_jitter, (std::vector<double>{0.0, 0.1}));
   EXPECT_DOUBLE_EQ(cfg.triggerDelay(1), 0.5 / cfg.rate_hz);
-  EXPECT_DOUBLE_EQ(cfg.triggerDelay(0, 3), 0.1 / cfg.rate_hz);
-  EXPECT_DOUBLE_EQ(cfg.triggerDelay(1, 3), 0.6 / cfg.rate_hz);
+  EXPECT_DOUBLE_EQ(cfg.triggerDelay(0, 3), -0.1 / cfg.rate_hz);
+  EXPECT_DOUBLE_EQ(cfg.triggerDelay(1, 3), 0.4 / cfg.rate_hz);
   physics::BallState s0;
   s0.p = Eigen::Vector3d(1.2, 0.1, 0.3);
   s0.v = Eigen::Vector3d(-7, 0.2, 1.0);
@@ -175,8 +175,8 @@ TEST(BrandStagger, SceneTriggersHeadOneHalfAFrameLater) {
         ++readings;
         const double dt = (f.sample_t[j] - f.t) * cfg.rate_hz;
         const double jit = cfg.trigger_jitter[i % 2];
-        if (std::abs(dt - jit) < 1e-9) ++at0;
-        else if (std::abs(dt - 0.5 - jit) < 1e-9) ++at_half;
+        if (std::abs(dt + jit) < 1e-9) ++at0;
+        else if (std::abs(dt - 0.5 + jit) < 1e-9) ++at_half;
         else ADD_FAILURE() << "reading at " << dt << " frames after frame " << i;
         // Each reading is compared with the truth at its own time.
         EXPECT_LT(std::acos(std::clamp(f.samples[j].dir.dot(f.sample_truth[j]), -1.0, 1.0)),

@@ -1,9 +1,11 @@
-// Trajectory CSV (DESIGN.md section 7): reading, writing, and bad rows named by line.
+// Trajectory CSV (DESIGN.md section 7): reading, writing, and bad rows named by line; the
+// comma-separated number lists of parameters and flags.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 
+#include "topspin/io/number_list.h"
 #include "topspin/io/trajectory_csv.h"
 
 using namespace topspin::io;
@@ -83,4 +85,20 @@ TEST(Csv, WriteReadRoundTripAndNeverOverwritesInput) {
   EXPECT_THROW(writeTrajectoryCsv(path, {a}, path), std::runtime_error);
   std::remove(path.c_str());
   EXPECT_THROW(readTrajectoryCsv(path), CsvError);
+}
+
+TEST(NumberList, ParsesCommaSeparatedNumbersAndNamesTheBadItem) {
+  std::vector<double> v{9.0};
+  EXPECT_EQ(parseNumberList("0.0,0.5", &v), "");
+  EXPECT_EQ(v, (std::vector<double>{0.0, 0.5}));
+  EXPECT_EQ(parseNumberList("", &v), "");
+  EXPECT_TRUE(v.empty());
+  EXPECT_EQ(parseNumberList("1e-1", &v), "");
+  EXPECT_EQ(v, (std::vector<double>{0.1}));
+  for (const char* bad : {"0.0,x", "0.0,", ",0.5", "0.5 ", "nan", "0.1,inf"}) {
+    v = {1.0};
+    const std::string e = parseNumberList(bad, &v);
+    EXPECT_NE(e.find("is not a number"), std::string::npos) << bad;
+    EXPECT_TRUE(v.empty()) << bad;
+  }
 }

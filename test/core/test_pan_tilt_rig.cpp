@@ -210,27 +210,30 @@ TEST(SightLinePredictor, ExtrapolatesTheLineOfSightOverTheLatency) {
 }
 
 TEST(PanTiltRig, JitterDelaysAlternateFrames) {
-  // Random offset and jitter (seeded): frame i of every head is exposed a further
-  // jitter[i mod 2] of the frame period later; an unjittered frame of head 0 exposes at the call.
+  // Random offset and jitter (seeded): frame n of head h is exposed at (n + offset_h -
+  // jitter[n mod 2]) T, never after the call (frame spacings (1 ± jitter) T).
   std::mt19937_64 rng(23);
   const double off = std::uniform_real_distribution<double>(0.2, 0.6)(rng);
-  const double jit = std::uniform_real_distribution<double>(0.05, 0.3)(rng);
+  const double jit = std::uniform_real_distribution<double>(0.05, off)(rng);
   sim::PanTiltRigConfig c;
   c.trigger_offset = {0.0, off};
   c.trigger_jitter = {0.0, jit};
   ASSERT_EQ(c.validate(), "");
   sim::PanTiltRig rig{c};
   const double T = 1.0 / 120;
-  rig.advanceTo(1.0, nullptr);
+  rig.advanceTo(1.0, nullptr);  // frame 0: not jittered
   EXPECT_DOUBLE_EQ(rig.exposureTime(0), 1.0);
   rig.advanceTo(1.0 + T, nullptr);  // frame 1: jittered
-  EXPECT_NEAR(rig.exposureTime(0), 1.0 + jit * T, 1e-12);
-  EXPECT_NEAR(rig.exposureTime(1), 1.0 + (off + jit) * T, 1e-12);
+  EXPECT_NEAR(rig.exposureTime(0), 1.0 + (1 - jit) * T, 1e-12);
+  EXPECT_NEAR(rig.exposureTime(1), 1.0 + (off - jit) * T, 1e-12);
   rig.advanceTo(1.0 + 2 * T, nullptr);  // frame 2: not
   EXPECT_NEAR(rig.exposureTime(0), 1.0 + 2 * T, 1e-12);
   EXPECT_NEAR(rig.exposureTime(1), 1.0 + (1 + off) * T, 1e-12);
-  // Offset + jitter must stay inside the frame.
-  c.trigger_jitter = {0.0, 1.0 - off};
+  rig.advanceTo(1.0 + 3 * T, nullptr);  // frame 3: jittered
+  EXPECT_NEAR(rig.exposureTime(0), 1.0 + (3 - jit) * T, 1e-12);
+  for (std::size_t h = 0; h < 2; ++h) EXPECT_LE(rig.head(h).time(), 1.0 + 3 * T);
+  // A jitter above a staggered head's offset would put its frame before the previous call.
+  c.trigger_jitter = {0.0, off + 0.01};
   EXPECT_NE(c.validate().find("trigger_jitter"), std::string::npos);
   c.trigger_jitter = {-0.1};
   EXPECT_NE(c.validate().find("trigger_jitter"), std::string::npos);

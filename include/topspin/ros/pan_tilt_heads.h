@@ -49,8 +49,8 @@ struct PanTiltHeadsParams {
   /// image are stamped at its own exposure, between the previous frame and this one (published
   /// at this frame's clock: never stamped in the future).
   std::string trigger_offsets = "0.0,0.5";
-  /// Comma-separated: every head's frame i is delayed by a further entry i mod size, as a share
-  /// of the frame period [-] (sim::PanTiltRigConfig::trigger_jitter; "0.0": uniform frames).
+  /// Comma-separated: every head's frame i is exposed entry i mod size earlier, as a share of
+  /// the frame period [-] (sim::PanTiltRigConfig::trigger_jitter; "0.0": uniform frames).
   std::string trigger_jitter = "0.0,0.1";
 };
 void declare(PanTiltHeadsParams* p, ParamSet* set);

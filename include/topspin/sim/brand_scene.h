@@ -31,20 +31,24 @@ struct BrandSceneConfig {
   /// (2π/T = 754 rad/s becomes 4π/T = 1508 rad/s at 120 fps). Missing entries are 0; all 0
   /// gives the simultaneous triggers (readings at one instant fused by confidence).
   std::vector<double> trigger_offset = {0.0, 0.5};
-  /// Every head's frame i is delayed by a further trigger_jitter[i mod size] frame periods
-  /// (non-uniform frame spacing, same mean rate). Default {0, 0.1}: spacings 1.1 T and 0.9 T
+  /// Every head's frame i is exposed trigger_jitter[i mod size] frame periods earlier: head h
+  /// at t_i + (trigger_offset[h] - jitter) / rate_hz (an unstaggered head's jittered frame lies
+  /// between frames i - 1 and i, as the simulator's heads can expose it without the future:
+  /// sim::PanTiltRig). Non-uniform frame spacing, same mean rate. Default {0, 0.1}: spacings 0.9 T and 1.1 T
   /// (the camera must run at 1 / 0.9 T = 133 fps at peak, 120 fps on average). A rate alias
   /// must then fit both spacings: r' - r = 2π m / 1.1T = 2π m' / 0.9T has its smallest
   /// solution at 10 · 2π / T, beyond any spin, so even one head alone pins the rate (with
   /// uniform frames one head leaves aliases 2π/T = 754 rad/s apart, which a weak trajectory
-  /// prior cannot tell apart). Empty: uniform. Each offset + jitter must stay below 1.
+  /// prior cannot tell apart). Empty: uniform. Entries in [0, 1), not above a staggered head's
+  /// offset.
   std::vector<double> trigger_jitter = {0.0, 0.1};
   double position_noise = 0.009;      ///< position vision error per axis [m] (001: < 0.9 cm)
   double tracking_noise_px = 3.0;     ///< ball offset from the image centre (tracking) [px]
   vision::BrandRecognitionConfig recognition;
   vision::BrandSpinConfig spin;
   static std::vector<vision::PanTiltKinematics> defaultHeads();
-  /// Head h's trigger offset [s] (0 when not given).
+  /// Head h's exposure in frame `frame` after the frame's time [s]: its trigger offset less
+  /// the frame's jitter (negative: before the frame time).
   double triggerDelay(size_t h, size_t frame = 0) const;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;

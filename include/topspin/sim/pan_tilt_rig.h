@@ -37,10 +37,12 @@ struct PanTiltRigConfig {
   /// (t - t_prev) between two advanceTo() calls at t_prev and t. Default: head 1 half a frame
   /// after head 0, so that the brand is read at two interleaved phases. Missing entries are 0.
   std::vector<double> trigger_offset = {0.0, 0.5};
-  /// Every head's frame i is delayed by a further trigger_jitter[i mod size] frame periods
-  /// (as sim::BrandSceneConfig::trigger_jitter): non-uniform frame spacing at the same mean
-  /// rate, so that a rate alias must fit every spacing even when one head alone reads the
-  /// brand. Empty: uniform frames. Each offset + jitter must stay below 1.
+  /// Every head's frame n (the n-th advanceTo() call that moves time) is exposed a further
+  /// trigger_jitter[n mod size] of the frame earlier (as sim::BrandSceneConfig::trigger_jitter):
+  /// an unstaggered head at t - jitter (t - t_prev), a staggered one at t_prev + (offset -
+  /// jitter) (t - t_prev). Non-uniform frame spacing at the same mean rate, so that a rate
+  /// alias must fit every spacing even when one head alone reads the brand. Empty or all 0:
+  /// uniform frames. Entries in [0, 1), not above a staggered head's offset.
   std::vector<double> trigger_jitter = {0.0, 0.1};
   /// Initial aim point of every head, table frame [m].
   Eigen::Vector3d home = Eigen::Vector3d(0.0, 0.0, 0.25);
@@ -62,7 +64,7 @@ class PanTiltRig {
 
   /// Advances the heads and the ball to the frame at t [s], `ball` the true state at t (nullptr:
   /// no ball in flight). The orientation is integrated from the true spin between calls. A head
-  /// with trigger offset 0 exposes at t; a staggered head is advanced only to its own exposure
+  /// with trigger offset 0 (and no jitter) exposes at t; a staggered head is advanced only to its own exposure
   /// t_prev + offset (t - t_prev) and sees the ball interpolated there (sim::stateBetween, from
   /// the previous and this true state): nothing on the first call, across a bounce or when
   /// either state is missing.

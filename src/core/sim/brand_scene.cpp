@@ -32,7 +32,7 @@ double rateErrorPct(const Eigen::Vector3d& w_est, const Eigen::Vector3d& w_true)
 double BrandSceneConfig::triggerDelay(size_t h, size_t frame) const {
   const double o = h < trigger_offset.size() ? trigger_offset[h] : 0.0;
   const double j = trigger_jitter.empty() ? 0.0 : trigger_jitter[frame % trigger_jitter.size()];
-  return (o + j) / rate_hz;
+  return (o - j) / rate_hz;
 }
 
 std::string BrandSceneConfig::validate() const {
@@ -41,11 +41,13 @@ std::string BrandSceneConfig::validate() const {
     return "trigger_offset has more entries than there are heads";
   for (double o : trigger_offset)
     if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
-  for (double j : trigger_jitter)
-    for (size_t h = 0; h < heads.size(); ++h)
-      if (!(j >= 0.0 && triggerDelay(h) * rate_hz + j < 1.0))
-        return "trigger_jitter entries must be >= 0 and keep every head's offset + jitter below "
-               "1 frame period";
+  for (double j : trigger_jitter) {
+    bool ok = j >= 0.0 && j < 1.0;
+    for (double o : trigger_offset) ok = ok && (o == 0.0 || j <= o);
+    if (!ok)
+      return "trigger_jitter entries must be in [0, 1) frame periods and not above a staggered "
+             "head's trigger_offset";
+  }
   return spin.validate();
 }
 
@@ -112,9 +114,11 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
     return config.triggerDelay(x) < config.triggerDelay(y);
   });
-  Eigen::Quaterniond q = q0;
+  Eigen::Quaterniond q = q0, q_prev = q0;
   for (size_t i = 0; i < truth.size(); ++i) {
     const physics::BallState& s0 = truth[i];
+    const double T = i > 0 ? s0.t - truth[i - 1].t : 1.0 / config.rate_hz;
+    q_prev = q;
     if (i > 0) q = spinOrientation(q, truth[i - 1].w, s0.t - truth[i - 1].t);
     // The position vision system's measurement of the ball at the frame [m].
     const Eigen::Vector3d p_noise =
@@ -134,15 +138,22 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       group.clear();
     };
     for (size_t h : order) {
+      // A jittered frame of an unstaggered head is exposed before its frame's time: between
+      // the previous frame and this one.
       const double delay = config.triggerDelay(h, i);
-      const std::optional<physics::BallState> sh = stateAfter(truth, i, delay);
+      const bool early = delay < 0.0;
+      const std::optional<physics::BallState> sh =
+          !early ? stateAfter(truth, i, delay)
+                 : (i > 0 ? stateAfter(truth, i - 1, T + delay) : std::nullopt);
       if (!sh) {
         recog[h].reset();
-        f.notes[h] = "no truth between triggers (bounce)";
+        f.notes[h] = i > 0 || !early ? "no truth between triggers (bounce)"
+                                     : "no truth before the first frame";
         continue;
       }
       const physics::BallState& s = *sh;
-      const Eigen::Quaterniond qh = spinOrientation(q, s0.w, delay);
+      const Eigen::Quaterniond qh = early ? spinOrientation(q_prev, truth[i - 1].w, T + delay)
+                                          : spinOrientation(q, s0.w, delay);
       BallPose pose{s.p, s.v, qh, s.w};
       const Eigen::Vector3d p_meas = s.p + p_noise;
       const vision::PanTiltKinematics& kin = config.heads[h];

@@ -28,11 +28,13 @@ std::string PanTiltRigConfig::validate() const {
     return "trigger_offset has more entries than there are heads";
   for (double o : trigger_offset)
     if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
-  for (double j : trigger_jitter)
-    for (std::size_t h = 0; h < heads.size(); ++h)
-      if (!(j >= 0.0 && (h < trigger_offset.size() ? trigger_offset[h] : 0.0) + j < 1.0))
-        return "trigger_jitter entries must be >= 0 and keep every head's offset + jitter below "
-               "1 frame period";
+  for (double j : trigger_jitter) {
+    bool ok = j >= 0.0 && j < 1.0;
+    for (double o : trigger_offset) ok = ok && (o == 0.0 || j <= o);
+    if (!ok)
+      return "trigger_jitter entries must be in [0, 1) frame periods and not above a staggered "
+             "head's trigger_offset";
+  }
   if (!head_limits.empty() && head_limits.size() != heads.size())
     return "head_limits needs one entry per head";
   for (const vision::PanTiltLimits& l : head_limits)
@@ -86,13 +88,17 @@ void PanTiltRig::advanceTo(double t, const physics::BallState* ball) {
     ball_ = *ball;
   }
   have_ball_ = ball != nullptr;
+  // Trigger jitter: this call's frame n is exposed jitter[n] of the frame earlier by every head,
+  // as in the bench's scene (sim::BrandSceneConfig): an unstaggered head at t - jitter (t -
+  // t_prev), a staggered one at t_prev + (offset - jitter) (t - t_prev).
   const std::vector<double>& jit = config_.trigger_jitter;
   const double j = jit.empty() ? 0.0 : jit[frames_ % jit.size()];
   if (t > t_prev || std::isnan(t_prev)) ++frames_;
   for (std::size_t h = 0; h < heads_.size(); ++h) {
-    const double off = triggerOffset(h) + j;
+    // The exposure as a share of the interval from the previous call.
+    const double off = (triggerOffset(h) == 0.0 ? 1.0 : triggerOffset(h)) - j;
     Exposure& e = exposure_[h];
-    if (off == 0.0) {
+    if (off == 1.0) {
       if (t > heads_[h].time()) heads_[h].advanceTo(t);
       e.t = t;
       e.have_ball = have_ball_;
