@@ -10,6 +10,7 @@ pointing_gain: 60.0       # gain toward the predicted position while the ball is
 lost_after: 0.1           # no image point for this long: ball lost [s]
 heads_ns: "pantilt"       # namespace of the heads' description (config/pan_tilt_heads.yaml: names, base poses, limits), the one the simulated heads read
 image_rate_gain: 1.0      # share of the prediction's error rate measured in the last three images (minmod) added to the command: the image takes over the velocity where the prediction drifts off the ball after a bounce; 0 = off [-]
+preview_periods: 2        # periods whose commands are planned within the head's acceleration limit (along the predicted aim, the head's next exposures counted), so that a bounce's turn starts before the contact; 0 = off [-]
 prediction_timeout: 0.2   # a prediction whose start is older than this is not used [s]
 max_velocity_sigma: 0.3   # a state or prediction whose velocity sigma (largest axis) exceeds this is not used: a filter just (re)started [m/s]
 max_prediction_px: 15.0   # the prediction's image point further than this from the detected ball: lead the head with the camera's own line of sight instead [px]

@@ -81,6 +81,7 @@ class PanTiltTracker : public nodelet::Nodelet {
   // The latest prediction's start state.
   bool have_prediction_ = false;
   physics::BallState pred_start_;
+  int pred_id_ = -1;             ///< trajectory_id of pred_start_ (a new one: the filter restarted)
   double last_usable_ = -1e300;  ///< time of the last usable start state [s]
   ros::Subscriber joint_sub_, info_sub_, image_sub_, pred_sub_, state_sub_;
   ros::Publisher command_pub_, status_pub_;
@@ -216,13 +217,27 @@ void PanTiltTracker::takeStart(const topspin::BallState& m, const std::string& f
   }
   if (have_prediction_ && s.t < pred_start_.t) return;  // older than the one in use
   const double sigma_v = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
+  const bool same_flight = have_prediction_ && info.trajectory_id == pred_id_;
   if (!(sigma_v <= params_.max_velocity_sigma)) {
-    // A filter that just (re)started: its velocity is not known well enough to lead the head.
-    have_prediction_ = false;
+    // Either the filter just (re)started on a new flight (a new trajectory_id): its velocity is
+    // not known well enough to lead the head, and the old arc belongs to another ball; or, in
+    // the same flight, the filter just took a bounce and inflated its velocity for a frame or
+    // two: the arc in use flew through its predicted bounce and stays (prediction_timeout
+    // bounds it).
+    if (!same_flight) have_prediction_ = false;
+    return;
+  }
+  const physics::TableGeometry& g = model_.table;
+  if (same_flight && s.v.z() < 0 && s.p.z() < g.surface_z + model_.flight.ball.radius &&
+      std::abs(s.p.x()) <= g.halfLength() && std::abs(s.p.y()) <= g.halfWidth()) {
+    // Descending below the contact height: the filter took an observation just after the
+    // contact as one before it. Flown on, this start passes through the table; the arc in use
+    // flew through the bounce and stays.
     return;
   }
   if (!info.spin_valid) s.w.setZero();
   pred_start_ = s;
+  pred_id_ = info.trajectory_id;
   have_prediction_ = true;
   last_usable_ = s.t;
 }

@@ -15,6 +15,7 @@ void declare(PanTiltTrackerParams* p, ParamSet* s) {
   s->add("lost_after", &p->lost_after, 1e-3, 10.0, "s");
   s->add("heads_ns", &p->heads_ns);
   s->add("image_rate_gain", &p->image_rate_gain, 0.0, 2.0, "-");
+  s->add("preview_periods", &p->preview_periods, 0, 10);
   s->add("prediction_timeout", &p->prediction_timeout, 1e-3, 10.0, "s");
   s->add("max_velocity_sigma", &p->max_velocity_sigma, 1e-3, 100.0, "m/s");
   s->add("max_prediction_px", &p->max_prediction_px, 1.0, 5000.0, "px");
@@ -34,6 +35,7 @@ vision::PanTiltServoConfig servoConfig(const PanTiltTrackerParams& p) {
   c.lost_after = p.lost_after;
   c.period = 1.0 / p.rate_hz;
   c.image_rate_gain = p.image_rate_gain;
+  c.preview_periods = p.preview_periods;
   return c;
 }
 

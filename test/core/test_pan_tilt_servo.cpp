@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/brand_scene.h"
+#include "topspin/sim/scene.h"
 #include "topspin/vision/pan_tilt_layout.h"
 #include "topspin/vision/pan_tilt_servo.h"
 
@@ -206,11 +209,13 @@ namespace {
 /// after the bounce, and prints the error per frame from the bounce on.
 double bounceTransient(const physics::BallState& s0, const PanTiltKinematics& kin,
                        const physics::Model& truth, const physics::Model& predicted,
-                       double image_rate_gain, const char* what) {
+                       double image_rate_gain, const char* what, int preview_periods = 3,
+                       double* peak = nullptr) {
   const physics::Propagator prop_true(truth), prop_pred(predicted);
   const LongLensIntrinsics K;
   PanTiltServoConfig cfg;
   cfg.image_rate_gain = image_rate_gain;
+  cfg.preview_periods = preview_periods;
   PanTiltServo servo(K, cfg);
   PanTiltHead head(kin, PanTiltLimits{}, kin.aim(s0.p));
   const BallPredictor predict = [&](double t) -> std::optional<Eigen::Vector3d> {
@@ -230,13 +235,14 @@ double bounceTransient(const physics::BallState& s0, const PanTiltKinematics& ki
     const ServoOutput out = servo.update(t, uv, head, predict);
     head.command(t, out.qdot);
     const double err = (uv - K.centre()).norm();
-    if (t >= tb) {
+    if (t >= tb - 2.5 * T) {
       worst = std::max(worst, err);
       last = err;
       std::printf(" %+.1f:%.1f", (t - tb) / T, err);
     }
   }
   std::printf("  (max %.1f px)\n", worst);
+  if (peak) *peak = worst;
   return last;
 }
 }  // namespace
@@ -265,4 +271,51 @@ TEST(PanTiltServo, ImageRateTakesOverFromAMispredictedRebound) {
               "%.1f px\n", sum_with / 4, sum_without / 4);
   EXPECT_LT(sum_with / 4, 2.0);
   EXPECT_GT(sum_without, 3 * sum_with);
+}
+
+TEST(PanTiltServo, PreviewStartsTheBounceTurnBeforeTheContact) {
+  // The demo's shots (4-10 m/s, spin up to 300 rad/s, seeded), each head, a perfect prediction,
+  // tracked from 15 frames before the first bounce (shots whose first bounce comes sooner are
+  // left out: the head would still be acquiring the ball): the acceleration limit alone leaves the
+  // head behind the turn; previewed, the turn starts before the contact.
+  const physics::Model truth = physics::preset("topspin");
+  const physics::Propagator prop(truth);
+  const auto layout = defaultPanTiltLayout();
+  sim::ShotConfig sc;
+  sc.shots = 24;
+  sc.seed = 4;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> phase(0.0, 1.0);
+  sc.speed_min = 4.0;
+  sc.speed_max = 10.0;
+  sc.spin_max = 300.0;
+  const std::vector<physics::BallState> shots = sim::generateShots(sc, truth);
+  std::vector<double> with, without;
+  physics::FlyOptions fo;
+  fo.record = false;
+  for (const physics::BallState& s : shots) {
+    const double tb = prop.fly(s, fo).events.front().before.t;
+    const double lead = (15.0 + phase(rng)) / 120.0;  // the contact at any phase of a frame
+    if (tb - s.t < lead) continue;  // a serve's first bounce: the head would still be acquiring
+    const physics::BallState s0 = prop.statesAt(s, {tb - lead})[0];
+    for (int h = 0; h < 2; ++h) {
+      const PanTiltKinematics kin = layout[h].kinematics();
+      double a = 0, b = 0;
+      bounceTransient(s0, kin, truth, truth, 1.0, "  previewed", 2, &a);
+      bounceTransient(s0, kin, truth, truth, 1.0, "  reactive ", 0, &b);
+      with.push_back(a);
+      without.push_back(b);
+    }
+  }
+  const double max_with = *std::max_element(with.begin(), with.end());
+  const double max_without = *std::max_element(without.begin(), without.end());
+  double sum_with = 0, sum_without = 0;
+  for (size_t i = 0; i < with.size(); ++i) sum_with += with[i], sum_without += without[i];
+  std::printf("%zu bounces, peak error from 2 frames before the contact: previewed max %.1f, mean "
+              "%.1f px; reactive max %.1f, mean %.1f px\n", with.size(), max_with,
+              sum_with / with.size(), max_without, sum_without / without.size());
+  ASSERT_GE(with.size(), 16u);
+  EXPECT_LE(max_with, 10.0);
+  EXPECT_LT(max_with, 0.8 * max_without);
+  EXPECT_LT(sum_with, sum_without);
 }

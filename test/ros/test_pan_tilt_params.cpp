@@ -107,6 +107,7 @@ TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   EXPECT_DOUBLE_EQ(sc.pointing_gain, s.pointing_gain);
   EXPECT_DOUBLE_EQ(sc.lost_after, s.lost_after);
   EXPECT_DOUBLE_EQ(sc.image_rate_gain, s.image_rate_gain);
+  EXPECT_EQ(sc.preview_periods, s.preview_periods);
   EXPECT_NEAR(sc.period, s.period, 1e-12);
   EXPECT_EQ(t.head + "," + "pantilt_right", bridge::defaultHeadNames());
   // The heads' trigger phases: as the core's rig and the bench's scene (head 1 half a frame on).
@@ -121,6 +122,7 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
   EXPECT_NE(set.readYaml(YAML::Load("lambda: -1.0")).find("lambda"), std::string::npos);
   EXPECT_NE(set.readYaml(YAML::Load("no_such_key: 1")), "");
   EXPECT_NE(set.readYaml(YAML::Load("image_rate_gain: -1")).find("image_rate_gain"), std::string::npos);
+  EXPECT_NE(set.readYaml(YAML::Load("preview_periods: 11")).find("preview_periods"), std::string::npos);
   bridge::PanTiltHeadsParams h;
   bridge::ParamSet hs;
   bridge::declare(&h, &hs);

@@ -4,7 +4,7 @@
 // frame, so the loop is the same on a loaded machine. Shots up to 10 m/s. Checks: (1) the left
 // head keeps the true ball centre within 10 px of the image centre on the frames it servos on
 // the ball once locked on, between the bounces and through each bounce (2 frames before to 6
-// after; one bounce of the six may reach 15 px), errors per frame printed; it acquires
+// after: none led by the line of sight), errors per frame printed; it acquires
 // the ball by pointing at the prediction first and falls back to the prediction when its view is
 // blocked (occlusion); (2) the right head, whose tilt is limited so that the ball is out of
 // reach, reports the joint limit, holds there and never sends a non-finite command;
@@ -269,11 +269,10 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
               sim::quantile(transient, 0.5), sim::quantile(transient, 1.0), transient_over);
   for (size_t i = 0; i < std::min<size_t>(5, worst.size()); ++i)
     std::printf("  worst: %s\n", worst[i].second.c_str());
-  // Through the bounces, with the pipeline's defaults (bounce hypotheses on): within 10 px, but
-  // for at most one bounce of the six, which is bounded by 15 px. Issue 7 asks 10 px there too;
-  // this scene's bounce 4 peaks at 12.97 px whatever the filter does (the post-bounce velocity
-  // the trajectory cannot know for 1-2 frames), so the test holds what is measured, not more.
-  int over_bounces = 0;
+  // Through every bounce, with the pipeline's defaults (bounce hypotheses on): within 10 px
+  // (issue 7), the turn of the line of sight started before the contact (the servo's preview)
+  // and the arc that flew through the bounce kept while the filter's post-bounce velocity is
+  // uncertain or its state lies on the far side of the contact.
   for (size_t b = 0; b < rec.bounces.size(); ++b) {
     const bool restart = restart_cycles[b] >= 3;
     const double worst_b = sim::quantile(per_bounce[b], 1.0);
@@ -283,10 +282,9 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
                                                 [](double e) { return e > 10.0; })),
                 restart ? " (the filter lost the ball: led by the line of sight)" : "");
     EXPECT_GE(per_bounce[b].size(), 4u) << "bounce " << b << " not followed";
-    EXPECT_LE(worst_b, 15.0) << "bounce " << b;
-    over_bounces += worst_b > 10.0;
+    EXPECT_LE(worst_b, 10.0) << "bounce " << b;
+    EXPECT_LT(restart_cycles[b], 3) << "bounce " << b << ": led by the line of sight";
   }
-  EXPECT_LE(over_bounces, 1) << "more than one bounce over 10 px";
   ASSERT_GT(tracked.size(), 100u);
   EXPECT_LE(sim::quantile(tracked, 1.0), 10.0);
   EXPECT_GE(acquired_after_pointing, 1);

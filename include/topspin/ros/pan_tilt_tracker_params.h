@@ -27,6 +27,9 @@ struct PanTiltTrackerParams {
   /// Share of the prediction's measured error rate added to the command
   /// (vision::PanTiltServoConfig::image_rate_gain; 0: off) [-].
   double image_rate_gain = 1.0;
+  /// Periods the command is planned over within the head's acceleration limit
+  /// (vision::PanTiltServoConfig::preview_periods; 0: off) [-].
+  int preview_periods = 2;
   double prediction_timeout = 0.2;    ///< a prediction older than this is not used [s]
   /// A state or prediction whose velocity σ (largest axis) exceeds this is not used (a filter
   /// just restarted) [m/s].

@@ -3,7 +3,8 @@
 /// centre) plus feed-forward from the predicted trajectory: the chord of the predicted aim over
 /// the period the command acts on (through the arc's bounce), the prediction's own error rate
 /// as measured in the last three images, and the measured image point moved forward over the
-/// command latency. Before the ball is in view the head points at the predicted position, no
+/// command latency, the whole planned a few periods ahead within the head's acceleration limit
+/// (vision/joint_preview.h). Before the ball is in view the head points at the predicted position, no
 /// faster than its acceleration limit lets it stop there.
 #pragma once
 
@@ -30,6 +31,11 @@ struct PanTiltServoConfig {
   /// image takes over the velocity where the prediction drifts off the ball (after a bounce it
   /// mispredicted); 0 off [-].
   double image_rate_gain = 1.0;
+  /// Periods whose commands are planned within the head's acceleration limit
+  /// (vision::previewCommand along the predicted aim, one more period at the law's velocity;
+  /// the head's exposures in them count): a bounce's turn starts before the contact. 0 = off,
+  /// the law's velocity sent as is [-].
+  int preview_periods = 2;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

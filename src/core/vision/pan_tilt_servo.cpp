@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <visp3/core/vpColVector.h>
 #include <visp3/core/vpMatrix.h>
 #include <visp3/core/vpVelocityTwistMatrix.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
+
+#include "topspin/vision/joint_preview.h"
 
 namespace topspin {
 namespace vision {
@@ -18,6 +21,7 @@ std::string PanTiltServoConfig::validate() const {
   if (!(lost_after > 0)) return "lost_after must be positive [s]";
   if (!(period > 0)) return "period must be positive [s]";
   if (!(image_rate_gain >= 0 && image_rate_gain <= 2)) return "image_rate_gain must be in [0, 2]";
+  if (!(preview_periods >= 0 && preview_periods <= 10)) return "preview_periods must be in [0, 10]";
   return "";
 }
 
@@ -62,8 +66,12 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
   Impl& m = *impl_;
   ServoOutput out;
   out.at_joint_limit = head.atLimit(kPan) || head.atLimit(kTilt);
-  // A command acts from t + latency for one period: aim for the middle of that interval.
-  const double L = head.limits().latency + 0.5 * m.cfg.period;
+  // A command acts from t + latency for one period: the feedback aims for the middle of that
+  // interval with the head held at its last command; with the preview it aims for the start,
+  // where the head's state is known exactly (the commands in flight), and the preview plans
+  // the period itself.
+  const bool preview = m.cfg.preview_periods > 0;
+  const double L = head.limits().latency + (preview ? 0.0 : 0.5 * m.cfg.period);
   // The command acts on [t_a, t_a + T): the slot the feed-forward spans.
   const double t_a = t + head.limits().latency, T = m.cfg.period;
   const PanTiltKinematics& kin = head.kinematics();
@@ -178,6 +186,42 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
     out.qdot.setZero();
     out.mode = TrackingMode::kLost;
     out.message = "ball lost and no prediction: holding";
+  }
+  if (have_pred && out.mode != TrackingMode::kLost && preview &&
+      !out.at_joint_limit && out.qdot.allFinite()) {
+    // Within the acceleration limit: the law's velocity for this period and the next ones
+    // (the chord of the predicted aim per period, the measured error rate, the feedback
+    // decaying at its gain), planned from the head's velocity when this command acts.
+    const int K = m.cfg.preview_periods + 1;
+    std::vector<Eigen::Vector2d> ff = {qdot_ff};
+    std::optional<Eigen::Vector3d> p0 = p_b;
+    for (int k = 1; k < K && p0; ++k) {
+      const std::optional<Eigen::Vector3d> p1 = predict(t_a + (k + 1) * T);
+      if (!p1 || !p1->allFinite()) break;
+      Eigen::Vector2d d = kin.aim(*p1) - kin.aim(*p0);
+      d(kPan) = std::remainder(d(kPan), 2 * M_PI);
+      ff.push_back(d / T);
+      p0 = p1;
+    }
+    if (static_cast<int>(ff.size()) == K) {
+      const Eigen::Vector2d fb = out.qdot - qdot_ff - residual_rate;
+      PanTiltHead ahead = head;
+      ahead.advanceTo(t_a);
+      JointPreviewConfig pc;
+      pc.period = T;
+      pc.acceleration_max = head.limits().acceleration_max;
+      pc.velocity_max = head.limits().velocity_max;
+      // The head's next exposures: t + k T, i.e. T - latency (mod T) into the first period.
+      pc.frame_offset = T - std::fmod(head.limits().latency, T);
+      if (!(pc.frame_offset > 1e-6 && pc.frame_offset <= T)) pc.frame_offset = T;
+      const double gain = out.mode == TrackingMode::kServo ? m.cfg.lambda : m.cfg.pointing_gain;
+      for (int j = 0; j < kPanTiltJoints; ++j) {
+        std::vector<double> nominal(K);
+        for (int k = 0; k < K; ++k)
+          nominal[k] = ff[k](j) + residual_rate(j) + fb(j) * std::exp(-gain * k * T);
+        out.qdot(j) = previewCommand(ahead.qdot()(j), nominal, pc);
+      }
+    }
   }
   if (!out.qdot.allFinite()) {
     out.qdot.setZero();
