@@ -42,6 +42,7 @@
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/pan_tilt_servo.h"
 #include "topspin/vision/sight_line_predictor.h"
+#include "topspin/vision/tracker_start.h"
 
 namespace topspin {
 namespace nodelets {
@@ -215,26 +216,21 @@ void PanTiltTracker::takeStart(const topspin::BallState& m, const std::string& f
     NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s dropped: %s", what, err.c_str());
     return;
   }
-  if (have_prediction_ && s.t < pred_start_.t) return;  // older than the one in use
-  const double sigma_v = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
-  const bool same_flight = have_prediction_ && info.trajectory_id == pred_id_;
-  if (!(sigma_v <= params_.max_velocity_sigma)) {
-    // Either the filter just (re)started on a new flight (a new trajectory_id): its velocity is
-    // not known well enough to lead the head, and the old arc belongs to another ball; or, in
-    // the same flight, the filter just took a bounce and inflated its velocity for a frame or
-    // two: the arc in use flew through its predicted bounce and stays (prediction_timeout
-    // bounds it).
-    if (!same_flight) have_prediction_ = false;
-    return;
-  }
-  const physics::TableGeometry& g = model_.table;
-  if (same_flight && s.v.z() < 0 && s.p.z() < g.surface_z + model_.flight.ball.radius &&
-      std::abs(s.p.x()) <= g.halfLength() && std::abs(s.p.y()) <= g.halfWidth()) {
-    // Descending below the contact height: the filter took an observation just after the
-    // contact as one before it. Flown on, this start passes through the table; the arc in use
-    // flew through the bounce and stays.
-    return;
-  }
+  // vision::judgeStart: a start whose velocity σ is above max_velocity_sigma drops the arc in
+  // use only for a new flight (the filter restarted); in the same flight (a bounce just taken)
+  // the arc that flew through the bounce stays, as it does for a start below the contact
+  // height still descending (an observation just after the contact taken as one before it).
+  vision::TrackerStart next;
+  next.state = s;
+  next.velocity_sigma = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
+  next.trajectory_id = info.trajectory_id;
+  vision::TrackerStart current;
+  current.state = pred_start_;
+  current.trajectory_id = pred_id_;
+  const vision::StartUse use = vision::judgeStart(next, have_prediction_ ? &current : nullptr,
+                                                  params_.max_velocity_sigma, model_);
+  if (use == vision::StartUse::kDrop) have_prediction_ = false;
+  if (use != vision::StartUse::kUse) return;
   if (!info.spin_valid) s.w.setZero();
   pred_start_ = s;
   pred_id_ = info.trajectory_id;
