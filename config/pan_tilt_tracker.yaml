@@ -12,7 +12,7 @@ heads_ns: "pantilt"       # namespace of the heads' description (config/pan_tilt
 image_rate_gain: 1.0      # share of the prediction's error rate measured in the last three images (minmod) added to the command: the image takes over the velocity where the prediction drifts off the ball after a bounce; 0 = off [-]
 preview_periods: 2        # periods whose commands are planned within the head's acceleration limit (along the predicted aim, the head's next exposures counted), so that a bounce's turn starts before the contact; 0 = off [-]
 prediction_timeout: 0.2   # a prediction whose start is older than this is not used [s]
-max_velocity_sigma: 0.3   # a state or prediction whose velocity sigma (largest axis) exceeds this is not used: a filter just (re)started [m/s]
+max_velocity_sigma: 0.3   # a state or prediction whose velocity sigma (largest axis) exceeds this is not used: with a new trajectory_id (the filter restarted) the arc in use is dropped too, in the same flight (a bounce just taken) it stays [m/s]
 max_prediction_px: 15.0   # the prediction's image point further than this from the detected ball: lead the head with the camera's own line of sight instead [px]
 home_after: 0.3           # look at home after this long without a usable prediction (between shots); before that, hold [s]
 search_px: 120.0          # half-size of the ball search window around the predicted image point; full frame when not found there [px]

@@ -31,8 +31,9 @@ struct PanTiltTrackerParams {
   /// (vision::PanTiltServoConfig::preview_periods; 0: off) [-].
   int preview_periods = 2;
   double prediction_timeout = 0.2;    ///< a prediction older than this is not used [s]
-  /// A state or prediction whose velocity σ (largest axis) exceeds this is not used (a filter
-  /// just restarted) [m/s].
+  /// A state or prediction whose velocity σ (largest axis) exceeds this is not used; with a new
+  /// trajectory id (a filter just restarted) the arc in use is dropped too, in the same flight
+  /// (a bounce just taken) it stays (vision::judgeStart) [m/s].
   double max_velocity_sigma = 0.3;
   /// The prediction disagrees with the image by more than this: lead with the line of sight
   /// (vision::SightLinePredictor) instead [px].
