@@ -42,6 +42,7 @@
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/pan_tilt_servo.h"
 #include "topspin/vision/sight_line_predictor.h"
+#include "topspin/vision/tracker_start.h"
 
 namespace topspin {
 namespace nodelets {
@@ -81,6 +82,7 @@ class PanTiltTracker : public nodelet::Nodelet {
   // The latest prediction's start state.
   bool have_prediction_ = false;
   physics::BallState pred_start_;
+  int pred_id_ = -1;             ///< trajectory_id of pred_start_ (a new one: the filter restarted)
   double last_usable_ = -1e300;  ///< time of the last usable start state [s]
   ros::Subscriber joint_sub_, info_sub_, image_sub_, pred_sub_, state_sub_;
   ros::Publisher command_pub_, status_pub_;
@@ -214,15 +216,24 @@ void PanTiltTracker::takeStart(const topspin::BallState& m, const std::string& f
     NODELET_WARN_THROTTLE(2.0, "PanTiltTracker: %s dropped: %s", what, err.c_str());
     return;
   }
-  if (have_prediction_ && s.t < pred_start_.t) return;  // older than the one in use
-  const double sigma_v = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
-  if (!(sigma_v <= params_.max_velocity_sigma)) {
-    // A filter that just (re)started: its velocity is not known well enough to lead the head.
-    have_prediction_ = false;
-    return;
-  }
+  // vision::judgeStart: a start whose velocity σ is above max_velocity_sigma drops the arc in
+  // use only for a new flight (the filter restarted); in the same flight (a bounce just taken)
+  // the arc that flew through the bounce stays, as it does for a start below the contact
+  // height still descending (an observation just after the contact taken as one before it).
+  vision::TrackerStart next;
+  next.state = s;
+  next.velocity_sigma = std::sqrt(cov.diagonal().segment<3>(estimation::kVx).maxCoeff());
+  next.trajectory_id = info.trajectory_id;
+  vision::TrackerStart current;
+  current.state = pred_start_;
+  current.trajectory_id = pred_id_;
+  const vision::StartUse use = vision::judgeStart(next, have_prediction_ ? &current : nullptr,
+                                                  params_.max_velocity_sigma, model_);
+  if (use == vision::StartUse::kDrop) have_prediction_ = false;
+  if (use != vision::StartUse::kUse) return;
   if (!info.spin_valid) s.w.setZero();
   pred_start_ = s;
+  pred_id_ = info.trajectory_id;
   have_prediction_ = true;
   last_usable_ = s.t;
 }
