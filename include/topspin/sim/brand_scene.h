@@ -95,6 +95,12 @@ vision::BrandSpinEstimate reestimate(const vision::BrandSpinConfig& config,
                                      const std::optional<Eigen::Vector3d>& prior,
                                      const std::optional<Eigen::Matrix3d>& prior_cov);
 
+/// The heads' trigger phases and frame jitter (BrandSceneConfig, PanTiltRigConfig): "" or a
+/// sentence naming the bad field (an offset outside [0, 1), more offsets than heads, a jitter
+/// outside [0, 1) or above a staggered head's offset) [frame periods].
+std::string validateTriggers(const std::vector<double>& offset,
+                             const std::vector<double>& jitter, size_t heads);
+
 /// The ball dt [s] after `a` (0 <= dt <= b.t - a.t) between two true states: cubic Hermite in
 /// p, v, ω held at a's (a staggered camera's exposure between two frames); nullopt across a
 /// bounce (v_z turning from down to up) or when b is not after a.

@@ -37,18 +37,23 @@ double BrandSceneConfig::triggerDelay(size_t h, size_t frame) const {
 
 std::string BrandSceneConfig::validate() const {
   if (!(rate_hz > 0 && std::isfinite(rate_hz))) return "rate_hz must be positive [Hz]";
-  if (trigger_offset.size() > heads.size())
-    return "trigger_offset has more entries than there are heads";
-  for (double o : trigger_offset)
+  const std::string e = validateTriggers(trigger_offset, trigger_jitter, heads.size());
+  return e.empty() ? spin.validate() : e;
+}
+
+std::string validateTriggers(const std::vector<double>& offset,
+                             const std::vector<double>& jitter, size_t heads) {
+  if (offset.size() > heads) return "trigger_offset has more entries than there are heads";
+  for (double o : offset)
     if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
-  for (double j : trigger_jitter) {
+  for (double j : jitter) {
     bool ok = j >= 0.0 && j < 1.0;
-    for (double o : trigger_offset) ok = ok && (o == 0.0 || j <= o);
+    for (double o : offset) ok = ok && (o == 0.0 || j <= o);
     if (!ok)
       return "trigger_jitter entries must be in [0, 1) frame periods and not above a staggered "
              "head's trigger_offset";
   }
-  return spin.validate();
+  return "";
 }
 
 namespace {

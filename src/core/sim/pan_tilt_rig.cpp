@@ -24,17 +24,9 @@ std::string PanTiltRigConfig::validate() const {
     if (n.empty()) return "a pan-tilt head has an empty name";
   if (!(command_timeout > 0)) return "command_timeout must be positive [s]";
   if (!home.allFinite()) return "home must be finite [m]";
-  if (trigger_offset.size() > heads.size())
-    return "trigger_offset has more entries than there are heads";
-  for (double o : trigger_offset)
-    if (!(o >= 0.0 && o < 1.0)) return "trigger_offset entries must be in [0, 1) frame periods";
-  for (double j : trigger_jitter) {
-    bool ok = j >= 0.0 && j < 1.0;
-    for (double o : trigger_offset) ok = ok && (o == 0.0 || j <= o);
-    if (!ok)
-      return "trigger_jitter entries must be in [0, 1) frame periods and not above a staggered "
-             "head's trigger_offset";
-  }
+  if (const std::string e = validateTriggers(trigger_offset, trigger_jitter, heads.size());
+      !e.empty())
+    return e;
   if (!head_limits.empty() && head_limits.size() != heads.size())
     return "head_limits needs one entry per head";
   for (const vision::PanTiltLimits& l : head_limits)
