@@ -21,7 +21,7 @@ std::string parseNumberList(const std::string& text, std::vector<double>* out) {
     }
     out->push_back(v);
   }
-  if (!text.empty() && text.back() == ',') {
+  if (text.back() == ',') {
     out->clear();
     return "'' is not a number";
   }
