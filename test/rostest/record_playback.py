@@ -68,10 +68,13 @@ class RecordPlayback(unittest.TestCase):
 
         rospy.Subscriber("/replay/prediction", PredictedTrajectory, on_pred, queue_size=5000)
         time.sleep(1.0)
-        # -d: wait after advertising so the replay pipeline is connected before the first
-        # observation (rosbag play does not wait for subscribers; a lost first observation
-        # starts the replayed filter a frame late and its predictions differ).
-        subprocess.run(["rosbag", "play", "-q", "-d", "1", bag_path, "--topics",
+        # --wait-for-subscribers (and -d after advertising): the replay pipeline is connected
+        # before the first observation (a lost first observation starts the replayed filter a
+        # frame late and its predictions differ). --queue: no observation dropped at the
+        # player when the replay falls behind on a loaded machine (the default 100; a CI run
+        # under load replayed 292 of 314 predictions).
+        subprocess.run(["rosbag", "play", "-q", "-d", "1", "--wait-for-subscribers",
+                        "--queue=100000", bag_path, "--topics",
                         "/topspin/observation",
                         "/topspin/observation:=/replay/observation",
                         "__name:=record_playback_player"], check=True, timeout=60,
