@@ -180,9 +180,11 @@ target_link_libraries(topspin_nodelets PUBLIC topspin_ros)
 target_compile_options(topspin_nodelets PRIVATE ${TOPSPIN_WARNINGS})
 add_dependencies(topspin_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
-# ---- 4. standalone nodes: src/nodes/NAME.cpp (each a nodelet::Loader of its nodelet) ----
+# ---- 4. standalone nodes: src/nodes/NAME.cpp (each a nodelet::Loader of its nodelet, but
+#      camera_frames: the static camera frames of a calibration YAML on /tf_static) ----
 set(TOPSPIN_NODE_SOURCES
   src/nodes/ball_simulator_node.cpp
+  src/nodes/camera_frames_node.cpp
   src/nodes/pan_tilt_tracker_node.cpp
   src/nodes/rebound_model_node.cpp
   src/nodes/return_planner_node.cpp
@@ -404,6 +406,7 @@ if(CATKIN_ENABLE_TESTING)
   test/rostest/playback_bench.test
   test/rostest/record_playback.test
   test/rostest/return_planner.test
+  test/rostest/robot_pipeline.test
   test/rostest/rviz_screenshot.test
   test/rostest/services.test
   test/rostest/setup_param.test

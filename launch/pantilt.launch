@@ -7,7 +7,11 @@
      whose state carries the trajectory spin that SpinEstimation takes as its prior (it picks the
      brand's alias above 377 rad/s). The main TrajectoryPrediction then takes `spin` as its input
      (spin_as_state:=false in the including file). Included by demo.launch (brand:=true) and
-     robot.launch (pantilt:=true). -->
+     robot.launch (pantilt:=true). left_head / right_head: where the topics of the heads named
+     pantilt_left and pantilt_right (config/pan_tilt_heads.yaml) really are (a namespace holding
+     joint_states, command, image_raw, camera_info; relative names resolve in topspin). The heads'
+     tf chain (<head>_base .. <head>_optical at the joint angles) comes from the heads' driver
+     (in the demo: BallSimulator's simulated heads). -->
 <launch>
   <arg name="manager" default="topspin_manager"/>
   <arg name="respawn" default="false"/>
@@ -15,7 +19,11 @@
   <!-- The lab's table and net: ittf | no_net | FILE.yaml (docs/design/contracts.md section 12). -->
   <arg name="setup" default="ittf"/>
   <arg name="observation_topic" default="observation"/>
+  <!-- SpinEstimation's output (the main TrajectoryPrediction's spin input) -->
+  <arg name="spin_topic" default="spin"/>
   <arg name="rate_hz" default="120"/>
+  <arg name="left_head" default="pantilt_left"/>
+  <arg name="right_head" default="pantilt_right"/>
   <arg name="machine" default=""/>
   <!-- The heads' description (names, base poses, limits): read by the trackers here and by
        BallSimulator's simulated heads; a robot with real heads passes its own file. -->
@@ -28,6 +36,10 @@
           respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(find topspin)/config/pan_tilt_tracker.yaml"/>
       <param name="head" value="pantilt_left"/>
+      <remap from="pantilt_left/joint_states" to="$(arg left_head)/joint_states"/>
+      <remap from="pantilt_left/command" to="$(arg left_head)/command"/>
+      <remap from="pantilt_left/image_raw" to="$(arg left_head)/image_raw"/>
+      <remap from="pantilt_left/camera_info" to="$(arg left_head)/camera_info"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
       <param name="rate_hz" value="$(arg rate_hz)"/>
@@ -37,6 +49,10 @@
           respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(find topspin)/config/pan_tilt_tracker.yaml"/>
       <param name="head" value="pantilt_right"/>
+      <remap from="pantilt_right/joint_states" to="$(arg right_head)/joint_states"/>
+      <remap from="pantilt_right/command" to="$(arg right_head)/command"/>
+      <remap from="pantilt_right/image_raw" to="$(arg right_head)/image_raw"/>
+      <remap from="pantilt_right/camera_info" to="$(arg right_head)/camera_info"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
       <param name="rate_hz" value="$(arg rate_hz)"/>
@@ -47,7 +63,12 @@
           respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(find topspin)/config/spin_estimation.yaml"/>
       <param name="prior_from_state" value="true"/>
+      <remap from="pantilt_left/image_raw" to="$(arg left_head)/image_raw"/>
+      <remap from="pantilt_left/camera_info" to="$(arg left_head)/camera_info"/>
+      <remap from="pantilt_right/image_raw" to="$(arg right_head)/image_raw"/>
+      <remap from="pantilt_right/camera_info" to="$(arg right_head)/camera_info"/>
       <remap from="state" to="trajectory_spin/state"/>
+      <remap from="spin" to="$(arg spin_topic)"/>
     </node>
 
     <node pkg="nodelet" type="nodelet" name="trajectory_spin"

@@ -148,6 +148,7 @@ void DemoScorer::onInit() {
           if (t - last_servo_[h] > 0.1) locked_[h] = false;
           last_servo_[h] = t;
           if (m->error_px <= 10.0) locked_[h] = true;
+          scorer_->addTrackingFrame(locked_[h]);
           if (locked_[h] && !m->at_joint_limit) scorer_->addTrackingError(m->error_px);
         }));
   timing_sub_ = nh.subscribe("frame_timing", 1000, &DemoScorer::onTiming, this);

@@ -14,7 +14,11 @@
 /// `<head>/tracking` (TrackingStatus) and the tracking error, mode and joint limits on
 /// diagnostics. When the prediction disagrees with the image (a filter that missed a bounce or
 /// restarted) or is missing, the head is led by the camera's own line of sight
-/// (vision::SightLinePredictor). All logic is in core (vision/pan_tilt*.h); this file converts and routes.
+/// (vision::SightLinePredictor). While someone subscribes to `markers/pantilt` (rviz), every cycle
+/// publishes the head's line of sight there (bridge::lineOfSightMarker, ns = the head): the
+/// camera's optical axis in the tracker's model of the head, as long as the distance to the
+/// predicted ball (else the last depth along the ray, else 2 m). All logic is in core
+/// (vision/pan_tilt*.h); this file converts and routes.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -37,6 +41,7 @@
 #include "topspin/io/stamp_gate.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/ros/converters.h"
+#include "topspin/ros/markers.h"
 #include "topspin/ros/node_params.h"
 #include "topspin/ros/pan_tilt_head_config.h"
 #include "topspin/ros/pan_tilt_tracker_params.h"
@@ -86,7 +91,7 @@ class PanTiltTracker : public nodelet::Nodelet {
   int pred_id_ = -1;             ///< trajectory_id of pred_start_ (a new one: the filter restarted)
   double last_usable_ = -1e300;  ///< time of the last usable start state [s]
   ros::Subscriber joint_sub_, info_sub_, image_sub_, pred_sub_, state_sub_;
-  ros::Publisher command_pub_, status_pub_;
+  ros::Publisher command_pub_, status_pub_, sight_pub_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::WallTimer timer_;
   std::mutex mutex_;
@@ -137,6 +142,7 @@ void PanTiltTracker::onInit() {
   const std::string& h = params_.head;
   command_pub_ = nh.advertise<sensor_msgs::JointState>(h + "/command", 10);
   status_pub_ = nh.advertise<topspin::TrackingStatus>(h + "/tracking", 50);
+  sight_pub_ = nh.advertise<visualization_msgs::Marker>("markers/pantilt", 20);
   const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
   joint_sub_ = nh.subscribe(h + "/joint_states", 20, &PanTiltTracker::onJointState, this, fast);
   info_sub_ = nh.subscribe(h + "/camera_info", 2, &PanTiltTracker::onInfo, this);
@@ -385,6 +391,15 @@ void PanTiltTracker::cycle(double t, const std::optional<Eigen::Vector2d>& px) {
   st->command = {out.qdot(vision::kPan), out.qdot(vision::kTilt)};
   st->message = out.message;
   status_pub_.publish(st);
+  if (sight_pub_.getNumSubscribers() > 0) {
+    const Eigen::Isometry3d pose = head_->cameraPose();
+    double depth = sight_.lastDepth().value_or(2.0);
+    if (const auto p = predicted(t)) depth = (*p - pose.translation()).norm();
+    const Eigen::Vector3d end = pose.translation() + depth * pose.linear().col(2);
+    sight_pub_.publish(bridge::lineOfSightMarker(
+        params_.head, pose.translation(), end, out.mode == vision::TrackingMode::kServo,
+        params_.frame));
+  }
   ++cycles_;
   if (out.mode == vision::TrackingMode::kServo) ++servo_cycles_, errors_.push_back(out.error_px);
   if (out.at_joint_limit) {

@@ -1,5 +1,6 @@
 #include "topspin/ros/markers.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -84,6 +85,29 @@ visualization_msgs::MarkerArray predictionMarkers(const topspin::PredictedTrajec
   state.scale.x = state.scale.y = state.scale.z = 0.04;
   a.markers.push_back(state);
 
+  visualization_msgs::Marker spin = base(f, "spin", 0, visualization_msgs::Marker::ARROW,
+                                         kSpinColour[0], kSpinColour[1], kSpinColour[2], 1.0f);
+  spin.header.stamp = p.header.stamp;
+  const Eigen::Vector3d w(p.start.spin.x, p.start.spin.y, p.start.spin.z);
+  const double rate = w.norm();
+  if (p.start.spin_valid && std::isfinite(rate) && rate >= 1.0) {
+    const double length =
+        std::clamp(kSpinArrowPerRadS * rate, kSpinArrowMin, kSpinArrowMax);
+    const Eigen::Vector3d tip = Eigen::Vector3d(p.start.position.x, p.start.position.y,
+                                                p.start.position.z) + length / rate * w;
+    geometry_msgs::Point end;
+    end.x = tip.x();
+    end.y = tip.y();
+    end.z = tip.z();
+    spin.points = {p.start.position, end};
+    spin.scale.x = 0.012;  // shaft diameter [m]
+    spin.scale.y = 0.03;   // head diameter [m]
+    spin.scale.z = 0.04;   // head length [m]
+  } else {
+    spin.action = visualization_msgs::Marker::DELETE;
+  }
+  a.markers.push_back(spin);
+
   visualization_msgs::Marker bounce =
       base(f, "bounce", 0, visualization_msgs::Marker::CYLINDER, 1.0f, 0.55f, 0.0f, 1.0f);
   bounce.pose.position = p.bounce.position;
@@ -129,6 +153,32 @@ visualization_msgs::Marker observationMarker(const std::vector<geometry_msgs::Po
   m.scale.x = m.scale.y = 0.015;  // point size [m]
   m.points = points;
   if (points.empty()) m.action = visualization_msgs::Marker::DELETE;
+  return m;
+}
+
+visualization_msgs::Marker lineOfSightMarker(const std::string& head, const Eigen::Vector3d& origin,
+                                             const Eigen::Vector3d& end, bool on_ball,
+                                             const std::string& frame) {
+  const float grey = 0.55f;
+  visualization_msgs::Marker m =
+      on_ball ? base(frame, head, 0, visualization_msgs::Marker::ARROW, kSightColour[0],
+                     kSightColour[1], kSightColour[2], 1.0f)
+              : base(frame, head, 0, visualization_msgs::Marker::ARROW, grey, grey, grey, 0.8f);
+  if (!origin.allFinite() || !end.allFinite()) {
+    m.action = visualization_msgs::Marker::DELETE;
+    return m;
+  }
+  geometry_msgs::Point a, b;
+  a.x = origin.x();
+  a.y = origin.y();
+  a.z = origin.z();
+  b.x = end.x();
+  b.y = end.y();
+  b.z = end.z();
+  m.points = {a, b};
+  m.scale.x = 0.01;   // shaft diameter [m]
+  m.scale.y = 0.025;  // head diameter [m]
+  m.scale.z = 0.05;   // head length [m]
   return m;
 }
 

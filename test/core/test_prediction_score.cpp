@@ -140,7 +140,10 @@ TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
   sim::PredictionScorer none;
   EXPECT_NE(none.summary().toJson().find("\"tracking_error_median_px\": null"), std::string::npos);
   EXPECT_NE(none.summary().toJson().find("\"spin_brand_share\": null"), std::string::npos);
+  EXPECT_NE(none.summary().toJson().find("\"tracking_lock_share\": null"), std::string::npos);
+  EXPECT_EQ(none.summary().table().find("pan-tilt lock"), std::string::npos);
   sim::PredictionScorer s;
+  for (bool locked : {false, true, true, true, false}) s.addTrackingFrame(locked);
   for (double px : {1.0, 2.0, 3.0, 9.0, std::nan("")}) s.addTrackingError(px);
   s.addSpinMessage(true);
   s.addSpinMessage(true);
@@ -153,4 +156,7 @@ TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
   EXPECT_NE(json.find("\"tracking_error_max_px\": 9,"), std::string::npos) << json;
   EXPECT_NE(json.find("\"spin_brand_share\": 0.75,"), std::string::npos) << json;
   EXPECT_NE(r.table().find("3 of 4"), std::string::npos) << r.table();
+  EXPECT_NE(json.find("\"tracking_lock_share\": 0.6,"), std::string::npos) << json;
+  EXPECT_NE(r.table().find("3 of the 5 cycles that saw the ball (60 %)"), std::string::npos)
+      << r.table();
 }

@@ -65,3 +65,62 @@ TEST(Markers, TableMarkersCoverTheTable) {
     if (std::abs(m.scale.z - t.net_height) < 1e-12) net = true;
   EXPECT_TRUE(net);
 }
+
+// The spin arrow starts on the ball and points along ω, its length 1 mm per rad/s within the
+// bounds; it is deleted while the spin is not valid (a stale arrow would show a spin nobody has).
+TEST(Markers, SpinArrowOnTheBall) {
+  topspin::PredictedTrajectory p;
+  p.header.frame_id = "table";
+  p.start.position.x = 0.5;
+  p.start.position.y = -0.2;
+  p.start.position.z = 0.3;
+  p.start.spin.x = 0.0;
+  p.start.spin.y = -120.0;
+  p.start.spin.z = 160.0;  // |ω| = 200 rad/s -> 0.2 m
+  p.start.spin_valid = true;
+  const auto* arrow = find(bridge::predictionMarkers(p), "spin");
+  ASSERT_NE(arrow, nullptr);
+  ASSERT_EQ(arrow->action, visualization_msgs::Marker::ADD);
+  EXPECT_EQ(arrow->type, visualization_msgs::Marker::ARROW);
+  EXPECT_FLOAT_EQ(arrow->color.r, bridge::kSpinColour[0]);
+  EXPECT_FLOAT_EQ(arrow->color.b, bridge::kSpinColour[2]);
+  ASSERT_EQ(arrow->points.size(), 2u);
+  EXPECT_DOUBLE_EQ(arrow->points[0].x, 0.5);
+  EXPECT_DOUBLE_EQ(arrow->points[0].z, 0.3);
+  EXPECT_NEAR(arrow->points[1].x - 0.5, 0.0, 1e-12);
+  EXPECT_NEAR(arrow->points[1].y + 0.2, -0.2 * 0.6, 1e-12);
+  EXPECT_NEAR(arrow->points[1].z - 0.3, 0.2 * 0.8, 1e-12);
+  // Beyond the bounds: clamped; at 5000 rad/s still 0.6 m.
+  p.start.spin.y = 0.0;
+  p.start.spin.z = 5000.0;
+  const auto* fast = find(bridge::predictionMarkers(p), "spin");
+  EXPECT_NEAR(fast->points[1].z - fast->points[0].z, bridge::kSpinArrowMax, 1e-12);
+  p.start.spin.z = 10.0;
+  const auto* slow = find(bridge::predictionMarkers(p), "spin");
+  EXPECT_NEAR(slow->points[1].z - slow->points[0].z, bridge::kSpinArrowMin, 1e-12);
+  p.start.spin_valid = false;
+  EXPECT_EQ(find(bridge::predictionMarkers(p), "spin")->action, visualization_msgs::Marker::DELETE);
+  p.start.spin_valid = true;
+  p.start.spin.z = std::nan("");
+  EXPECT_EQ(find(bridge::predictionMarkers(p), "spin")->action, visualization_msgs::Marker::DELETE);
+}
+
+TEST(Markers, LineOfSight) {
+  const Eigen::Vector3d o(-1.3, -2.2, 1.0), e(0.2, 0.1, 0.3);
+  const visualization_msgs::Marker seen = bridge::lineOfSightMarker("pantilt_left", o, e, true, "table");
+  EXPECT_EQ(seen.ns, "pantilt_left");
+  EXPECT_EQ(seen.header.frame_id, "table");
+  EXPECT_EQ(seen.action, visualization_msgs::Marker::ADD);
+  ASSERT_EQ(seen.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(seen.points[0].y, -2.2);
+  EXPECT_DOUBLE_EQ(seen.points[1].x, 0.2);
+  EXPECT_FLOAT_EQ(seen.color.g, bridge::kSightColour[1]);
+  EXPECT_FLOAT_EQ(seen.color.r, bridge::kSightColour[0]);
+  const visualization_msgs::Marker pointing =
+      bridge::lineOfSightMarker("pantilt_left", o, e, false, "table");
+  EXPECT_NE(pointing.color.g, bridge::kSightColour[1]);  // not the colour of a head on the ball
+  EXPECT_EQ(pointing.action, visualization_msgs::Marker::ADD);
+  const visualization_msgs::Marker bad = bridge::lineOfSightMarker(
+      "pantilt_left", o, Eigen::Vector3d(std::nan(""), 0, 0), true, "table");
+  EXPECT_EQ(bad.action, visualization_msgs::Marker::DELETE);
+}

@@ -4,7 +4,10 @@ summary must show every shot predicted and the errors within the stated bounds (
 median <= 15 mm, hit point median <= 30 mm, both 100 ms ahead of the event). With
 ~max_triangulation_rmse (the image mode, demo_images.test) the observations are triangulated
 from rendered images and their RMSE against the truth must be within it; without it the
-observations are simulated and triangulation_rmse_m must be null.
+observations are simulated and triangulation_rmse_m must be null. With the pan-tilt heads
+(robot_pipeline.test) ~min_tracking_frames locked tracker frames, ~min_spin_brand_share of the
+spin messages from the brand and ~max_spin_rate_error_median_pct show the heads and the brand
+wired into the filter; ~publishers ([topic, node] pairs) names nodes that must publish a topic.
 
 Synchronised (docs/design/testing.md): the simulator runs with ~wait_for_start; this node
 starts it once every nodelet of the run (~nodelets) is loaded in the manager (so connected),
@@ -29,6 +32,9 @@ class PipelineEndToEnd(unittest.TestCase):
         shots = rospy.get_param("~shots")
         timeout = rospy.get_param("~timeout", 60.0)
         sync.wait_for_nodelets(rospy.get_param("~nodelets"), "/topspin/topspin_manager")
+        for topic, node in rospy.get_param("~publishers", []):
+            sync.wait_until(lambda: node in sync.publishers(topic), 30.0,
+                            "%s publishing %s" % (node, topic), 0.1)
         start = sync.start_simulator()
         sync.wait_until(lambda: os.path.exists(path), timeout, "the DemoScorer's summary", 0.1)
         start.unregister()
@@ -49,6 +55,14 @@ class PipelineEndToEnd(unittest.TestCase):
             self.assertLessEqual(s["triangulation_rmse_m"], max_rmse)
             # Nearly every in-flight frame is triangulated and scored against the truth.
             self.assertGreater(s["triangulated_observations"], 60 * shots)
+        min_tracking = rospy.get_param("~min_tracking_frames", None)
+        if min_tracking is not None:
+            self.assertGreaterEqual(s["tracking_frames"], min_tracking, "the heads did not track")
+            self.assertGreaterEqual(s["spin_brand_share"], rospy.get_param("~min_spin_brand_share"),
+                                    "the spin did not come from the brand")
+            self.assertIsNotNone(s["spin_rate_error_median_pct"], "the predictions carry no spin")
+            self.assertLessEqual(s["spin_rate_error_median_pct"],
+                                 rospy.get_param("~max_spin_rate_error_median_pct"))
 
 
 if __name__ == "__main__":

@@ -67,6 +67,11 @@ struct ScoreSummary {
   /// from the brand.
   std::vector<double> tracking_errors_px;
   int spin_messages = 0, spin_brand_messages = 0;
+  /// Brand mode: the trackers' cycles that saw the ball (servoing on it) and, of those, the
+  /// ones locked on it (within the lock radius once acquired); their ratio is the lock share.
+  int tracking_seen_frames = 0, tracking_locked_frames = 0;
+  /// tracking_locked_frames / tracking_seen_frames; NaN when no cycle saw the ball.
+  double trackingLockShare() const;
   /// Triangulated observation minus the simulator's true centre at the same stamp [m]
   /// (3-D distance); empty when no triangulated observation was scored (default mode).
   std::vector<double> triangulation_errors;
@@ -107,6 +112,8 @@ class PredictionScorer {
   /// Brand mode: one tracker frame's tracking error [px]; one spin message (brand or not).
   void addTrackingError(double px);
   void addSpinMessage(bool brand);
+  /// Brand mode: one tracker cycle that saw the ball, locked on it or not.
+  void addTrackingFrame(bool locked);
   ScoreSummary summary() const;
 
  private:
@@ -123,6 +130,7 @@ class PredictionScorer {
   std::vector<Shot> shots_;
   std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_, tracking_px_;
   int spin_messages_ = 0, spin_brand_ = 0;
+  int tracking_seen_ = 0, tracking_locked_ = 0;
   /// Unmatched true positions and observations by stamp key (bounded, oldest dropped).
   std::map<std::int64_t, Eigen::Vector3d> true_p_, observed_p_;
   int predictions_ = 0;

@@ -148,7 +148,18 @@ ScoreSummary PredictionScorer::summary() const {
   out.tracking_errors_px = tracking_px_;
   out.spin_messages = spin_messages_;
   out.spin_brand_messages = spin_brand_;
+  out.tracking_seen_frames = tracking_seen_;
+  out.tracking_locked_frames = tracking_locked_;
   return out;
+}
+
+void PredictionScorer::addTrackingFrame(bool locked) {
+  ++tracking_seen_;
+  if (locked) ++tracking_locked_;
+}
+
+double ScoreSummary::trackingLockShare() const {
+  return tracking_seen_frames > 0 ? double(tracking_locked_frames) / tracking_seen_frames : NAN;
 }
 
 void PredictionScorer::addTrackingError(double px) {
@@ -183,6 +194,7 @@ std::string ScoreSummary::toJson() const {
      << "  \"tracking_error_p90_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.9)) << ",\n"
      << "  \"tracking_error_max_px\": " << io::jsonNumber(quantile(tracking_errors_px, 1.0)) << ",\n"
      << "  \"tracking_frames\": " << tracking_errors_px.size() << ",\n"
+     << "  \"tracking_lock_share\": " << io::jsonNumber(trackingLockShare()) << ",\n"
      << "  \"spin_brand_share\": "
      << io::jsonNumber(spin_messages > 0 ? double(spin_brand_messages) / spin_messages : NAN) << ",\n"
      << "  \"shots_predicted\": " << shots_predicted << ",\n"
@@ -253,6 +265,11 @@ std::string ScoreSummary::table() const {
     std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
                   one(quantile(tracking_errors_px, 0.5)).c_str(),
                   one(quantile(tracking_errors_px, 0.9)).c_str());
+    os << line;
+  }
+  if (tracking_seen_frames > 0) {
+    std::snprintf(line, sizeof(line), "  pan-tilt lock: %d of the %d cycles that saw the ball (%.0f %%)\n",
+                  tracking_locked_frames, tracking_seen_frames, 100.0 * trackingLockShare());
     os << line;
   }
   if (spin_messages > 0) {
