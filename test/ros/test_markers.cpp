@@ -78,7 +78,8 @@ TEST(Markers, SpinArrowOnTheBall) {
   p.start.spin.y = -120.0;
   p.start.spin.z = 160.0;  // |ω| = 200 rad/s -> 0.2 m
   p.start.spin_valid = true;
-  const auto* arrow = find(bridge::predictionMarkers(p), "spin");
+  const visualization_msgs::MarkerArray a = bridge::predictionMarkers(p);
+  const auto* arrow = find(a, "spin");
   ASSERT_NE(arrow, nullptr);
   ASSERT_EQ(arrow->action, visualization_msgs::Marker::ADD);
   EXPECT_EQ(arrow->type, visualization_msgs::Marker::ARROW);
@@ -93,16 +94,20 @@ TEST(Markers, SpinArrowOnTheBall) {
   // Beyond the bounds: clamped; at 5000 rad/s still 0.6 m.
   p.start.spin.y = 0.0;
   p.start.spin.z = 5000.0;
-  const auto* fast = find(bridge::predictionMarkers(p), "spin");
+  const visualization_msgs::MarkerArray fa = bridge::predictionMarkers(p);
+  const auto* fast = find(fa, "spin");
   EXPECT_NEAR(fast->points[1].z - fast->points[0].z, bridge::kSpinArrowMax, 1e-12);
   p.start.spin.z = 10.0;
-  const auto* slow = find(bridge::predictionMarkers(p), "spin");
+  const visualization_msgs::MarkerArray sa = bridge::predictionMarkers(p);
+  const auto* slow = find(sa, "spin");
   EXPECT_NEAR(slow->points[1].z - slow->points[0].z, bridge::kSpinArrowMin, 1e-12);
   p.start.spin_valid = false;
-  EXPECT_EQ(find(bridge::predictionMarkers(p), "spin")->action, visualization_msgs::Marker::DELETE);
+  const visualization_msgs::MarkerArray invalid = bridge::predictionMarkers(p);
+  EXPECT_EQ(find(invalid, "spin")->action, visualization_msgs::Marker::DELETE);
   p.start.spin_valid = true;
   p.start.spin.z = std::nan("");
-  EXPECT_EQ(find(bridge::predictionMarkers(p), "spin")->action, visualization_msgs::Marker::DELETE);
+  const visualization_msgs::MarkerArray nan = bridge::predictionMarkers(p);
+  EXPECT_EQ(find(nan, "spin")->action, visualization_msgs::Marker::DELETE);
 }
 
 TEST(Markers, LineOfSight) {
