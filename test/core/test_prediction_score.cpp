@@ -157,6 +157,7 @@ TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
   EXPECT_NE(json.find("\"spin_brand_share\": 0.75,"), std::string::npos) << json;
   EXPECT_NE(r.table().find("3 of 4"), std::string::npos) << r.table();
   EXPECT_NE(json.find("\"tracking_lock_share\": 0.6,"), std::string::npos) << json;
+  EXPECT_NE(r.table().find("(max 9.0; 4 locked frames)"), std::string::npos) << r.table();
   EXPECT_NE(r.table().find("3 of the 5 cycles that saw the ball (60 %)"), std::string::npos)
       << r.table();
 }

@@ -260,11 +260,10 @@ std::string ScoreSummary::table() const {
                 one(quantile(spin_axis_deg, 0.5)).c_str(), one(quantile(spin_axis_deg, 0.9)).c_str());
   os << line;
   if (!tracking_errors_px.empty()) {
-    std::snprintf(label, sizeof(label), "pan-tilt tracking error, %zu frames [px] (max %.1f)",
-                  tracking_errors_px.size(), quantile(tracking_errors_px, 1.0));
-    std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", label,
-                  one(quantile(tracking_errors_px, 0.5)).c_str(),
-                  one(quantile(tracking_errors_px, 0.9)).c_str());
+    std::snprintf(line, sizeof(line), "  %-46s %10s %10s   (max %s; %zu locked frames)\n",
+                  "pan-tilt tracking error [px]", one(quantile(tracking_errors_px, 0.5)).c_str(),
+                  one(quantile(tracking_errors_px, 0.9)).c_str(),
+                  one(quantile(tracking_errors_px, 1.0)).c_str(), tracking_errors_px.size());
     os << line;
   }
   if (tracking_seen_frames > 0) {
