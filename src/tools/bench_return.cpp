@@ -96,7 +96,7 @@ int run(const std::vector<std::string>& argv) {
   }
   runGoogleBenchmarks("return/", gb);
   const planning::ReturnPlanner planner(model());
-  std::vector<double> times, cpu, errors;
+  std::vector<double> times, cpu, errors, flights, infeasible_flights;
   int feasible = 0;
   for (const Case& c : cases(n, seed)) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -104,7 +104,11 @@ int run(const std::vector<std::string>& argv) {
     const planning::ReturnPlan p = planner.plan(c.ball, covariance(), c.target);
     cpu.push_back(threadCpu() - c0);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (!p.feasible) continue;
+    flights.push_back(p.flights);
+    if (!p.feasible) {
+      infeasible_flights.push_back(p.flights);
+      continue;
+    }
     ++feasible;
     const rebound::ReboundResult r =
         rebound::racketRebound(planner.config().racket, c.ball.v, c.ball.w, p.racket);
@@ -126,6 +130,12 @@ int run(const std::vector<std::string>& argv) {
               quantile(times, 0.99) * 1e3, quantile(times, 1.0) * 1e3);
   std::printf("plan CPU time  p50 %.3f ms, p99 %.3f ms, max %.3f ms\n", quantile(cpu, 0.5) * 1e3,
               quantile(cpu, 0.99) * 1e3, quantile(cpu, 1.0) * 1e3);
+  std::printf("return flights per plan p50 %.0f, p99 %.0f, max %.0f\n", quantile(flights, 0.5),
+              quantile(flights, 0.99), quantile(flights, 1.0));
+  if (!infeasible_flights.empty())
+    std::printf("return flights of the %zu infeasible plans: median %.0f, max %.0f\n",
+                infeasible_flights.size(), quantile(infeasible_flights, 0.5),
+                quantile(infeasible_flights, 1.0));
   std::printf("landing error (command flown at dt 2 ms through the real table) median %.3f mm, "
               "p90 %.3f mm, max %.3f mm\n",
               quantile(errors, 0.5) * 1e3, quantile(errors, 0.9) * 1e3, quantile(errors, 1.0) * 1e3);

@@ -139,6 +139,87 @@ TEST(ReturnPlanner, LandingSpreadIsHonest) {
   EXPECT_LT(share, 0.985);
 }
 
+TEST(ReturnPlanner, LandingSpreadIsHonestWithRacketNoise) {
+  // Racket execution error on (rebound::perturbRacket, the scorer's model) as well as the ball
+  // state error: the sizes are drawn (seeded), the planner is told them, and the landing
+  // scatter of the executed commands matches its landing covariance. NEES of a 2-D Gaussian:
+  // over ~480 samples the mean lies in [1.76, 2.24] at 99 % and 95 % fall below 5.99; the
+  // bounds below leave room for the linearisation (J Σ Jᵀ) of a nonlinear flight.
+  const physics::Model model = physics::preset("topspin");
+  std::mt19937 rng(2104);
+  std::uniform_real_distribution<double> U(0, 1);
+  planning::PlannerConfig config;
+  config.racket_angle_sigma = 0.005 + 0.015 * U(rng);  // 0.3-1.1 degrees
+  config.racket_speed_sigma = 0.02 + 0.08 * U(rng);    // 2-10 cm/s
+  const planning::ReturnPlanner planner(model, config);
+  std::normal_distribution<double> N(0, 1);
+  const Eigen::Matrix<double, 9, 9> P = ballCovariance();
+  const Eigen::Matrix<double, 9, 9> L = P.llt().matrixL();
+  double nees_sum = 0.0, nees_ball_only = 0.0;
+  int inside = 0, samples = 0;
+  const planning::ReturnPlanner ball_only(model, planning::PlannerConfig{});
+  for (int i = 0; i < 12; ++i) {
+    const Shot s = randomShot(rng);
+    const planning::ReturnPlan plan = planner.plan(s.ball, P, s.target);
+    ASSERT_TRUE(plan.feasible) << plan.reason;
+    const planning::ReturnPlan plan0 = ball_only.plan(s.ball, P, s.target);
+    ASSERT_TRUE(plan0.feasible) << plan0.reason;
+    // The execution error widens the spread: the covariance says so.
+    EXPECT_GT(plan.landing_covariance.trace(), plan0.landing_covariance.trace());
+    const Eigen::Matrix2d Pinv = plan.landing_covariance.inverse();
+    const Eigen::Matrix2d P0inv = plan0.landing_covariance.inverse();
+    for (int k = 0; k < 40; ++k) {
+      Eigen::Matrix<double, 9, 1> z;
+      for (int j = 0; j < 9; ++j) z[j] = N(rng);
+      const Eigen::Matrix<double, 9, 1> d = L * z;
+      physics::BallState b = s.ball;
+      b.p += d.segment<3>(0);
+      b.v += d.segment<3>(3);
+      b.w += d.segment<3>(6);
+      const double a1 = config.racket_angle_sigma * N(rng), a2 = config.racket_angle_sigma * N(rng);
+      const Eigen::Vector3d dv = config.racket_speed_sigma * Eigen::Vector3d(N(rng), N(rng), N(rng));
+      const rebound::RacketPose executed = rebound::perturbRacket(plan.racket, a1, a2, dv);
+      bool on_table = false;
+      const Eigen::Vector2d landing = flyCommand(model, planner.config().racket, b, executed,
+                                                 &on_table);
+      if (!on_table) continue;
+      const Eigen::Vector2d e = landing - plan.landing;
+      const double nees = e.dot(Pinv * e);
+      nees_sum += nees;
+      nees_ball_only += e.dot(P0inv * e);
+      inside += nees < 5.991;
+      ++samples;
+    }
+  }
+  ASSERT_GT(samples, 400);
+  const double mean = nees_sum / samples;
+  const double share = static_cast<double>(inside) / samples;
+  RecordProperty("nees_mean", std::to_string(mean));
+  RecordProperty("nees_mean_ball_only", std::to_string(nees_ball_only / samples));
+  EXPECT_GT(mean, 1.6);
+  EXPECT_LT(mean, 2.5);
+  EXPECT_GT(share, 0.91);
+  EXPECT_LT(share, 0.985);
+  // Without the execution error in the covariance the same scatter is overconfident.
+  EXPECT_GT(nees_ball_only / samples, 2.5) << "the racket noise drawn is too small to matter";
+}
+
+TEST(RacketExecution, PerturbationTiltsTheFaceByTheGivenAngles) {
+  rebound::RacketPose r;
+  r.normal = Eigen::Vector3d(0.9, 0.1, 0.3).normalized();
+  r.velocity = Eigen::Vector3d(2.0, 0.1, 0.5);
+  const Eigen::Vector3d dv(0.01, -0.02, 0.03);
+  const rebound::RacketPose p = rebound::perturbRacket(r, 0.02, 0.0, dv);
+  EXPECT_NEAR(p.normal.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(std::acos(p.normal.dot(r.normal)), 0.02, 1e-9);
+  EXPECT_NEAR((p.velocity - r.velocity - dv).norm(), 0.0, 1e-15);
+  // Two small tilts about orthogonal tangents add in quadrature.
+  const rebound::RacketPose q = rebound::perturbRacket(r, 0.003, 0.004, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(std::acos(q.normal.dot(r.normal)), 0.005, 1e-6);
+  const rebound::RacketPose same = rebound::perturbRacket(r, 0.0, 0.0, Eigen::Vector3d::Zero());
+  EXPECT_NEAR((same.normal - r.normal).norm(), 0.0, 1e-15);
+}
+
 TEST(ReturnPlanner, SaysWhyWhenNoReturnExists) {
   const physics::Model model = physics::preset("topspin");
   std::mt19937 rng(2103);

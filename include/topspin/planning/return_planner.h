@@ -11,10 +11,11 @@
 /// landing point's error (2), the height at which the return crosses the net plane against a
 /// chosen crossing height (1: it fixes the arc, fast and flat or slow and high), and either the
 /// outgoing spin against a requested spin (3) or, without one, the tangential face speed
-/// (a weak preference for a push along the normal). Solved with ceres::TinySolver
-/// (Levenberg-Marquardt, forward-difference Jacobian through the racket law and the RK4 flight)
-/// from one start per candidate crossing height; among the feasible solutions the one with the
-/// smallest landing spread under the ball's own uncertainty (J Σ Jᵀ) wins.
+/// (a weak preference for a push along the normal). Solved by Levenberg-Marquardt with
+/// Broyden's rank-1 Jacobian updates (one flight per iteration; the forward-difference
+/// Jacobian through the racket law and the RK4 flight only at the start and after a failed
+/// step) from one start per candidate crossing height; among the feasible solutions the one
+/// with the smallest landing spread under the ball's own uncertainty (J Σ Jᵀ) wins.
 #pragma once
 
 #include <string>
@@ -23,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "topspin/physics/model.h"
+#include "topspin/physics/propagator.h"
 #include "topspin/physics/types.h"
 #include "topspin/rebound/racket.h"
 
@@ -51,14 +53,17 @@ struct PlannerConfig {
   /// Candidate heights of the return above the net top where it crosses x = 0 [m]; each is
   /// one start, the feasible one with the smallest landing spread wins.
   std::vector<double> crossing_heights = {0.12, 0.35};
+  /// Solver budget per candidate, in Levenberg-Marquardt iterations with a fresh Jacobian
+  /// (each buys three of the Broyden steps actually taken).
   int max_iterations = 25;
   double landing_tolerance = 1e-3;  ///< accepted landing miss of the solved plan [m]
   double dt = 0.02;                 ///< RK4 step of the return's flight [s]
   /// Weight of the tangential face speed without a spin request [1/(m/s)] (in units of the
   /// landing residual's 1 cm).
   double tangential_weight = 0.05;
-  /// σ of the racket's executed normal angles [rad] and velocity [m/s] (0: exact); adds their
-  /// effect to the landing covariance.
+  /// σ of the racket's execution error (rebound::perturbRacket): each of the two face tilts
+  /// [rad] and each table-frame axis of the face velocity [m/s] (0: exact); adds their effect
+  /// to the landing covariance.
   double racket_angle_sigma = 0.0;
   double racket_speed_sigma = 0.0;
 };
@@ -80,6 +85,7 @@ struct ReturnPlan {
   Eigen::Matrix2d landing_covariance = Eigen::Matrix2d::Zero();  ///< [m^2]
   double net_height_above_top = 0.0;  ///< return's height above the net top at x = 0 [m]
   int candidates = 0, feasible_candidates = 0;
+  int flights = 0;  ///< return flights the plan cost (its work: ~7 us each)
 };
 
 /// The landing of a given return (no solving): what the racket command will do.
@@ -113,6 +119,8 @@ class ReturnPlanner {
  private:
   physics::Model model_;       ///< the real table, for the checks
   physics::Model open_model_;  ///< the same flight over an unbounded plane, no net
+  physics::Propagator real_;   ///< flights over model_
+  physics::Propagator open_;   ///< flights over open_model_
   PlannerConfig config_;
   Eigen::Matrix3d nominal_frame_;  ///< columns: nominal normal, its two tangents
 };

@@ -86,6 +86,14 @@ Eigen::Matrix3d racketFrame(const Eigen::Vector3d& normal);
 ReboundResult racketRebound(const RacketParams& p, const Eigen::Vector3d& v_in,
                             const Eigen::Vector3d& w_in, const RacketPose& racket);
 
+/// The racket as executed with an error: the face normal tilted by `about_t1` then `about_t2`
+/// [rad] about its tangents t1 = ẑ × n / |ẑ × n| (ŷ × n for a horizontal face) and t2 = n × t1,
+/// and the face velocity offset by `dv` in the table frame [m/s]. The one execution-error
+/// model: the return planner's landing covariance differentiates it, the demo's scorer draws
+/// it (σ per angle, σ per velocity axis).
+RacketPose perturbRacket(const RacketPose& racket, double about_t1, double about_t2,
+                         const Eigen::Vector3d& dv);
+
 /// One measured racket bounce in the racket frame (racket at rest, normal +z).
 struct RacketBounce {
   Eigen::Vector3d v_in, w_in, v_out, w_out;  ///< [m/s], [rad/s]

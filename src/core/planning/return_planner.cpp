@@ -4,8 +4,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include <ceres/tiny_solver.h>
-
 #include "topspin/estimation/plausibility.h"
 #include "topspin/physics/propagator.h"
 
@@ -25,10 +23,12 @@ void tangents(const Eigen::Vector3d& n, Eigen::Vector3d* t1, Eigen::Vector3d* t2
   *t2 = n.cross(*t1);
 }
 
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat65 = Eigen::Matrix<double, 6, 5>;
+
 /// The 5 unknowns x = (α, β, s_n, s_1, s_2) of one candidate and its 6 residuals.
 struct ReturnResidual {
-  typedef double Scalar;
-  enum { NUM_RESIDUALS = 6, NUM_PARAMETERS = 5 };
 
   const ReturnPlanner* planner;
   physics::BallState ball;
@@ -36,6 +36,7 @@ struct ReturnResidual {
   double crossing_z;  ///< requested centre height at x = 0 above the surface [m]
   double surface_z;
   double tangential_weight;
+  int* flights;  ///< counts every return flown
 
   rebound::RacketPose pose(const double* x) const {
     rebound::RacketPose r;
@@ -51,6 +52,7 @@ struct ReturnResidual {
   bool residuals(const double* x, double* f) const {
     for (int k = 0; k < 6; ++k) f[k] = kPenalty;
     ReturnFlight fl;
+    ++*flights;
     try {
       fl = planner->flyReturn(ball, pose(x));
     } catch (const std::invalid_argument&) {
@@ -76,28 +78,82 @@ struct ReturnResidual {
     return true;
   }
 
-  bool operator()(const double* x, double* f, double* jacobian) const {
-    const bool ok = residuals(x, f);
-    if (!jacobian) return ok;
-    if (!ok) return false;
-    // Forward differences (backward where the forward point is not a return), column-major
-    // (6 x 5): steps of 0.1 mrad and 1 mm/s.
+  /// Forward-difference Jacobian (backward where the forward point is not a return) at x with
+  /// residuals f: steps of 0.1 mrad and 1 mm/s.
+  bool jacobian(const Vec5& x, const Vec6& f, Mat65* J) const {
     const double steps[5] = {1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
     for (int j = 0; j < 5; ++j) {
-      double xp[5] = {x[0], x[1], x[2], x[3], x[4]};
+      Vec5 xp = x;
       double h = steps[j];
       xp[j] += h;
-      double fp[6];
-      if (!residuals(xp, fp)) {
+      Vec6 fp;
+      if (!residuals(xp.data(), fp.data())) {
         h = -h;
         xp[j] = x[j] + h;
-        if (!residuals(xp, fp)) return false;
+        if (!residuals(xp.data(), fp.data())) return false;
       }
-      for (int i = 0; i < 6; ++i) jacobian[j * 6 + i] = (fp[i] - f[i]) / h;
+      J->col(j) = (fp - f) / h;
     }
     return true;
   }
 };
+
+/// Levenberg-Marquardt with Broyden's rank-1 ("good") Jacobian update
+/// J <- J + (Δf - J Δx) Δxᵀ / (Δxᵀ Δx) after each accepted step (Broyden 1965; Dennis & Schnabel
+/// 1996, ch. 8): one return flown per step instead of six. The forward-difference Jacobian is
+/// taken at the start and again whenever a step fails with an updated one. Stops when the
+/// step no longer lowers the cost by 1e-6 of itself, the step is below 1e-9 of x, the cost is
+/// below `cost_threshold`, or after `max_steps` steps. False when x is not a return.
+bool solveBroyden(const ReturnResidual& fn, int max_steps, double cost_threshold, Vec5* x) {
+  Vec6 f;
+  Mat65 J;
+  if (!fn.residuals(x->data(), f.data()) || !fn.jacobian(*x, f, &J)) return false;
+  bool fresh = true;  // J is a finite-difference Jacobian at *x
+  double cost = 0.5 * f.squaredNorm();
+  double lambda = 1e-4;
+  for (int step = 0; step < max_steps && cost > cost_threshold; ++step) {
+    const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
+    Eigen::Matrix<double, 5, 5> A = JtJ;
+    for (int k = 0; k < 5; ++k) A(k, k) += lambda * std::max(JtJ(k, k), 1e-9);
+    const Vec5 dx = -A.ldlt().solve(J.transpose() * f);
+    if (!dx.allFinite()) return false;
+    const bool tiny = dx.norm() < 1e-9 * (x->norm() + 1e-9);
+    const Vec5 x_new = *x + dx;
+    Vec6 f_new;
+    const bool ok = !tiny && fn.residuals(x_new.data(), f_new.data());
+    const double cost_new = ok ? 0.5 * f_new.squaredNorm() : std::numeric_limits<double>::infinity();
+    // A stall is trusted only on a true Jacobian: with an updated one it may be the update's.
+    const bool stalled = tiny || !(cost_new < cost) || cost - cost_new < 1e-6 * cost;
+    if (stalled && fresh && (tiny || cost_new < cost)) {
+      if (cost_new < cost) {
+        *x = x_new;
+        cost = cost_new;
+      }
+      break;
+    }
+    if (!stalled) {
+      J += ((f_new - f) - J * dx) * dx.transpose() / dx.squaredNorm();
+      *x = x_new;
+      f = f_new;
+      cost = cost_new;
+      fresh = false;
+      lambda = std::max(lambda / 3, 1e-9);
+    } else if (!fresh) {
+      if (cost_new < cost) {
+        *x = x_new;
+        f = f_new;
+        cost = cost_new;
+      }
+      // The updated Jacobian misled the step: take a true one here and try again.
+      if (!fn.jacobian(*x, f, &J)) return false;
+      fresh = true;
+    } else {
+      lambda *= 8;
+      if (lambda > 1e8) break;
+    }
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -141,15 +197,24 @@ std::string validate(const ReturnTarget& t, const physics::TableGeometry& table)
   return "";
 }
 
+namespace {
+
+/// The return flies over an unbounded surface plane without a net so that the landing and the
+/// net-plane height are smooth functions of the command; plan() checks the real table.
+physics::Model openPlane(physics::Model m) {
+  m.table.length = 2 * kHuge;
+  m.table.width = 2 * kHuge;
+  m.table.net = false;
+  return m;
+}
+
+}  // namespace
+
 ReturnPlanner::ReturnPlanner(const physics::Model& model, const PlannerConfig& config)
-    : model_(model), open_model_(model), config_(config) {
+    : model_(model), open_model_(openPlane(model)), real_(model_), open_(open_model_),
+      config_(config) {
   const std::string bad = validate(config);
   if (!bad.empty()) throw std::invalid_argument("return planner: " + bad);
-  // The return flies over an unbounded surface plane without a net so that the landing and
-  // the net-plane height are smooth functions of the command; plan() checks the real table.
-  open_model_.table.length = 2 * kHuge;
-  open_model_.table.width = 2 * kHuge;
-  open_model_.table.net = false;
   config_.racket.radius = model.flight.ball.radius;
   const Eigen::Vector3d e1 = config.limits.nominal_normal.normalized();
   Eigen::Vector3d e2 = Eigen::Vector3d::UnitZ().cross(e1);
@@ -183,7 +248,7 @@ ReturnFlight ReturnPlanner::flyReturn(const physics::BallState& ball,
   opt.hit_plane.value = 0.0;  // the net plane, crossed in the direction of travel
   opt.hit_plane.enabled = true;
   opt.stop_at_hit = true;
-  const physics::Propagator propagator(open_model_);
+  const physics::Propagator& propagator = open_;
   const double surface = model_.table.surface_z;
   physics::FlightResult leg = propagator.fly(out.outgoing, opt);
   const physics::Event* crossing = leg.hit();
@@ -232,7 +297,7 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     const double h = std::max(h_cfg, target.net_clearance);
     ++best.candidates;
     ReturnResidual fn{this, ball, target, net_top + h, model_.table.surface_z,
-                      config_.tangential_weight};
+                      config_.tangential_weight, &best.flights};
     // Start: a drag-free parabola from the contact through (x = 0, net top + h) to the
     // landing, and the face normal along the impulse it needs (restitution law guess).
     const Eigen::Vector2d p0 = ball.p.head<2>();
@@ -264,23 +329,21 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     Eigen::Matrix<double, 5, 1> x;
     x << std::atan2(n.dot(nominal_frame_.col(1)), n.dot(nominal_frame_.col(0))),
         std::asin(std::max(-1.0, std::min(1.0, n.dot(nominal_frame_.col(2))))), s, 0.0, 0.0;
-    ceres::TinySolver<ReturnResidual> solver;
-    solver.options.max_num_iterations = config_.max_iterations;
     // Residuals are in cm: stop when every one is below ~0.1 mm (cost ½ Σ r² < 1e-4).
-    solver.options.function_tolerance = 1e-8;
-    solver.options.parameter_tolerance = 1e-9;
-    solver.options.cost_threshold = 1e-4;
-    double f0[6];
-    if (!fn.residuals(x.data(), f0)) {
+    // A Broyden step costs one flight, a Levenberg-Marquardt iteration with a fresh
+    // Jacobian six: max_iterations of the latter buy three times as many of the former. Once
+    // one candidate is feasible, the others only compete on spread: they get a third of it.
+    const int budget = (best.feasible ? 1 : 3) * config_.max_iterations;
+    if (!solveBroyden(fn, budget, 1e-4, &x)) {
       last_reason = "the start command does not return the ball (it misses the face or never lands)";
       continue;
     }
-    solver.Solve(fn, &x);
     ReturnPlan cand;
     cand.incoming = ball;
     cand.racket = fn.pose(x.data());
     ReturnFlight fl;
     try {
+      ++best.flights;
       fl = flyReturn(ball, cand.racket);
     } catch (const std::invalid_argument& err) {
       last_reason = std::string("the solved command does not hit the ball: ") + err.what();
@@ -322,7 +385,8 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     opt.max_bounces = 1;
     opt.record = false;
     opt.hit_plane.enabled = false;
-    const physics::FlightResult real = physics::Propagator(model_).fly(cand.outgoing, opt);
+    const physics::FlightResult real = real_.fly(cand.outgoing, opt);
+    best.flights += 2;
     if (real.events.empty() || real.events.front().type != physics::EventType::kTableBounce ||
         real.events.front().before.p.x() <= 0) {
       last_reason = "the return does not land on the opponent's half of the real table";
@@ -342,6 +406,7 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
       else if (j < 6) b.v[j - 3] += steps[j];
       else b.w[j - 6] += steps[j];
       try {
+        ++best.flights;
         const ReturnFlight fj = flyReturn(b, cand.racket);
         ok = fj.lands;
         J.col(j) = (fj.landing - fl.landing) / steps[j];
@@ -355,16 +420,31 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     }
     cand.landing_covariance = J * covariance * J.transpose();
     if (config_.racket_angle_sigma > 0 || config_.racket_speed_sigma > 0) {
+      // The execution error of rebound::perturbRacket: two tilts of the face, three velocity
+      // offsets, each independent with its σ.
       const double sig[5] = {config_.racket_angle_sigma, config_.racket_angle_sigma,
                              config_.racket_speed_sigma, config_.racket_speed_sigma,
                              config_.racket_speed_sigma};
-      for (int j = 0; j < 5; ++j) {
+      const double h = 1e-4;
+      for (int j = 0; j < 5 && ok; ++j) {
         if (sig[j] <= 0) continue;
-        Eigen::Matrix<double, 5, 1> xj = x;
-        xj[j] += 1e-4;
-        const ReturnFlight fj = flyReturn(ball, fn.pose(xj.data()));
-        const Eigen::Vector2d dj = (fj.landing - fl.landing) / 1e-4 * sig[j];
-        cand.landing_covariance += dj * dj.transpose();
+        Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+        if (j >= 2) dv[j - 2] = h;
+        const rebound::RacketPose pj =
+            rebound::perturbRacket(cand.racket, j == 0 ? h : 0.0, j == 1 ? h : 0.0, dv);
+        try {
+          ++best.flights;
+          const ReturnFlight fj = flyReturn(ball, pj);
+          ok = fj.lands;
+          const Eigen::Vector2d dj = (fj.landing - fl.landing) / h * sig[j];
+          cand.landing_covariance += dj * dj.transpose();
+        } catch (const std::invalid_argument&) {
+          ok = false;
+        }
+      }
+      if (!ok) {
+        last_reason = "the return's landing is not differentiable in the racket's execution error";
+        continue;
       }
     }
     const double spread = cand.landing_covariance.trace();
@@ -372,9 +452,11 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     if (spread < best_spread) {
       best_spread = spread;
       const int tried = best.candidates, feasible = best.feasible_candidates;
+      const int flights = best.flights;
       best = cand;
       best.candidates = tried;
       best.feasible_candidates = feasible;
+      best.flights = flights;
       best.feasible = true;
     }
   }

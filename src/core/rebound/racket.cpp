@@ -159,6 +159,18 @@ Eigen::Matrix3d racketFrame(const Eigen::Vector3d& normal) {
       .toRotationMatrix();
 }
 
+RacketPose perturbRacket(const RacketPose& racket, double about_t1, double about_t2,
+                         const Eigen::Vector3d& dv) {
+  const Eigen::Vector3d n = racket.normal.normalized();
+  Eigen::Vector3d a = Eigen::Vector3d::UnitZ().cross(n);
+  if (a.norm() < 1e-6) a = Eigen::Vector3d::UnitY().cross(n);
+  const Eigen::Vector3d t1 = a.normalized(), t2 = n.cross(t1);
+  RacketPose out;
+  out.normal = (Eigen::AngleAxisd(about_t1, t1) * Eigen::AngleAxisd(about_t2, t2) * n).normalized();
+  out.velocity = racket.velocity + dv;
+  return out;
+}
+
 ReboundResult racketRebound(const RacketParams& p, const Eigen::Vector3d& v_in,
                             const Eigen::Vector3d& w_in, const RacketPose& racket) {
   if (!v_in.allFinite() || !w_in.allFinite() || !racket.velocity.allFinite())

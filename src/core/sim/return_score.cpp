@@ -38,16 +38,11 @@ void ReturnScorer::addCommand(const ReturnCommandRecord& c) {
 bool ReturnScorer::execute(const physics::BallState& ball, rebound::RacketPose racket,
                            Eigen::Vector2d* landing) {
   std::normal_distribution<double> N(0.0, 1.0);
-  if (config_.angle_sigma > 0) {
-    Eigen::Vector3d a = Eigen::Vector3d::UnitZ().cross(racket.normal);
-    if (a.norm() < 1e-6) a = Eigen::Vector3d::UnitY().cross(racket.normal);
-    const Eigen::Vector3d t1 = a.normalized(), t2 = racket.normal.cross(t1);
-    racket.normal = (Eigen::AngleAxisd(config_.angle_sigma * N(rng_), t1) *
-                     Eigen::AngleAxisd(config_.angle_sigma * N(rng_), t2) * racket.normal)
-                        .normalized();
+  if (config_.angle_sigma > 0 || config_.speed_sigma > 0) {
+    const double a1 = config_.angle_sigma * N(rng_), a2 = config_.angle_sigma * N(rng_);
+    const Eigen::Vector3d dv = config_.speed_sigma * Eigen::Vector3d(N(rng_), N(rng_), N(rng_));
+    racket = rebound::perturbRacket(racket, a1, a2, dv);
   }
-  if (config_.speed_sigma > 0)
-    racket.velocity += config_.speed_sigma * Eigen::Vector3d(N(rng_), N(rng_), N(rng_));
   rebound::ReboundResult r;
   try {
     r = rebound::racketRebound(racket_, ball.v, ball.w, racket);
