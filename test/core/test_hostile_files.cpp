@@ -105,6 +105,25 @@ TEST(StepBound, TimeLoopsEndForStampsThatCannotAdvance) {
   EXPECT_LT(secondsSince(start), 5.0);
 }
 
+TEST(StepBound, HeadCoastsLongSpansExactly) {
+  // A long span is stepped until the joints settle and then coasted in closed form: the same
+  // joints as stepping it in short spans (which never coast), at a limit or between them.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::Vector2d qdot(0.2 * U(rng), 0.05 * U(rng));  // some reach a limit in 20 s
+    vision::PanTiltHead coasted(vision::PanTiltKinematics(Eigen::Isometry3d::Identity()),
+                                vision::PanTiltLimits{});
+    vision::PanTiltHead stepped = coasted;
+    coasted.command(0.0, qdot);
+    stepped.command(0.0, qdot);
+    coasted.advanceTo(20.0);
+    for (int k = 1; k <= 80; ++k) stepped.advanceTo(0.25 * k);
+    EXPECT_NEAR((coasted.q() - stepped.q()).norm(), 0.0, 1e-9) << qdot.transpose();
+    EXPECT_NEAR((coasted.qdot() - stepped.qdot()).norm(), 0.0, 1e-9) << qdot.transpose();
+  }
+}
+
 TEST_F(Hostile, SimulateRefusesInitialStatesNoFlightCanHave) {
   struct Case {
     std::string row, expect;

@@ -66,7 +66,10 @@ class PanTiltHead {
   /// a real head): commands in flight that have acted by t become the target, later ones stay
   /// pending; a joint on a limit (within 1e-6 rad) reads as at the limit.
   void sync(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& qdot);
-  /// Advances the joints to time t [s] in steps of at most `dt` [s].
+  /// Advances the joints to time t [s] in steps of at most `dt` [s]. A span longer than the
+  /// joints need to settle on their last command is stepped until they have, and the rest is
+  /// the constant-velocity motion (stopped at a limit) those steps would give, in closed form:
+  /// a stamp a day ahead costs a few thousand steps, not 8.6e7.
   void advanceTo(double t, double dt = 1e-3);
   double time() const { return t_; }
   const Eigen::Vector2d& q() const { return q_; }
@@ -81,6 +84,8 @@ class PanTiltHead {
 
  private:
   void step(double h);
+  /// The bounded stepping loop of advanceTo (issue 20 item 3).
+  void stepTo(double t, double dt);
   PanTiltKinematics kin_;
   PanTiltLimits limits_;
   double t_ = 0.0;

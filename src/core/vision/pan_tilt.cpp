@@ -151,6 +151,41 @@ void PanTiltHead::step(double h) {
 }
 
 void PanTiltHead::advanceTo(double t, double dt) {
+  if (std::isfinite(t) && std::isfinite(dt) && dt > 0.0) {
+    double last = t_;  // the last pending command acts here
+    for (const auto& c : pending_) last = std::max(last, c.t_apply);
+    // Long enough for the velocity to reach any target under the acceleration limit.
+    const double settle = 2.0 * limits_.velocity_max / limits_.acceleration_max + 0.1;
+    if (t - last > 2.0 * settle) {
+      stepTo(last + settle, dt);
+      bool settled = pending_.empty();
+      for (int j = 0; j < kPanTiltJoints && settled; ++j) {
+        const double target = std::clamp(target_(j), -limits_.velocity_max, limits_.velocity_max);
+        settled = at_limit_[j] || std::abs(qdot_(j) - target) < 1e-12;
+      }
+      if (settled) {
+        // Constant velocity to one step before t (stopped at a limit), then one true step.
+        const double lo[2] = {limits_.pan_min, limits_.tilt_min};
+        const double hi[2] = {limits_.pan_max, limits_.tilt_max};
+        const double span = (t - dt) - t_;
+        for (int j = 0; j < kPanTiltJoints && span > 0; ++j) {
+          const double qn = q_(j) + qdot_(j) * span;
+          if (qn <= lo[j] || qn >= hi[j]) {
+            q_(j) = std::clamp(qn, lo[j], hi[j]);
+            qdot_(j) = 0.0;
+            at_limit_[j] = true;
+          } else {
+            q_(j) = qn;
+          }
+        }
+        if (span > 0) t_ = t - dt;
+      }
+    }
+  }
+  stepTo(t, dt);
+}
+
+void PanTiltHead::stepTo(double t, double dt) {
   // Bounded (issue 20 item 3): the span's steps plus one per pending command; a span that is
   // not finite or too long to step (a stamp a day ahead at 1 ms: 8.6e7 steps) jumps instead.
   const size_t margin = 4 + 2 * pending_.size();
