@@ -261,6 +261,9 @@ install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION
 # Where launch files ($(find topspin)/scripts/realtime) and the CLI (package_paths.h) look.
 install(PROGRAMS scripts/realtime scripts/audit_plots.py
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
+# The two-machine launch files' python nodes (the link relay and the run's recorder, issue 19).
+install(PROGRAMS scripts/link_relay scripts/two_machines_check
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
@@ -419,5 +422,11 @@ if(CATKIN_ENABLE_TESTING)
   # declarations in src/ros/ (test/docs/check_readme_params.py; no build needed).
   catkin_run_tests_target("docs" "check_readme_params" "docs-check_readme_params.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_readme_params.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/docs-check_readme_params.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # The pipeline on two machines (issue 19): two network namespaces and a veth pair
+  # (scripts/two_machines), 3 shots over 1 ms delay and 1 % loss, the targets asserted. Where
+  # namespaces cannot be made (not root) it prints a SKIP line and reports a skipped case.
+  catkin_run_tests_target("two_machines" "pipeline" "two_machines-pipeline.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/two_machines/check_two_machines.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/two_machines-pipeline.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endif()

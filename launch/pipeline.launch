@@ -5,7 +5,9 @@
   <arg name="manager" default="topspin_manager"/>
   <arg name="start_manager" default="true"/>
   <!-- respawn (default): a crashed manager is restarted, and the nodelet loaders reload their
-       nodelets into it. respawn:=false: the manager is `required`, so its death ends the
+       nodelets into it (scripts/loader_guard ends a loader whose manager is a new process, so
+       that it is respawned: the bond alone misses a manager that dies within its first
+       heartbeat period after a load). respawn:=false: the manager is `required`, so its death ends the
        launch and roslaunch names it ("REQUIRED process [...] has died!") instead of leaving
        loaders that "finished cleanly". -->
   <arg name="respawn" default="true"/>
@@ -40,7 +42,8 @@
 
     <node pkg="nodelet" type="nodelet" name="trajectory_prediction"
           args="load topspin/TrajectoryPrediction $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(arg prediction_params)"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
@@ -53,7 +56,8 @@
 
     <node pkg="nodelet" type="nodelet" name="rebound_model"
           args="load topspin/ReboundModel $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(arg rebound_params)"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>

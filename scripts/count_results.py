@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Counts gtest/rostest JUnit results under a folder; prints failures and `N passed, N failed`.
+"""Counts gtest/rostest JUnit results under a folder; prints failures, skipped cases (each with
+its reason, and `N skipped`: never counted as passed) and `N passed, N failed`.
 
 Exit status: 0 only when at least one test ran, none failed and --expect-rc is 0."""
 import argparse
@@ -15,6 +16,7 @@ def main():
                     help="exit status of the build/test run; non-zero fails the suite")
     args = ap.parse_args()
     passed = failed = 0
+    skipped = []
     failures = []
     root = pathlib.Path(args.results)
     for f in sorted(root.rglob("*.xml")) if root.exists() else []:
@@ -41,11 +43,16 @@ def main():
                 failures.append(f"{c.get('classname')}.{c.get('name')}: "
                                 f"{msg[0] if msg else 'failed'}")
             elif c.find("skipped") is not None:
-                continue
+                why = (c.find("skipped").get("message") or "").strip()
+                skipped.append(f"{c.get('classname')}.{c.get('name')}: {why or 'skipped'}")
             else:
                 passed += 1
     for line in failures:
         print("FAILED", line)
+    for line in skipped:
+        print("SKIPPED", line)
+    if skipped:
+        print(f"{len(skipped)} skipped")
     if args.expect_rc != 0:
         print(f"test build/run exited {args.expect_rc}")
     print(f"{passed} passed, {failed} failed")

@@ -4,6 +4,9 @@
 /// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::. While someone
 /// subscribes to `frame_timing`, each prediction's wall times (observation callback entry,
 /// prediction published) are published there (FrameTiming, keyed by the observation's stamp).
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -71,6 +74,11 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   long n_refused_requests_ = 0;  ///< predict_trajectory requests refused as implausible (total)
   long n_stamp_future_ = 0, n_stamp_order_ = 0, n_lagging_ = 0;
   double max_lag_ = 0.0;     ///< largest observation lag since the last diagnostics [s]
+  /// Smallest observation lag (now - stamp) since the last diagnostics [s]: the transport
+  /// latency plus this PC's clock minus the sender's; below 0 the sender's clock is ahead
+  /// (issue 19: camera PC and control PC; docs/design/two_machines.md).
+  double min_lag_ = std::numeric_limits<double>::infinity();
+  long n_ahead_ = 0;         ///< accepted observations stamped ahead of this clock (total)
   ros::WallTime last_rx_;    ///< when the last observation arrived
   std::vector<geometry_msgs::Point> recent_;  ///< observations of this flight (rviz)
   bool have_spin_ = false;
@@ -275,6 +283,18 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
     warnThrottled("lag", "TrajectoryPrediction: observation " + obs_gate_.describe(g, o.t, now));
   }
   max_lag_ = std::max(max_lag_, g.lag);
+  min_lag_ = std::min(min_lag_, g.lag);
+  if (g.lag < 0.0) {
+    // Within max_future_s (else refused above) but still ahead of this clock: no transport is
+    // that fast, the sender's clock runs ahead. The filter keys on the stamps regardless.
+    ++n_ahead_;
+    char text[200];
+    std::snprintf(text, sizeof(text),
+                  "TrajectoryPrediction: observation stamped %.2f ms ahead of this clock: the "
+                  "sender's clock runs ahead (synchronise the clocks: chrony or PTP)",
+                  -1e3 * g.lag);
+    warnThrottled("ahead", text);
+  }
   if (g.reset && o.t <= last_t_) {
     // Stamps went back past the order check (a replay, a restarted clock): a new stream, the
     // filter and spin of the old one do not apply. (A jump forward is a gap the filter
@@ -511,16 +531,26 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.add("stamp order restarts (total)", obs_gate_.resets());
   stat.add("lagging observations (total)", n_lagging_);
   stat.add("max observation lag [s]", max_lag_);
+  // The clock offset estimate: the smallest lag is transport + (this clock - sender's clock),
+  // so the sender's clock is at least -min lag ahead when that is positive.
+  const bool have_lag = std::isfinite(min_lag_);
+  stat.add("min observation lag [ms] (transport + clock offset)", have_lag ? 1e3 * min_lag_ : 0.0);
+  stat.add("sender clock ahead by at least [ms]", have_lag ? std::max(0.0, -1e3 * min_lag_) : 0.0);
+  stat.add("stamps ahead of the clock, accepted (total)", n_ahead_);
   if (silent > params_.silent_timeout)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no observations (silent input)");
   else if (gated > 0.2)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "many observations gated");
   else if (max_lag_ > params_.stamps.max_lag_s)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "observations lag the clock");
+  else if (have_lag && min_lag_ < 0.0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                 "observation stamps ahead of this clock (the sender's clock runs ahead)");
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
   n_obs_ = n_gated_ = n_invalid_ = n_pred_ = 0;
   sum_compute_ = max_compute_ = max_lag_ = 0.0;
+  min_lag_ = std::numeric_limits<double>::infinity();
   stats_since_ = now;
 }
 

@@ -2,8 +2,13 @@
 """rostest node: respawn of the robot's nodelet manager (issue 20 item 7).
 
 1. robot.launch (respawn on by default): a shot is predicted; the manager is killed with
-   SIGKILL; a new manager process registers, the nodelets are reloaded (TrajectoryPrediction
-   subscribes to the observations again) and a shot is predicted again.
+   SIGKILL as soon as the loaders' bonds are formed, i.e. within the manager's first heartbeat
+   period after the load, where bondcpp never starts the loader's heartbeat timeout (its
+   WaitingForSister -> Alive transition does not run Heartbeat()): the loader alone would stay
+   bonded to the dead manager forever (2/2 runs before the fix). scripts/loader_guard (the
+   loaders' launch prefix) ends a loader whose manager is a new process, so roslaunch respawns
+   it; a new manager process registers, the nodelets are reloaded (TrajectoryPrediction
+   subscribes to the observations again) and a shot is predicted again, within 20 s of the kill.
 2. robot.launch respawn:=false, started here under its own master: the manager is `required`,
    so killing it ends that roslaunch, which names the dead process.
 Every wait is on an event (a new pid, a registration, a connection, a prediction stamp, the
@@ -135,11 +140,45 @@ class ManagerRespawn(unittest.TestCase):
                 return any(lo - 1e-6 <= p.header.stamp.to_sec() <= hi + 1e-6 for p in self.preds)
         return wait_until(seen, timeout)
 
-    # Respawn after SIGKILL (the manager restarts, the loaders reload the nodelets, predictions
-    # resume) is NOT tested here: on the merged tree the manager is restarted but the nodelet
-    # loaders never notice its death (no bond break, no reload) in 2 of 2 runs at low load, so
-    # predictions never resume. That is an open defect (closing note of session 6), not a flake
-    # to retry; the case comes back with the fix.
+    def test_1_predictions_resume_after_sigkill(self):
+        self.assertTrue(wait_until(lambda: self.pub.get_num_connections() > 0, 30.0))
+        self.assertTrue(wait_until(lambda: self.sub.get_num_connections() > 0, 30.0))
+        self.assertTrue(self.predicted(self.shot()), "no prediction before the kill")
+        # The loaders' bonds with the manager are formed: the kill falls in the window where the
+        # bond alone never notices it (see the module docstring).
+        bonds = BondWatch(MANAGER + "/bond")
+        self.assertTrue(wait_until(lambda: bonds.formed(["/topspin/trajectory_prediction",
+                                                         "/topspin/rebound_model"]), 30.0),
+                        "bonds not formed: %s" % bonds.sides)
+        pid = node_pid(self.master, MANAGER)
+        self.assertIsNotNone(pid, "manager not found")
+        killed = time.time()
+        os.kill(pid, signal.SIGKILL)
+        # Events: a new manager process registers; TrajectoryPrediction (in it) subscribes to
+        # the observations again; our publisher and subscriber are connected to it.
+        self.assertTrue(wait_until(lambda: node_pid(self.master, MANAGER) not in (None, pid), 60.0),
+                        "no new manager process after SIGKILL (respawn off?)")
+        self.assertTrue(wait_until(lambda: MANAGER in subscribers(self.master,
+                                                                  "/topspin/observation"), 60.0))
+        # Reloading the nodelet takes a moment after the manager registers: each shot is a new
+        # event to predict; the first shot after the reload must be predicted.
+        resumed = False
+        deadline = time.time() + 60.0
+        shots = 0
+        while not resumed and time.time() < deadline:
+            if self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0:
+                time.sleep(0.05)
+                continue
+            shots += 1
+            resumed = self.predicted(self.shot(), timeout=3.0)
+        self.assertTrue(resumed, "predictions did not resume after the manager was killed")
+        self.assertLess(time.time() - killed, 20.0, "predictions resumed only %.1f s after the "
+                        "kill" % (time.time() - killed))
+        rospy.loginfo("manager_respawn: predictions resumed %.1f s after SIGKILL (%d shots)",
+                      time.time() - killed, shots)
+        # And they keep coming.
+        for k in range(3):
+            self.assertTrue(self.predicted(self.shot()), "shot %d after the respawn" % k)
 
     def test_2_without_respawn_the_manager_is_required(self):
         port = random.Random(os.getpid()).randint(20000, 29999)

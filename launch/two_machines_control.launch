@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<!-- The control PC of a two-machine run (scripts/two_machines, issue 19): the pipeline
+     (pipeline.launch: TrajectoryPrediction, ReboundModel in topspin_manager, respawned) reading
+     /topspin/observation from the camera PC, the DemoScorer in the same manager, and the
+     recorder of what crossed (scripts/two_machines_check record). The master runs here too. -->
+<launch>
+  <arg name="summary_json"/>
+  <arg name="summary_table"/>
+  <arg name="check_out"/>
+  <arg name="realtime_priority" default="20"/>
+
+  <include file="$(find topspin)/launch/pipeline.launch">
+    <arg name="respawn" value="true"/>
+    <arg name="realtime_priority" value="$(arg realtime_priority)"/>
+  </include>
+
+  <group ns="topspin">
+    <node pkg="nodelet" type="nodelet" name="demo_scorer"
+          args="load topspin/DemoScorer topspin_manager" output="screen">
+      <rosparam command="load" file="$(find topspin)/config/demo_scorer.yaml"/>
+      <param name="summary_json" value="$(arg summary_json)"/>
+      <param name="summary_table" value="$(arg summary_table)"/>
+    </node>
+  </group>
+  <node pkg="topspin" type="two_machines_check" name="two_machines_check"
+        args="record $(arg check_out)" output="screen"/>
+</launch>

@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""Suite test (issue 19): a short run of the pipeline on two machines (scripts/two_machines:
+two network namespaces joined by a veth pair, the camera side and the control side each with
+its own ROS_IP, one master) over a link with 1 ms delay and 1 % seeded loss, and the targets:
+bounce median <= 15 mm, latency p99 <= 5 ms + the link delay, no wrong prediction, <= 1 %
+predictions lost, every shot predicted, the control side never restarted, and the loss really
+applied (the relay dropped frames). Where network namespaces cannot be created (not root), it
+prints a SKIP line and writes a JUnit case marked <skipped>, which scripts/count_results.py
+counts as skipped, not passed.
+usage: check_two_machines.py [--xunit FILE] [--shots N]"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+DELAY_MS, LOSS, SEED = 1.0, 0.01, 3
+
+
+def targets(s, shots):
+    """The failed targets of summary `s` (empty: all met)."""
+    c = s["check"]
+    r = s.get("link_relay") or {}
+    checks = [
+        (s.get("machines") == 2, "machines %r != 2" % s.get("machines")),
+        (abs(s.get("link_delay_s", -1) - DELAY_MS / 1e3) < 1e-9, "link_delay_s %r" % s.get("link_delay_s")),
+        (abs(s.get("link_loss", -1) - LOSS) < 1e-9, "link_loss %r" % s.get("link_loss")),
+        (s.get("shots_predicted") == shots, "shots predicted %r of %d" % (s.get("shots_predicted"), shots)),
+        (s.get("bounce_error_median_m") is not None and s["bounce_error_median_m"] <= 0.015,
+         "bounce median %r m > 0.015 m" % s.get("bounce_error_median_m")),
+        (s.get("latency_p99_s") is not None and s["latency_p99_s"] <= 0.005 + DELAY_MS / 1e3,
+         "latency p99 %r s > 5 ms + %g ms" % (s.get("latency_p99_s"), DELAY_MS)),
+        (c["wrong_predictions"] == 0, "%d wrong predictions: %s" % (c["wrong_predictions"],
+                                                                 c["wrong_prediction_examples"])),
+        (c["predictions_lost_share"] is not None and c["predictions_lost_share"] <= 0.01,
+         "predictions lost %r > 1 %%" % c["predictions_lost_share"]),
+        (c["shots_predicted_checked"] == shots,
+         "checker: %r of %d shots predicted" % (c["shots_predicted_checked"], shots)),
+        (not s["control_manager_restarted"], "the control side's manager restarted"),
+        ((r.get("dropped") or 0) >= 1, "the link dropped nothing (%r): the loss was not applied" % r),
+    ]
+    return [why for ok, why in checks if not ok]
+
+
+def write_xunit(path, status, message, seconds):
+    suite = ET.Element("testsuite", name="two_machines", tests="1",
+                       failures="1" if status == "failed" else "0",
+                       skipped="1" if status == "skipped" else "0", time="%.1f" % seconds)
+    case = ET.SubElement(suite, "testcase", classname="two_machines",
+                         name="pipeline_on_two_machines", time="%.1f" % seconds)
+    if status == "failed":
+        ET.SubElement(case, "failure", message=message.splitlines()[0] if message else "failed").text = message
+    elif status == "skipped":
+        ET.SubElement(case, "skipped", message=message)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--xunit")
+    ap.add_argument("--shots", type=int, default=3)
+    args = ap.parse_args()
+    t0 = time.time()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "two_machines.json")
+        cmd = [os.path.join(ROOT, "scripts", "two_machines"), "--no-build", "--shots", str(args.shots),
+               "--delay-ms", str(DELAY_MS), "--loss", str(LOSS), "--seed", str(SEED), "--json", out]
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=600)
+        sys.stdout.write(p.stdout)
+        if p.returncode == 77:
+            line = [l for l in p.stdout.splitlines() if "SKIP" in l]
+            msg = line[-1] if line else "two_machines: SKIP"
+            print("SKIP two_machines: " + msg)
+            status, message = "skipped", msg
+        elif p.returncode != 0:
+            status, message = "failed", "scripts/two_machines exited %d:\n%s" % (p.returncode, p.stdout[-3000:])
+        else:
+            with open(out) as f:
+                s = json.load(f)
+            failed = targets(s, args.shots)
+            status = "failed" if failed else "passed"
+            message = "; ".join(failed)
+            print("two_machines targets: %s%s" % (status, (": " + message) if failed else ""))
+    if args.xunit:
+        write_xunit(args.xunit, status, message, time.time() - t0)
+    return 1 if status == "failed" else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
