@@ -259,7 +259,7 @@ install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # Where launch files ($(find topspin)/scripts/realtime) and the CLI (package_paths.h) look.
-install(PROGRAMS scripts/realtime scripts/audit_plots.py
+install(PROGRAMS scripts/realtime scripts/audit_plots.py scripts/loader_guard
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 # The two-machine launch files' python nodes (the link relay and the run's recorder, issue 19).
 install(PROGRAMS scripts/link_relay scripts/two_machines_check

@@ -19,7 +19,7 @@ import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-DELAY_MS, LOSS, SEED = 1.0, 0.01, 3
+DELAY_MS, LOSS, SEED = 1.0, 0.01, 1  # seed 1: the demo's default scene
 
 
 def targets(s, shots):
@@ -41,7 +41,9 @@ def targets(s, shots):
          "predictions lost %r > 1 %%" % c["predictions_lost_share"]),
         (c["shots_predicted_checked"] == shots,
          "checker: %r of %d shots predicted" % (c["shots_predicted_checked"], shots)),
-        (not s["control_manager_restarted"], "the control side's manager restarted"),
+        (s["control_manager_restarted"] is False,
+         "the control side's manager restarted (or its pid was not found): %r"
+         % s["control_manager_restarted"]),
         ((r.get("dropped") or 0) >= 1, "the link dropped nothing (%r): the loss was not applied" % r),
     ]
     return [why for ok, why in checks if not ok]
@@ -76,7 +78,7 @@ def main():
         sys.stdout.write(p.stdout)
         if p.returncode == 77:
             line = [l for l in p.stdout.splitlines() if "SKIP" in l]
-            msg = line[-1] if line else "two_machines: SKIP"
+            msg = line[-1].split("SKIP:", 1)[-1].strip() if line else "no reason given"
             print("SKIP two_machines: " + msg)
             status, message = "skipped", msg
         elif p.returncode != 0:
