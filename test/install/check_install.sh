@@ -84,6 +84,8 @@ step "$classes topspin/ nodelets exported and defined in $lib (ldd clean)"
 
 # ---- the programs ----
 for p in "$inst"/lib/topspin/*; do
+  # Python nodes (scripts/link_relay, scripts/two_machines_check) live here too: ELF only.
+  [ "$(head -c 4 "$p" | tr -d '\177')" = ELF ] || continue
   ldd_out="$(in_install ldd "$p")"
   if grep -q 'not found' <<<"$ldd_out"; then fail "ldd $p: $(echo "$ldd_out" | grep 'not found')"; fi
 done
