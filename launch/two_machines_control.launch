@@ -8,6 +8,10 @@
   <arg name="summary_table"/>
   <arg name="check_out"/>
   <arg name="realtime_priority" default="20"/>
+  <!-- the image pipeline on the camera PC: simulated time, driven by the simulator there -->
+  <arg name="render_images" default="false"/>
+
+  <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
   <include file="$(find topspin)/launch/pipeline.launch">
     <arg name="respawn" value="true"/>
