@@ -50,7 +50,7 @@ def targets(s, shots):
 
 
 def write_xunit(path, status, message, seconds):
-    suite = ET.Element("testsuite", name="two_machines", tests="1",
+    suite = ET.Element("testsuite", name="two_machines", tests="1", errors="0",
                        failures="1" if status == "failed" else "0",
                        skipped="1" if status == "skipped" else "0", time="%.1f" % seconds)
     case = ET.SubElement(suite, "testcase", classname="two_machines",
