@@ -33,7 +33,8 @@
     <rosparam command="load" ns="pantilt" file="$(arg heads_config)"/>
     <node pkg="nodelet" type="nodelet" name="pantilt_left_tracker"
           args="load topspin/PanTiltTracker $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/pan_tilt_tracker.yaml"/>
       <param name="head" value="pantilt_left"/>
       <remap from="pantilt_left/joint_states" to="$(arg left_head)/joint_states"/>
@@ -46,7 +47,8 @@
     </node>
     <node pkg="nodelet" type="nodelet" name="pantilt_right_tracker"
           args="load topspin/PanTiltTracker $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/pan_tilt_tracker.yaml"/>
       <param name="head" value="pantilt_right"/>
       <remap from="pantilt_right/joint_states" to="$(arg right_head)/joint_states"/>
@@ -60,7 +62,8 @@
 
     <node pkg="nodelet" type="nodelet" name="spin_estimation"
           args="load topspin/SpinEstimation $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/spin_estimation.yaml"/>
       <param name="prior_from_state" value="true"/>
       <remap from="pantilt_left/image_raw" to="$(arg left_head)/image_raw"/>
@@ -73,7 +76,8 @@
 
     <node pkg="nodelet" type="nodelet" name="trajectory_spin"
           args="load topspin/TrajectoryPrediction $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/prediction.yaml"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>

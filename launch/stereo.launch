@@ -18,7 +18,8 @@
   <!-- The <machine> (declared by the including file) the nodes run on; "" = where roslaunch runs. -->
   <arg name="machine" default=""/>
   <!-- respawn (default): a crashed manager is restarted, and the nodelet loaders reload their
-       nodelets into it. respawn:=false: the manager is `required`, so its death ends the
+       nodelets into it (scripts/loader_guard ends a loader whose manager is a new process, so
+       that it is respawned). respawn:=false: the manager is `required`, so its death ends the
        launch and roslaunch names it ("REQUIRED process [...] has died!") instead of leaving
        loaders that "finished cleanly". -->
   <arg name="respawn" default="true"/>
@@ -28,7 +29,8 @@
           required="$(eval not respawn)" machine="$(arg machine)"/>
     <node pkg="nodelet" type="nodelet" name="stereo_triangulation"
           args="load topspin/StereoTriangulation $(arg manager)" output="screen"
-          respawn="$(arg respawn)" machine="$(arg machine)">
+          respawn="$(arg respawn)" machine="$(arg machine)"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/stereo_triangulation.yaml"/>
       <param name="cameras_file" value="$(arg cameras_file)"/>
       <param name="approximate_sync" value="$(arg approximate_sync)"/>
