@@ -124,6 +124,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/tune/segment.cpp
   src/core/tune/spin_prior.cpp
   src/core/tune/tune.cpp
+  src/core/vision/brand_pipeline.cpp
   src/core/vision/brand_pose.cpp
   src/core/vision/brand_recognition.cpp
   src/core/vision/brand_spin.cpp

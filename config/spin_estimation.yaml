@@ -14,6 +14,7 @@ brand_angular_radius: 0.35  # half-angle of the ball's printed brand disc seen f
 min_frames: 3             # brand frames before a spin is estimated [-]
 max_rate: 700.0           # largest spin rate searched (aliases beyond are ignored) [rad/s]
 prior_from_state: false   # also take the trajectory prior from the state's spin (state from a filter with spin as state)
+setup: "ittf"             # the lab's table and net: ittf, no_net or a setup YAML file; its surface tells when the ball bounced between its state and an image (the brand track restarts there)
 tf_wait: 0.02            # longest wait for the camera's tf at an image's stamp (moving pan-tilt heads) [s]
 max_future_s: 0.5         # a stamp further ahead of this node's clock (sim-time aware) is dropped [s]
 order_reset_s: 2.0        # a stamp jumping further than this from the last, or the clock going back, restarts the order check (new flight, replay) [s]

@@ -47,6 +47,7 @@
           respawn="$(arg respawn)" machine="$(arg machine)">
       <rosparam command="load" file="$(find topspin)/config/spin_estimation.yaml"/>
       <param name="prior_from_state" value="true"/>
+      <param name="setup" value="$(arg setup)"/>
       <remap from="state" to="trajectory_spin/state"/>
     </node>
 

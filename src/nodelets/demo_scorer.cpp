@@ -131,6 +131,9 @@ void DemoScorer::onInit() {
   spin_sub_ = nh.subscribe<topspin::BallSpin>("spin", 100, [this](const topspin::BallSpin::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
+    Eigen::Matrix3d cov;
+    for (int i = 0; i < 9; ++i) cov(i / 3, i % 3) = m->spin_covariance[i];
+    scorer_->addSpinEstimate(m->header.stamp.toSec(), Eigen::Vector3d(m->spin.x, m->spin.y, m->spin.z), cov);
   });
   // Tracking error on the frames a head servos on the ball once locked on (acquisition, where
   // the ball enters the view anywhere, is not tracking), not pressed against a joint limit.
@@ -217,6 +220,7 @@ void DemoScorer::onTrueState(const topspin::BallState::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addTruePosition(stampKey(m->header.stamp),
                            Eigen::Vector3d(m->position.x, m->position.y, m->position.z));
+  scorer_->addTrueSpin(m->header.stamp.toSec(), Eigen::Vector3d(m->spin.x, m->spin.y, m->spin.z));
 }
 
 void DemoScorer::onLatency(const std_msgs::Float64::ConstPtr& m) {

@@ -30,8 +30,8 @@
 #include "topspin/io/stamp_gate.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/spin_estimation_params.h"
-#include "topspin/vision/brand_pose.h"
-#include "topspin/vision/brand_recognition.h"
+#include "topspin/physics/setup.h"
+#include "topspin/vision/brand_pipeline.h"
 #include "topspin/vision/brand_spin.h"
 
 namespace topspin {
@@ -44,7 +44,7 @@ class SpinEstimation : public nodelet::Nodelet {
     ros::Subscriber image_sub, info_sub;
     bool have_info = false;
     vision::LongLensIntrinsics K;
-    std::unique_ptr<vision::BrandRecognizer> recognizer;
+    std::unique_ptr<vision::BrandPipeline> brand;  ///< the brand steps (vision/brand_pipeline.h)
   };
   void onInit() override;
   bool readParameters(std::string* error);
@@ -55,7 +55,7 @@ class SpinEstimation : public nodelet::Nodelet {
   void flushFrame();
 
   bridge::SpinEstimationParams params_;
-  vision::BrandRecognitionConfig recog_cfg_;
+  vision::BrandPipelineConfig pipe_cfg_;
   vision::BrandSpinConfig spin_cfg_;
   std::vector<CameraState> cams_;
   std::unique_ptr<vision::BrandSpinEstimator> estimator_;
@@ -81,6 +81,11 @@ class SpinEstimation : public nodelet::Nodelet {
   /// simultaneously triggered cameras share stamps, which is in order for each of them).
   std::vector<io::StampGate> gates_;
   int trajectory_id_ = -1, bounces_ = -1;
+  /// Playing surface height in `frame` [m] (from ~setup) and whether the brand track was
+  /// restarted for a bounce the state has not reported yet.
+  double surface_z_ = 0.0;
+  bool restarted_ahead_ = false;
+  void restartIfBounced(double t);
 };
 
 bool SpinEstimation::readParameters(std::string* error) {
@@ -97,15 +102,23 @@ bool SpinEstimation::readParameters(std::string* error) {
     *error = "parameter ~cameras: no camera named";
     return false;
   }
-  recog_cfg_.threshold = params_.threshold;
-  recog_cfg_.relative_threshold = params_.relative_threshold;
-  recog_cfg_.alpha = params_.alpha;
-  recog_cfg_.min_confidence = params_.min_confidence;
-  recog_cfg_.brand_angular_radius = params_.brand_angular_radius;
+  pipe_cfg_.ball_radius = params_.ball_radius;
+  vision::BrandRecognitionConfig& recog = pipe_cfg_.recognition;
+  recog.threshold = params_.threshold;
+  recog.relative_threshold = params_.relative_threshold;
+  recog.alpha = params_.alpha;
+  recog.min_confidence = params_.min_confidence;
+  recog.brand_angular_radius = params_.brand_angular_radius;
   spin_cfg_.min_frames = params_.min_frames;
   spin_cfg_.max_rate = params_.max_rate;
   spin_cfg_.min_confidence = std::min(spin_cfg_.min_confidence, params_.min_confidence);
-  *error = recog_cfg_.validate();
+  try {
+    surface_z_ = physics::loadSetup(params_.setup).surface_offset;
+  } catch (const std::exception& e) {
+    *error = std::string("parameter ~setup: ") + e.what();
+    return false;
+  }
+  *error = pipe_cfg_.validate();
   if (error->empty()) *error = spin_cfg_.validate();
   return error->empty();
 }
@@ -126,7 +139,7 @@ void SpinEstimation::onInit() {
   last_stamp_.assign(cams_.size(), std::nan(""));
   gates_.assign(cams_.size(), io::StampGate(params_.stamps));
   for (size_t i = 0; i < cams_.size(); ++i) {
-    cams_[i].recognizer = std::make_unique<vision::BrandRecognizer>(recog_cfg_);
+    cams_[i].brand = std::make_unique<vision::BrandPipeline>(pipe_cfg_);
     cams_[i].info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
         cams_[i].name + "/camera_info", 2,
         [this, i](const sensor_msgs::CameraInfo::ConstPtr& m) { onInfo(i, m); });
@@ -166,10 +179,15 @@ void SpinEstimation::onState(const topspin::BallState::ConstPtr& msg) {
     NODELET_WARN_THROTTLE(2.0, "SpinEstimation: state dropped: %s", err.c_str());
     return;
   }
-  // Restart after a bounce or on a new flight: the spin changes (001 section VI).
+  // Restart after a bounce or on a new flight: the spin changes (001 section VI); not again for
+  // a bounce already seen coming (restartIfBounced).
   if (info.trajectory_id != trajectory_id_ || info.bounces != bounces_) {
-    estimator_->restart();
-    for (auto& c : cams_) c.recognizer->reset();
+    const bool seen = restarted_ahead_ && info.trajectory_id == trajectory_id_ && info.bounces == bounces_ + 1;
+    if (!seen) {
+      estimator_->restart();
+      for (auto& c : cams_) c.brand->reset();
+    }
+    restarted_ahead_ = false;
     trajectory_id_ = info.trajectory_id;
     bounces_ = info.bounces;
   }
@@ -184,6 +202,22 @@ void SpinEstimation::onState(const topspin::BallState::ConstPtr& msg) {
     prior_.cov = cov.block<3, 3>(estimation::kWx, estimation::kWx);
     prior_.trajectory_id = info.trajectory_id;
     have_prior_ = true;
+  }
+}
+
+void SpinEstimation::restartIfBounced(double t) {
+  // The state may lag the images by a frame: a ball falling through the surface between the
+  // state and this image has bounced, and the track of the old spin must not be extended
+  // (its estimate would be published as the spin after the bounce).
+  if (restarted_ahead_ || !have_state_) return;
+  const double dt = t - state_.t;
+  if (!(dt > 0.0) || dt > params_.state_timeout || !(state_.v.z() < 0.0)) return;
+  const double contact = surface_z_ + params_.ball_radius;
+  constexpr double kGravity = 9.81;  // [m/s^2]; over a frame, drag and lift are negligible here
+  const double z = state_.p.z() + state_.v.z() * dt - 0.5 * kGravity * dt * dt;
+  if (state_.p.z() >= contact && z < contact) {
+    estimator_->restart();
+    restarted_ahead_ = true;
   }
 }
 
@@ -263,41 +297,27 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
       img.reset();
     }
     if (img) {
-      // The ball where the state says, refined in the image (001: the position vision system).
+      restartIfBounced(t);
+      // The ball where the state says (001: the position vision system), refined in the image;
+      // the brand and its direction in the ball frame (vision::BrandPipeline).
       const Eigen::Vector3d p = state_.p + state_.v * (t - state_.t);
-      const Eigen::Vector3d pc = T_table_cam.inverse() * p;
-      if (pc.z() > 3 * params_.ball_radius) {
-        const Eigen::Vector2d guess = c.K.project(pc);
-        const double r_px = c.K.fx * params_.ball_radius / pc.z();
-        vision::BallImage ball;
-        if (!vision::locateBall(img->image, {guess.x(), guess.y(), r_px}, 2.5 * r_px + 10, &ball)) {
-          c.recognizer->reset();
-        } else {
-          const vision::BrandDetection d = c.recognizer->process(img->image, ball);
-          const double D = (p - T_table_cam.translation()).norm();  // 001 eq (8)
-          const auto on = d.found ? vision::brandOnSphere(
-                                        c.K, vision::ballCentreInCamera(c.K, ball.u, ball.v, D),
-                                        d.u, d.v, params_.ball_radius)
-                                  : std::nullopt;
-          if (on) {
-            const Eigen::Vector3d dir = vision::brandInBallFrame(T_table_cam.linear(), on->p_c);
-            frame_samples_.push_back({dir, d.confidence});
-            bridge::BrandReading o;
-            o.t = t;
-            o.camera_frame = msg->header.frame_id;
-            o.direction = dir;
-            o.direction_frame = params_.frame;
-            o.pixel_u = d.u;
-            o.pixel_v = d.v;
-            o.ball_u = ball.u;
-            o.ball_v = ball.v;
-            o.ball_radius_px = ball.radius;
-            o.confidence = d.confidence;
-            topspin::BrandObservation om = bridge::toMsg(o);
-            om.header = msg->header;  // the image's exact stamp and seq
-            brand_pub_.publish(om);
-          }
-        }
+      const vision::BrandPipelineResult r = c.brand->process(img->image, c.K, T_table_cam, p);
+      if (r.read) {
+        frame_samples_.push_back(r.sample);
+        bridge::BrandReading o;
+        o.t = t;
+        o.camera_frame = msg->header.frame_id;
+        o.direction = r.sample.dir;
+        o.direction_frame = params_.frame;
+        o.pixel_u = r.detection.u;
+        o.pixel_v = r.detection.v;
+        o.ball_u = r.ball.u;
+        o.ball_v = r.ball.v;
+        o.ball_radius_px = r.ball.radius;
+        o.confidence = r.sample.confidence;
+        topspin::BrandObservation om = bridge::toMsg(o);
+        om.header = msg->header;  // the image's exact stamp and seq
+        brand_pub_.publish(om);
       }
     }
   }
@@ -324,7 +344,11 @@ void SpinEstimation::flushFrame() {
       prior_ok ? std::optional<Eigen::Vector3d>(prior_.w) : std::nullopt;
   const vision::BrandSpinEstimate est = estimator_->estimate(
       prior, prior_ok ? std::optional<Eigen::Matrix3d>(prior_.cov) : std::nullopt);
-  const vision::SpinChoice choice = vision::chooseSpin(est, prior, prior_ok ? prior_.cov : Eigen::Matrix3d::Identity());
+  // A trajectory fallback carries the covariance the estimator gives the prior, widened by a
+  // brand candidate it contradicts.
+  const vision::SpinChoice choice = vision::chooseSpin(
+      est, prior, prior_ok ? estimator_->fallbackCovariance(est, prior_.w, prior_.cov)
+                           : Eigen::Matrix3d::Identity());
   if (choice.method == vision::SpinMethod::kNone) {
     NODELET_DEBUG("SpinEstimation: no spin at %.4f (%s)", t, choice.note.c_str());
     return;

@@ -28,6 +28,9 @@ struct SpinEstimationParams {
   /// Take the trajectory prior from the ball state's spin (a filter with spin as state) as
   /// well as from `spin_prior`.
   bool prior_from_state = false;
+  /// The lab's table (preset or YAML, contracts.md section 12): its surface height tells when
+  /// the ball bounced between its state and an image (the brand track restarts there).
+  std::string setup = "ittf";
   double tf_wait = 0.02;              ///< longest wait for the camera's tf at an image's stamp [s]
   io::StampGateConfig stamps;         ///< stamp gate of the live inputs (io::StampGate)
 };

@@ -67,6 +67,9 @@ struct ScoreSummary {
   /// from the brand.
   std::vector<double> tracking_errors_px;
   int spin_messages = 0, spin_brand_messages = 0;
+  /// NEES (e^T C^-1 e, e = estimate - truth) of every spin estimate scored against the true
+  /// spin at its stamp (addSpinEstimate) [-]: a 3-D spin with an honest covariance has mean 3.
+  std::vector<double> spin_nees;
   /// Triangulated observation minus the simulator's true centre at the same stamp [m]
   /// (3-D distance); empty when no triangulated observation was scored (default mode).
   std::vector<double> triangulation_errors;
@@ -107,6 +110,13 @@ class PredictionScorer {
   /// Brand mode: one tracker frame's tracking error [px]; one spin message (brand or not).
   void addTrackingError(double px);
   void addSpinMessage(bool brand);
+  /// The true spin at a simulator frame, frames in time order [s, rad/s], and a spin estimate
+  /// (BallSpin) with its covariance [s, rad/s, (rad/s)^2], in any order between the two
+  /// streams. Each estimate is scored by its NEES against the truth interpolated between the
+  /// two frames around its stamp (of the last 2000), once both arrived; none across a bounce (the truth's spin jumps between those frames), none
+  /// with a non-finite or non-positive-definite covariance.
+  void addTrueSpin(double t, const Eigen::Vector3d& w);
+  void addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov);
   ScoreSummary summary() const;
 
  private:
@@ -123,6 +133,18 @@ class PredictionScorer {
   std::vector<Shot> shots_;
   std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_, tracking_px_;
   int spin_messages_ = 0, spin_brand_ = 0;
+  struct SpinSample {
+    double t = 0.0;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
+  };
+  void scoreSpin(const SpinSample& e, const Eigen::Vector3d& w_true);
+  /// The true spin at t, interpolated between the frames around it; false outside them or
+  /// across a bounce.
+  bool trueSpinAt(double t, Eigen::Vector3d* w) const;
+  std::map<double, Eigen::Vector3d> true_spin_;  ///< recent true spins by time (bounded)
+  std::vector<SpinSample> pending_spin_;         ///< estimates newer than the latest truth
+  std::vector<double> spin_nees_;
   /// Unmatched true positions and observations by stamp key (bounded, oldest dropped).
   std::map<std::int64_t, Eigen::Vector3d> true_p_, observed_p_;
   int predictions_ = 0;

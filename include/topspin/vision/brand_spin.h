@@ -38,11 +38,15 @@ struct BrandSpinConfig {
   double inlier_distance = 0.06;     ///< RANSAC plane distance threshold (unit sphere) [-]
   int ransac_iterations = 100;       ///< RANSAC hypotheses
   double min_inlier_fraction = 0.6;  ///< refuse below this share of inliers [-]
-  double min_circle_radius = 0.3;    ///< refuse when the brand runs this close to the axis [-]
+  double min_circle_radius = 0.15;   ///< refuse when the brand runs this close to the axis [-]
+                                     ///< (the angle noise direction_sigma / radius enters the
+                                     ///< alias test and the rate's covariance)
   double max_angle_residual = 0.2;   ///< refuse when the angle fit's RMS exceeds this [rad]
   double direction_sigma = 0.03;     ///< brand direction error per reading, the floor of the
                                      ///< angle noise (/ circle radius) in the alias test and
                                      ///< of the plane residual in the axis error [rad]
+  double axis_sigma_floor = 0.02;    ///< added in quadrature to the axis's σ (the pose's
+                                     ///< systematic error, which averaging does not remove) [rad]
   double max_axis_sigma = 0.14;      ///< refuse when the axis's σ (short arc) exceeds this [rad]
   double max_gap = 0.1;              ///< restart when frames are further apart [s]
   double max_rate = 700.0;           ///< largest spin rate searched [rad/s]
@@ -72,6 +76,13 @@ struct BrandSpinEstimate {
   int inliers = 0;            ///< frames on the fitted plane
   double confidence = 0.0;    ///< [0..1]
   std::string reason;         ///< why not valid ("" when valid)
+  /// Valid although the trajectory prior contradicted it (the brand alone is unambiguous).
+  bool prior_contradicted = false;
+  /// The brand's spin and covariance once a rate was fitted, also when refused for an alias or
+  /// the prior (zero before that) [rad/s, (rad/s)^2]: fallbackCovariance() widens the
+  /// trajectory spin by the disagreement.
+  Eigen::Vector3d w_candidate = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov_candidate = Eigen::Matrix3d::Identity() * 1e6;
 };
 
 /// Fuses one frame's samples by confidence (001 Fig. 6b): the weighted mean direction.
@@ -108,6 +119,12 @@ class BrandSpinEstimator {
   /// (`max_axis_sigma`).
   BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt,
                              const std::optional<Eigen::Matrix3d>& prior_cov = std::nullopt) const;
+  /// The covariance a trajectory spin (the prior) is published with when the brand is refused:
+  /// the prior's as the estimator uses it (prior_cov_scale², prior_rate_floor), widened by
+  /// (w_brand - w_traj)(w_brand - w_traj)ᵀ when the brand's candidate contradicts it beyond
+  /// prior_gate (the trajectory's covariance is often too small early in a flight).
+  Eigen::Matrix3d fallbackCovariance(const BrandSpinEstimate& brand, const Eigen::Vector3d& trajectory_w,
+                                     const Eigen::Matrix3d& trajectory_cov) const;
   /// Forgets the track (after a bounce: the spin changes).
   void restart();
   const std::vector<BrandTrackPoint>& track() const { return track_; }

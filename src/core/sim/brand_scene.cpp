@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "topspin/vision/brand_pipeline.h"
 #include "topspin/vision/brand_pose.h"
 #include "topspin/vision/pan_tilt_layout.h"
 
@@ -108,8 +109,11 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
   const std::string bad = config.validate();
   if (!bad.empty()) throw std::invalid_argument("brand scene: " + bad);
   std::vector<BrandFrame> out;
-  std::vector<vision::BrandRecognizer> recog(config.heads.size(),
-                                             vision::BrandRecognizer(config.recognition));
+  // The node's brand steps (vision::BrandPipeline), one per head.
+  vision::BrandPipelineConfig pipe_cfg;
+  pipe_cfg.ball_radius = config.render.radius;
+  pipe_cfg.recognition = config.recognition;
+  std::vector<vision::BrandPipeline> pipes(config.heads.size(), vision::BrandPipeline(pipe_cfg));
   vision::BrandSpinEstimator est(config.spin);
   std::normal_distribution<double> g(0.0, 1.0);
   const vision::LongLensIntrinsics& K = config.render.camera;
@@ -151,7 +155,7 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
           !early ? stateAfter(truth, i, delay)
                  : (i > 0 ? stateAfter(truth, i - 1, T + delay) : std::nullopt);
       if (!sh) {
-        recog[h].reset();
+        pipes[h].reset();
         f.notes[h] = i > 0 || !early ? "no truth between triggers (bounce)"
                                      : "no truth before the first frame";
         continue;
@@ -173,32 +177,11 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
       const cv::Mat img = renderBrandView(config.render, T_cam, pose, &rng);
       f.head_cos_view[h] = (qh * config.render.brand.dir_body.normalized())
                                .dot((T_cam.translation() - s.p).normalized());
-      // Ball in the image: the predicted pixel of the measured position, refined in the image.
-      const Eigen::Vector3d pc_meas = T_cam.inverse() * p_meas;
-      const Eigen::Vector2d guess = K.project(pc_meas);
-      const double r_guess = K.fx * config.render.radius / pc_meas.z();
-      vision::BallImage ball;
-      if (!vision::locateBall(img, {guess.x(), guess.y(), r_guess}, 2.5 * r_guess, &ball)) {
-        recog[h].reset();
-        f.notes[h] = "ball not located";
-        continue;
-      }
-      const vision::BrandDetection det = recog[h].process(img, ball);
-      if (!det.found) {
-        f.notes[h] = det.reason;
-        continue;
-      }
-      // 001 eq (8): D from the measured ball position and the camera centre.
-      const double D = (p_meas - T_cam.translation()).norm();
-      const Eigen::Vector3d ball_cam = vision::ballCentreInCamera(K, ball.u, ball.v, D);
-      const auto on = vision::brandOnSphere(K, ball_cam, det.u, det.v, config.render.radius);
-      if (!on) {
-        f.notes[h] = "brand ray misses the ball";
-        continue;
-      }
-      f.notes[h] = "brand read";
-      const vision::BrandSample smp{vision::brandInBallFrame(T_cam.linear(), on->p_c),
-                                    det.confidence};
+      // Ball in the image near the measured position's pixel, the brand, its pose (001 eq 7-16).
+      const vision::BrandPipelineResult r = pipes[h].process(img, K, T_cam, p_meas);
+      f.notes[h] = r.note;
+      if (!r.read) continue;
+      const vision::BrandSample& smp = r.sample;
       if (s.t != group_t) flush();
       group_t = s.t;
       group.push_back(smp);

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+
+#include <Eigen/Cholesky>
 #include <limits>
 #include <sstream>
 
@@ -18,6 +21,16 @@ double quantile(std::vector<double> v, double q) {
   const size_t j = std::min(v.size() - 1, i + 1);
   return v[i] + (pos - i) * (v[j] - v[i]);
 }
+
+namespace {
+/// Arithmetic mean; NaN for an empty sample.
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+}  // namespace
 
 PredictionScorer::PredictionScorer(const ScoringConfig& config) : config_(config) {}
 
@@ -148,6 +161,7 @@ ScoreSummary PredictionScorer::summary() const {
   out.tracking_errors_px = tracking_px_;
   out.spin_messages = spin_messages_;
   out.spin_brand_messages = spin_brand_;
+  out.spin_nees = spin_nees_;
   return out;
 }
 
@@ -158,6 +172,61 @@ void PredictionScorer::addTrackingError(double px) {
 void PredictionScorer::addSpinMessage(bool brand) {
   ++spin_messages_;
   if (brand) ++spin_brand_;
+}
+
+void PredictionScorer::scoreSpin(const SpinSample& e, const Eigen::Vector3d& w_true) {
+  const Eigen::LLT<Eigen::Matrix3d> llt(0.5 * (e.cov + e.cov.transpose()));
+  if (llt.info() != Eigen::Success) return;
+  const Eigen::Vector3d d = e.w - w_true;
+  const double nees = d.dot(llt.solve(d));
+  if (std::isfinite(nees) && spin_nees_.size() < 1000000) spin_nees_.push_back(nees);
+}
+
+bool PredictionScorer::trueSpinAt(double t, Eigen::Vector3d* w) const {
+  const auto hi = true_spin_.lower_bound(t);
+  if (hi == true_spin_.end()) return false;
+  if (hi->first == t) {
+    *w = hi->second;
+    return true;
+  }
+  if (hi == true_spin_.begin()) return false;
+  const auto lo = std::prev(hi);
+  // A bounce between the frames: the spin jumps, no truth for the instant between.
+  const Eigen::Vector3d &w0 = lo->second, &w1 = hi->second;
+  if ((w1 - w0).norm() > 0.02 * std::max(w0.norm(), w1.norm()) + 1.0) return false;
+  const double u = (t - lo->first) / (hi->first - lo->first);
+  *w = (1.0 - u) * w0 + u * w1;
+  return true;
+}
+
+void PredictionScorer::addTrueSpin(double t, const Eigen::Vector3d& w) {
+  if (!std::isfinite(t) || !w.allFinite()) return;
+  if (!true_spin_.empty() && !(t > true_spin_.rbegin()->first)) return;
+  true_spin_[t] = w;
+  while (true_spin_.size() > kMaxUnmatched) true_spin_.erase(true_spin_.begin());
+  // Estimates waiting for the frame after them.
+  std::vector<SpinSample> waiting;
+  for (const SpinSample& e : pending_spin_) {
+    Eigen::Vector3d wt;
+    if (e.t > t) waiting.push_back(e);
+    else if (trueSpinAt(e.t, &wt)) scoreSpin(e, wt);
+  }
+  pending_spin_.swap(waiting);
+}
+
+void PredictionScorer::addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov) {
+  if (!std::isfinite(t) || !w.allFinite() || !cov.allFinite()) return;
+  SpinSample e;
+  e.t = t;
+  e.w = w;
+  e.cov = cov;
+  Eigen::Vector3d wt;
+  if (!true_spin_.empty() && t <= true_spin_.rbegin()->first) {
+    if (trueSpinAt(t, &wt)) scoreSpin(e, wt);
+    return;
+  }
+  pending_spin_.push_back(e);
+  if (pending_spin_.size() > kMaxUnmatched) pending_spin_.erase(pending_spin_.begin());
 }
 
 std::string ScoreSummary::toJson() const {
@@ -179,6 +248,10 @@ std::string ScoreSummary::toJson() const {
      << "  \"latency_p99_s\": " << io::jsonNumber(quantile(latencies, 0.99)) << ",\n"
      << "  \"spin_rate_error_median_pct\": " << io::jsonNumber(quantile(spin_rate_pct, 0.5)) << ",\n"
      << "  \"spin_axis_error_median_deg\": " << io::jsonNumber(quantile(spin_axis_deg, 0.5)) << ",\n"
+     << "  \"spin_rate_error_p90_pct\": " << io::jsonNumber(quantile(spin_rate_pct, 0.9)) << ",\n"
+     << "  \"spin_axis_error_p90_deg\": " << io::jsonNumber(quantile(spin_axis_deg, 0.9)) << ",\n"
+     << "  \"spin_nees_mean\": " << io::jsonNumber(mean(spin_nees)) << ",\n"
+     << "  \"spin_nees_samples\": " << spin_nees.size() << ",\n"
      << "  \"tracking_error_median_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.5)) << ",\n"
      << "  \"tracking_error_p90_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.9)) << ",\n"
      << "  \"tracking_error_max_px\": " << io::jsonNumber(quantile(tracking_errors_px, 1.0)) << ",\n"
@@ -258,6 +331,11 @@ std::string ScoreSummary::table() const {
   if (spin_messages > 0) {
     std::snprintf(line, sizeof(line), "  spin messages from the brand: %d of %d (%.0f %%)\n",
                   spin_brand_messages, spin_messages, 100.0 * spin_brand_messages / spin_messages);
+    os << line;
+  }
+  if (!spin_nees.empty()) {
+    std::snprintf(line, sizeof(line), "  spin NEES over %zu spin messages: mean %.2f, median %.2f (3 expected)\n",
+                  spin_nees.size(), mean(spin_nees), quantile(spin_nees, 0.5));
     os << line;
   }
   if (!triangulation_errors.empty()) {

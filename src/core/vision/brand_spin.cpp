@@ -54,6 +54,7 @@ std::string BrandSpinConfig::validate() const {
   if (!(prior_cov_scale > 0)) return "prior_cov_scale must be positive [-]";
   if (!(prior_gate > 0)) return "prior_gate must be positive [-]";
   if (!(alias_margin >= 0)) return "alias_margin must be non-negative [-]";
+  if (!(axis_sigma_floor >= 0)) return "axis_sigma_floor must be non-negative [rad]";
   return "";
 }
 
@@ -107,6 +108,234 @@ bool BrandSpinEstimator::addFrame(double t, const std::vector<BrandSample>& samp
   return true;
 }
 
+namespace {
+
+/// The track's axis plane n.x = d (001 section IV) and its inliers.
+struct AxisPlane {
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  std::vector<int> inliers;
+};
+
+/// Step 1: RANSAC plane through the brand directions (hypotheses from three frames, scored by
+/// inliers), refined by weighted least squares on the inliers, which are then re-selected.
+/// False when no three frames span a plane.
+bool fitAxisPlane(const BrandSpinConfig& config, const std::vector<Eigen::Vector3d>& pts,
+                  const std::vector<double>& wts, AxisPlane* plane) {
+  const int n = static_cast<int>(pts.size());
+  std::mt19937_64 rng(config.seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+  double best_d = 0;
+  int best_count = -1;
+  double best_cost = 1e300;
+  const int iters = n == 3 ? 1 : config.ransac_iterations;
+  for (int it = 0; it < iters; ++it) {
+    int a = 0, b = 1, c = 2;
+    if (n > 3) {
+      a = pick(rng), b = pick(rng), c = pick(rng);
+      if (a == b || b == c || a == c) continue;
+    }
+    Eigen::Vector3d nn = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
+    if (nn.norm() < 1e-9) continue;
+    nn.normalize();
+    const double dd = nn.dot(pts[a]);
+    int count = 0;
+    double cost = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r = std::abs(nn.dot(pts[i]) - dd);
+      if (r < config.inlier_distance) ++count, cost += r * r;
+    }
+    if (count > best_count || (count == best_count && cost < best_cost))
+      best_count = count, best_cost = cost, best_n = nn, best_d = dd;
+  }
+  if (best_count < 3) return false;
+  plane->n = best_n;
+  plane->d = best_d;
+  for (int pass = 0; pass < 2; ++pass) {
+    plane->inliers.clear();
+    for (int i = 0; i < n; ++i)
+      if (std::abs(plane->n.dot(pts[i]) - plane->d) < config.inlier_distance) plane->inliers.push_back(i);
+    if (plane->inliers.size() < 3) break;
+    std::vector<Eigen::Vector3d> ip;
+    std::vector<double> iw;
+    for (int i : plane->inliers) ip.push_back(pts[i]), iw.push_back(wts[i]);
+    fitPlane(ip, iw, &plane->n, &plane->d);
+  }
+  return true;
+}
+
+/// Step 2: the readings' spread within the plane must exceed the noise, or the normal is
+/// arbitrary (brand on the axis, or no spin).
+bool brandMoves(const BrandSpinConfig& config, const std::vector<Eigen::Vector3d>& pts,
+                const AxisPlane& plane) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : plane.inliers) c += pts[i];
+  c /= static_cast<double>(plane.inliers.size());
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (int i : plane.inliers) S += (pts[i] - c) * (pts[i] - c).transpose();
+  S /= static_cast<double>(plane.inliers.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+  return std::sqrt(std::max(0.0, es.eigenvalues()(1))) >= 0.5 * config.inlier_distance;
+}
+
+/// Step 3: the axis's own uncertainty: the plane's tilt δn (⊥ n) from the readings' spread
+/// within the plane, cov(δn) = σ² (Σ w (q - q̄)(q - q̄)ᵀ)⁻¹ with each reading's error
+/// σ / confidence (w = confidence², the plane fit's weights), σ the weighted plane residual (at
+/// least the readings' direction error at full confidence), plus axis_sigma_floor² in both
+/// tangent directions (the pose's systematic error: camera pose, ball centre, which averaging
+/// over readings does not remove). False when the spread is degenerate; *sigma: the larger
+/// tangent σ without the floor [rad].
+bool axisCovariance(const BrandSpinConfig& config, const std::vector<Eigen::Vector3d>& pts,
+                    const std::vector<double>& wts, const AxisPlane& plane, Eigen::Matrix3d* cov,
+                    double* sigma) {
+  const Eigen::Vector3d& nrm = plane.n;
+  const Eigen::Vector3d b1 = nrm.unitOrthogonal(), b2 = nrm.cross(b1);
+  const double N = static_cast<double>(plane.inliers.size());
+  double swi = 0;
+  for (int i : plane.inliers) swi += wts[i];
+  Eigen::Vector2d qm = Eigen::Vector2d::Zero();
+  for (int i : plane.inliers) qm += wts[i] * Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) / swi;
+  Eigen::Matrix2d Sq = Eigen::Matrix2d::Zero();
+  double plane_ss = 0;
+  for (int i : plane.inliers) {
+    const Eigen::Vector2d q = Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) - qm;
+    Sq += wts[i] * q * q.transpose();
+    plane_ss += wts[i] * std::pow(nrm.dot(pts[i]) - plane.d, 2);
+  }
+  const double sig2 = std::max(N > 3 ? plane_ss / (N - 3) : 0.0,
+                               config.direction_sigma * config.direction_sigma);
+  if (!(Sq.determinant() > 1e-12)) return false;
+  const Eigen::Matrix2d c2 = sig2 * Sq.inverse();
+  *sigma = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c2).eigenvalues()(1));
+  Eigen::Matrix<double, 3, 2> B;
+  B << b1, b2;
+  const double f2 = config.axis_sigma_floor * config.axis_sigma_floor;
+  *cov = B * (c2 + f2 * Eigen::Matrix2d::Identity()) * B.transpose();
+  return true;
+}
+
+/// The brand's angle about the axis at each inlier (wrapped), times from the first inlier.
+struct AngleTrack {
+  std::vector<double> t, angle, w;
+  double sw = 0.0;  ///< Σ w
+  double span() const { return t.back(); }
+  /// 1 - |Σ w exp(i (θ - r t))| / Σ w: the circular residual of rate r (≈ mean squared / 2).
+  double phaseCost(double r) const {
+    double re = 0, im = 0;
+    for (size_t k = 0; k < t.size(); ++k)
+      re += w[k] * std::cos(angle[k] - r * t[k]), im += w[k] * std::sin(angle[k] - r * t[k]);
+    return 1.0 - std::hypot(re, im) / sw;
+  }
+};
+
+/// Step 4: angles about the axis in the plane, relative to the first inlier's time.
+AngleTrack angleTrack(const std::vector<BrandTrackPoint>& track, const std::vector<Eigen::Vector3d>& pts,
+                      const std::vector<double>& wts, const AxisPlane& plane) {
+  const Eigen::Vector3d e1 = (pts[plane.inliers[0]] - plane.d * plane.n).normalized();
+  const Eigen::Vector3d e2 = plane.n.cross(e1);
+  AngleTrack a;
+  for (int i : plane.inliers) {
+    const Eigen::Vector3d q = pts[i] - plane.d * plane.n;
+    a.t.push_back(track[i].t - track[plane.inliers[0]].t);
+    a.angle.push_back(std::atan2(q.dot(e2), q.dot(e1)));
+    a.w.push_back(wts[i]);
+    a.sw += wts[i];
+  }
+  return a;
+}
+
+/// The trajectory prior N(μ, C) as the estimator uses it: its covariance inflated by
+/// prior_cov_scale² plus prior_rate_floor² (or prior_rate_sigma |μ| + floor without one).
+Eigen::Matrix3d priorCovariance(const BrandSpinConfig& config, const Eigen::Vector3d& prior,
+                                const std::optional<Eigen::Matrix3d>& prior_cov) {
+  if (prior_cov && prior_cov->allFinite())
+    return config.prior_cov_scale * config.prior_cov_scale * 0.5 * (*prior_cov + prior_cov->transpose()) +
+           config.prior_rate_floor * config.prior_rate_floor * Eigen::Matrix3d::Identity();
+  const double s = config.prior_rate_sigma * prior.norm() + config.prior_rate_floor;
+  return s * s * Eigen::Matrix3d::Identity();
+}
+
+/// Step 5's result: the best rate on the grid and whether a distinct alias fits about as well.
+struct RateChoice {
+  bool found = false;
+  double rate = 0.0;       ///< [rad/s]
+  bool ambiguous = false;  ///< an alias within alias_margin (χ²)
+};
+
+/// Step 5: the rate about n is known only up to multiples of 2π/Δt for the frame spacings Δt
+/// (aliasing above π/T = 377 rad/s at 120 fps). Every rate in [-max_rate, max_rate] is scored
+/// by the phase fit's χ² (+ the prior's -2 ln N(r n; μ, C + r² Σ_axis) when `prior` is given:
+/// knowing ω ∥ n, the components the trajectory does see fix r, and the axis's own error,
+/// scaled by the candidate rate, keeps an axis nearly along the velocity from turning a small
+/// error into a confident r); the best local minimum wins, ambiguous when a distinct alias
+/// (more than π/span away) is within alias_margin.
+RateChoice chooseRate(const BrandSpinConfig& config, const AngleTrack& a, double circle_radius,
+                      const Eigen::Vector3d& nrm, const Eigen::Matrix3d& axis_cov,
+                      const Eigen::Vector3d* prior, const Eigen::Matrix3d& C) {
+  const double span = std::max(a.span(), 1e-3);
+  const double step = 0.05 / span;
+  std::vector<double> grid_r, grid_c;
+  for (double r = -config.max_rate; r <= config.max_rate; r += step)
+    grid_r.push_back(r), grid_c.push_back(a.phaseCost(r));
+  std::vector<int> minima;
+  for (size_t k = 0; k < grid_c.size(); ++k) {
+    const bool left = k == 0 || grid_c[k] <= grid_c[k - 1];
+    const bool right = k + 1 == grid_c.size() || grid_c[k] <= grid_c[k + 1];
+    if (left && right) minima.push_back(static_cast<int>(k));
+  }
+  double best_c = 1e300;
+  for (int k : minima) best_c = std::min(best_c, grid_c[k]);
+  // Angle noise variance [rad^2]: the fit's residual (corrected for the two fitted parameters)
+  // but at least the readings' direction error over the circle radius; a few frames that
+  // happen to fit well must not make one alias look certain. Each reading's angle error is
+  // σ / confidence (weights w = confidence²): χ² = Σ w ε² / σ² ≈ 2 (Σ w) J(r) / σ².
+  const double N = static_cast<double>(a.t.size());
+  const double sig_floor = config.direction_sigma / std::max(circle_radius, 1e-3);
+  const double sig2 = std::max(2.0 * best_c * a.sw / std::max(N - 2.0, 1.0), sig_floor * sig_floor);
+  auto total = [&](int k) {
+    double pr = 0.0;
+    if (prior) {
+      const double r = grid_r[k];
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(C + r * r * axis_cov);
+      const Eigen::Vector3d dw = r * nrm - *prior;
+      pr = dw.dot(ldlt.solve(dw)) + ldlt.vectorD().array().max(1e-300).log().sum();
+    }
+    return 2.0 * a.sw * grid_c[k] / sig2 + pr;
+  };
+  RateChoice out;
+  int best = -1, second = -1;
+  for (int k : minima)
+    if (best < 0 || total(k) < total(best)) best = k;
+  if (best < 0) return out;
+  for (int k : minima)
+    if (std::abs(grid_r[k] - grid_r[best]) > M_PI / span && (second < 0 || total(k) < total(second)))
+      second = k;
+  out.found = true;
+  out.rate = grid_r[best];
+  out.ambiguous = second >= 0 && total(second) - total(best) < config.alias_margin;
+  return out;
+}
+
+/// Step 6: unwraps the angles about `rate` and fits the slope (001 eq 17 generalised to all
+/// frames); returns the weighted RMS residual [rad], *rate the slope [rad/s], *sxx the weighted
+/// spread of the times [s²], *rate_eq17 the two-point form (first to last).
+double fitRate(const AngleTrack& a, double* rate, double* sxx, double* rate_eq17) {
+  std::vector<double> th(a.t.size());
+  double re = 0, im = 0;
+  for (size_t k = 0; k < a.t.size(); ++k)
+    re += a.w[k] * std::cos(a.angle[k] - *rate * a.t[k]), im += a.w[k] * std::sin(a.angle[k] - *rate * a.t[k]);
+  const double phi0 = std::atan2(im, re);
+  for (size_t k = 0; k < a.t.size(); ++k)
+    th[k] = phi0 + *rate * a.t[k] + wrapPi(a.angle[k] - phi0 - *rate * a.t[k]);
+  const double rms = fitLine(a.t, th, a.w, rate, sxx);
+  // 001 eq (17): φ = (m 2π + θ_{n-1}) / ((n-1) T), the unwrapped angle from the first point.
+  *rate_eq17 = (th.back() - th.front()) / (a.t.back() - a.t.front());
+  return rms;
+}
+
+}  // namespace
+
 BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector3d>& prior,
                                                const std::optional<Eigen::Matrix3d>& prior_cov) const {
   BrandSpinEstimate out;
@@ -126,249 +355,131 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
   // Weights ∝ confidence^2: the direction error grows as 1 / cos(view) toward the limb.
   for (int i = 0; i < n; ++i)
     pts[i] = track_[i].dir, wts[i] = track_[i].confidence * track_[i].confidence;
-
-  // RANSAC plane fit (001 section IV): hypotheses from three frames, scored by inliers.
-  std::mt19937_64 rng(config_.seed);
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
-  double best_d = 0;
-  int best_count = -1;
-  double best_cost = 1e300;
-  const int iters = n == 3 ? 1 : config_.ransac_iterations;
-  for (int it = 0; it < iters; ++it) {
-    int a = 0, b = 1, c = 2;
-    if (n > 3) {
-      a = pick(rng), b = pick(rng), c = pick(rng);
-      if (a == b || b == c || a == c) continue;
-    }
-    Eigen::Vector3d nn = (pts[b] - pts[a]).cross(pts[c] - pts[a]);
-    if (nn.norm() < 1e-9) continue;
-    nn.normalize();
-    double dd = nn.dot(pts[a]);
-    int count = 0;
-    double cost = 0;
-    for (int i = 0; i < n; ++i) {
-      const double r = std::abs(nn.dot(pts[i]) - dd);
-      if (r < config_.inlier_distance) ++count, cost += r * r;
-    }
-    if (count > best_count || (count == best_count && cost < best_cost))
-      best_count = count, best_cost = cost, best_n = nn, best_d = dd;
-  }
-  if (best_count < 3) {
+  // 1. The axis: the plane of the brand's circle (001 section IV).
+  AxisPlane plane;
+  if (!fitAxisPlane(config_, pts, wts, &plane)) {
     out.reason = "brand track does not span a plane";
     return out;
   }
-  // Refine by weighted least squares on the inliers, then re-select them.
-  std::vector<int> inl;
-  Eigen::Vector3d nrm = best_n;
-  double d = best_d;
-  for (int pass = 0; pass < 2; ++pass) {
-    inl.clear();
-    for (int i = 0; i < n; ++i)
-      if (std::abs(nrm.dot(pts[i]) - d) < config_.inlier_distance) inl.push_back(i);
-    if (inl.size() < 3) break;
-    std::vector<Eigen::Vector3d> ip;
-    std::vector<double> iw;
-    for (int i : inl) ip.push_back(pts[i]), iw.push_back(wts[i]);
-    fitPlane(ip, iw, &nrm, &d);
-  }
-  out.inliers = static_cast<int>(inl.size());
+  out.inliers = static_cast<int>(plane.inliers.size());
   if (out.inliers < config_.min_frames ||
       out.inliers < config_.min_inlier_fraction * static_cast<double>(n)) {
     out.reason = "brand track inconsistent (" + std::to_string(out.inliers) + " of " +
                  std::to_string(n) + " frames on one plane)";
     return out;
   }
-  // The spread within the plane must exceed the noise, or the normal is arbitrary.
-  {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int i : inl) c += pts[i];
-    c /= static_cast<double>(inl.size());
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    for (int i : inl) S += (pts[i] - c) * (pts[i] - c).transpose();
-    S /= static_cast<double>(inl.size());
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
-    if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) < 0.5 * config_.inlier_distance) {
-      out.reason = "brand hardly moves (on the spin axis, or no spin)";
-      return out;
-    }
+  // 2. The brand must move on its circle, and the circle must not be a point.
+  if (!brandMoves(config_, pts, plane)) {
+    out.reason = "brand hardly moves (on the spin axis, or no spin)";
+    return out;
   }
-  out.circle_radius = std::sqrt(std::max(0.0, 1.0 - d * d));
+  const Eigen::Vector3d nrm = plane.n;
+  out.circle_radius = std::sqrt(std::max(0.0, 1.0 - plane.d * plane.d));
   if (out.circle_radius < config_.min_circle_radius) {
     out.reason = "brand near the spin axis";
     return out;
   }
-  // The axis's own uncertainty: the plane's tilt δn (⊥ n) from the readings' spread within
-  // the plane, cov(δn) = σ² (Σ w (q - q̄)(q - q̄)ᵀ)⁻¹ with each reading's error σ / confidence
-  // (w = confidence², the plane fit's weights: a reading near the limb widens the arc only as
-  // much as its accuracy allows), σ the weighted plane residual (at least the readings'
-  // direction error at full confidence). A short arc leaves the axis loose: refused.
-  Eigen::Matrix3d axis_cov = Eigen::Matrix3d::Zero();
-  {
-    const Eigen::Vector3d b1 = nrm.unitOrthogonal(), b2 = nrm.cross(b1);
-    const double N = static_cast<double>(inl.size());
-    double swi = 0;
-    for (int i : inl) swi += wts[i];
-    Eigen::Vector2d qm = Eigen::Vector2d::Zero();
-    for (int i : inl) qm += wts[i] * Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) / swi;
-    Eigen::Matrix2d Sq = Eigen::Matrix2d::Zero();
-    double plane_ss = 0;
-    for (int i : inl) {
-      const Eigen::Vector2d q = Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) - qm;
-      Sq += wts[i] * q * q.transpose();
-      plane_ss += wts[i] * std::pow(nrm.dot(pts[i]) - d, 2);
-    }
-    const double sig2 = std::max(N > 3 ? plane_ss / (N - 3) : 0.0,
-                                 config_.direction_sigma * config_.direction_sigma);
-    if (!(Sq.determinant() > 1e-12)) {
-      out.reason = "brand hardly moves (on the spin axis, or no spin)";
-      return out;
-    }
-    const Eigen::Matrix2d c2 = sig2 * Sq.inverse();
-    Eigen::Matrix<double, 3, 2> B;
-    B << b1, b2;
-    axis_cov = B * c2 * B.transpose();
-    const double axis_sigma = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c2).eigenvalues()(1));
-    if (axis_sigma > config_.max_axis_sigma) {
-      out.reason = "brand arc too short to fix the axis (sigma " +
-                   std::to_string(static_cast<int>(std::lround(axis_sigma * 180 / M_PI))) + " deg)";
-      return out;
-    }
+  // 3. The axis's own error; a short arc leaves it loose: refused.
+  Eigen::Matrix3d axis_cov;
+  double axis_sigma = 0.0;
+  if (!axisCovariance(config_, pts, wts, plane, &axis_cov, &axis_sigma)) {
+    out.reason = "brand hardly moves (on the spin axis, or no spin)";
+    return out;
   }
-  // Angles about the axis in the plane (wrapped), relative to the first inlier's time.
-  const Eigen::Vector3d e1 = (pts[inl[0]] - d * nrm).normalized();
-  const Eigen::Vector3d e2 = nrm.cross(e1);
-  std::vector<double> ts, ang, ws;
-  for (int i : inl) {
-    const Eigen::Vector3d q = pts[i] - d * nrm;
-    ts.push_back(track_[i].t - track_[inl[0]].t);
-    ang.push_back(std::atan2(q.dot(e2), q.dot(e1)));
-    ws.push_back(wts[i]);
+  if (axis_sigma > config_.max_axis_sigma) {
+    out.reason = "brand arc too short to fix the axis (sigma " +
+                 std::to_string(static_cast<int>(std::lround(axis_sigma * 180 / M_PI))) + " deg)";
+    return out;
   }
-  // The rate about n is known only up to multiples of 2π/Δt for the frame spacings Δt
-  // (aliasing above π/T = 377 rad/s at 120 fps). Search every rate in [-max_rate, max_rate]
-  // for the phase fit J(r) = circular residual (+ the prior's term), keep the best, and
-  // refuse when a distinct alias fits about as well.
-  const double span = ts.back();
-  const double step = 0.05 / std::max(span, 1e-3);
-  double sw = 0;
-  for (double w : ws) sw += w;
-  auto phaseCost = [&](double r) {
-    double re = 0, im = 0;
-    for (size_t k = 0; k < ts.size(); ++k)
-      re += ws[k] * std::cos(ang[k] - r * ts[k]), im += ws[k] * std::sin(ang[k] - r * ts[k]);
-    return 1.0 - std::hypot(re, im) / sw;  // ≈ mean squared residual / 2
-  };
+  // 4.-5. The rate among its aliases, with the prior's help where there is one.
+  const AngleTrack angles = angleTrack(track_, pts, wts, plane);
   const bool use_prior = prior && prior->allFinite();
-  // The prior N(μ, C) (C inflated, with the floor) scores each alias candidate r n by
-  // -2 ln N(r n; μ, C + r² Σ_axis): the Mahalanobis distance plus ln det. This is what makes a
-  // trajectory spin useful here: it barely sees ω along the velocity, but knowing ω ∥ n, the
-  // components it does see fix r; the axis's own error Σ_axis, scaled by the candidate rate,
-  // keeps an axis nearly along the velocity from turning a small error into a confident r.
-  Eigen::Matrix3d C = Eigen::Matrix3d::Identity();
-  if (use_prior) {
-    if (prior_cov && prior_cov->allFinite()) {
-      C = config_.prior_cov_scale * config_.prior_cov_scale * 0.5 *
-              (*prior_cov + prior_cov->transpose()) +
-          config_.prior_rate_floor * config_.prior_rate_floor * Eigen::Matrix3d::Identity();
-    } else {
-      const double s = config_.prior_rate_sigma * prior->norm() + config_.prior_rate_floor;
-      C = s * s * Eigen::Matrix3d::Identity();
-    }
-  }
-  auto priorMahalanobis = [&](double r, double* log_det) {
-    const Eigen::Matrix3d Cr = C + r * r * axis_cov;
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(Cr);
-    const Eigen::Vector3d dw = r * nrm - *prior;
-    if (log_det) *log_det = ldlt.vectorD().array().max(1e-300).log().sum();
-    return dw.dot(ldlt.solve(dw));
-  };
-  std::vector<double> grid_r, grid_c;
-  for (double r = -config_.max_rate; r <= config_.max_rate; r += step)
-    grid_r.push_back(r), grid_c.push_back(phaseCost(r));
-  // Local minima of the data cost.
-  std::vector<int> minima;
-  for (size_t k = 0; k < grid_c.size(); ++k) {
-    const bool left = k == 0 || grid_c[k] <= grid_c[k - 1];
-    const bool right = k + 1 == grid_c.size() || grid_c[k] <= grid_c[k + 1];
-    if (left && right) minima.push_back(static_cast<int>(k));
-  }
-  double best_c = 1e300;
-  for (int k : minima) best_c = std::min(best_c, grid_c[k]);
-  // Angle noise variance [rad^2]: the fit's residual (corrected for the two fitted parameters)
-  // but at least the readings' direction error over the circle radius; a few frames that
-  // happen to fit well must not make one alias look certain.
-  // Each reading's angle error is σ / confidence (weights w = confidence²): χ² of the phase
-  // residuals = Σ w ε² / σ² ≈ 2 (Σ w) J(r) / σ².
-  const double N = static_cast<double>(ts.size());
-  const double sig_floor = config_.direction_sigma / std::max(out.circle_radius, 1e-3);
-  const double sig2 = std::max(2.0 * best_c * sw / std::max(N - 2.0, 1.0), sig_floor * sig_floor);
-  auto total = [&](int k) {
-    const double data = 2.0 * sw * grid_c[k] / sig2;  // ~ chi^2 of the phase residuals
-    double log_det = 0.0;
-    const double pr = use_prior ? priorMahalanobis(grid_r[k], &log_det) + log_det : 0.0;
-    return data + pr;
-  };
-  int best = -1, second = -1;
-  for (int k : minima)
-    if (best < 0 || total(k) < total(best)) best = k;
-  for (int k : minima)
-    if (std::abs(grid_r[k] - grid_r[best]) > M_PI / std::max(span, 1e-3) &&
-        (second < 0 || total(k) < total(second)))
-      second = k;
-  if (best < 0) {
+  const Eigen::Matrix3d C =
+      use_prior ? priorCovariance(config_, *prior, prior_cov) : Eigen::Matrix3d::Identity();
+  const RateChoice choice = chooseRate(config_, angles, out.circle_radius, nrm, axis_cov,
+                                       use_prior ? &*prior : nullptr, C);
+  if (!choice.found) {
     out.reason = "brand angles give no rate";
     return out;
   }
-  double rate = grid_r[best];
-  // Unwrap about the chosen rate, then fit the slope (001 eq 17 generalised to all frames).
-  std::vector<double> th(ts.size());
-  {
-    double re = 0, im = 0;
-    for (size_t k = 0; k < ts.size(); ++k)
-      re += ws[k] * std::cos(ang[k] - rate * ts[k]), im += ws[k] * std::sin(ang[k] - rate * ts[k]);
-    const double phi0 = std::atan2(im, re);
-    for (size_t k = 0; k < ts.size(); ++k)
-      th[k] = phi0 + rate * ts[k] + wrapPi(ang[k] - phi0 - rate * ts[k]);
-  }
-  const bool ambiguous = second >= 0 && total(second) - total(best) < config_.alias_margin;
-  double sxx = 0;
-  const double rms = fitLine(ts, th, ws, &rate, &sxx);
-  // 001 eq (17): φ = (m 2π + θ_{n-1}) / ((n-1) T), the unwrapped angle from the first point.
-  out.rate_eq17 = (th.back() - th.front()) / (ts.back() - ts.front());
+  // 6. The slope of the unwrapped angle, and the spin's covariance: the rate's from the slope
+  // fit, with the angle noise the residual (corrected for the two fitted parameters) but at
+  // least the readings' direction error over the circle radius; the axis's scaled by the rate.
+  const double N = static_cast<double>(angles.t.size());
+  const double sig_floor = config_.direction_sigma / std::max(out.circle_radius, 1e-3);
+  double rate = 0.0, rms = 0.0;
+  Eigen::Vector3d w_brand;
+  Eigen::Matrix3d cov_brand;
+  auto slope = [&](double r0) {
+    double sxx = 0;
+    rate = r0;
+    rms = fitRate(angles, &rate, &sxx, &out.rate_eq17);
+    const double sig_theta = std::max(rms * std::sqrt(N / std::max(N - 2.0, 1.0)), sig_floor);
+    const double var_rate = sig_theta * sig_theta / std::max(sxx, 1e-12);
+    w_brand = rate * nrm;
+    cov_brand = var_rate * nrm * nrm.transpose() + rate * rate * axis_cov;
+    out.rate = std::abs(rate);
+    out.w_candidate = w_brand;
+    out.cov_candidate = cov_brand;
+  };
+  slope(choice.rate);
   if (rms > config_.max_angle_residual) {
     out.reason = "brand angles inconsistent with a constant rate";
     return out;
   }
-  if (ambiguous) {
-    out.rate = std::abs(rate);
+  if (choice.ambiguous) {
     out.reason = use_prior ? "rate ambiguous: aliases fit alike and the prior cannot tell them apart"
                            : "rate ambiguous at this frame rate (aliases 2 pi / T apart): needs "
                              "the trajectory estimate";
     return out;
   }
   if (use_prior) {
-    // The spin the brand gives must agree with the trajectory's (within the prior's
-    // uncertainty; the brand's own is far smaller).
-    const double m2 = priorMahalanobis(rate, nullptr);
+    // 7. The brand's spin must agree with the trajectory's within the prior's uncertainty
+    // (the brand's own is far smaller). When it does not, the brand alone decides: a track
+    // whose rate is unambiguous without the prior is kept with that rate (the prior is what
+    // is wrong: the trajectory's covariance is often too small early in a flight); otherwise
+    // refused.
+    const Eigen::Vector3d dw = w_brand - *prior;
+    const double m2 = dw.dot((C + cov_brand).ldlt().solve(dw));
     if (m2 > config_.prior_gate) {
-      out.rate = std::abs(rate);
-      out.reason = "brand spin contradicts the trajectory prior (Mahalanobis² " +
-                   std::to_string(static_cast<int>(std::lround(m2))) + ")";
-      return out;
+      const RateChoice alone =
+          chooseRate(config_, angles, out.circle_radius, nrm, axis_cov, nullptr, C);
+      if (!alone.found || alone.ambiguous) {
+        out.reason = "brand spin contradicts the trajectory prior (Mahalanobis² " +
+                     std::to_string(static_cast<int>(std::lround(m2))) +
+                     ") and its aliases fit alike without it";
+        return out;
+      }
+      slope(alone.rate);
+      if (rms > config_.max_angle_residual) {
+        out.reason = "brand angles inconsistent with a constant rate";
+        return out;
+      }
+      out.prior_contradicted = true;
     }
   }
   out.valid = true;
-  out.w = rate * nrm;
-  out.rate = std::abs(rate);
+  out.w = w_brand;
   out.axis = rate >= 0 ? nrm : Eigen::Vector3d(-nrm);
-  const double sig_theta = std::max(rms, 0.01);
-  const double var_rate = sig_theta * sig_theta / std::max(sxx, 1e-12);
-  out.cov = var_rate * nrm * nrm.transpose() + rate * rate * axis_cov;
+  out.cov = cov_brand;
   out.confidence = std::clamp(static_cast<double>(out.inliers) / n * std::min(1.0, out.circle_radius / 0.6) *
                                   (1.0 - rms / config_.max_angle_residual),
                               0.0, 1.0);
   return out;
+}
+
+Eigen::Matrix3d BrandSpinEstimator::fallbackCovariance(const BrandSpinEstimate& brand,
+                                                       const Eigen::Vector3d& trajectory_w,
+                                                       const Eigen::Matrix3d& trajectory_cov) const {
+  Eigen::Matrix3d C = priorCovariance(config_, trajectory_w, trajectory_cov);
+  // A brand candidate the trajectory spin contradicts (refused for an alias or the prior
+  // gate): the trajectory spin is at least as far off as the two disagree, along that line.
+  if (brand.w_candidate.allFinite() && brand.w_candidate.squaredNorm() > 0.0) {
+    const Eigen::Vector3d dw = brand.w_candidate - trajectory_w;
+    const double m2 = dw.dot((C + brand.cov_candidate).ldlt().solve(dw));
+    if (m2 > config_.prior_gate) C += dw * dw.transpose();
+  }
+  return C;
 }
 
 const char* toString(SpinMethod m) {
