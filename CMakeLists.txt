@@ -325,6 +325,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_segment.cpp
   test/core/test_setup.cpp
   test/core/test_sim.cpp
+  test/core/test_spin_covariance.cpp
   test/core/test_spin_drag.cpp
   test/core/test_spin_drag_cli.cpp
   test/core/test_spin_evidence.cpp

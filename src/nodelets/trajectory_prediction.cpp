@@ -114,6 +114,7 @@ void TrajectoryPrediction::rebuildFilter() {
   c.spin_noise = params_.spin_noise;
   c.gate_chi2 = params_.gate_chi2;
   c.spin_as_state = params_.spin_as_state;
+  c.spin_input_prior = params_.spin_input_prior;
   c.init_velocity_sigma = params_.init_velocity_sigma;
   c.init_spin_sigma = params_.init_spin_sigma;
   c.max_gap = params_.max_gap;

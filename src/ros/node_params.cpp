@@ -42,6 +42,7 @@ void declare(PredictionParams* p, ParamSet* s) {
   s->add("spin_noise", &p->spin_noise, 0.0, 1000.0, "rad/s/sqrt(s)");
   s->add("gate_chi2", &p->gate_chi2, 1.0, 1000.0, "-");
   s->add("spin_as_state", &p->spin_as_state);
+  s->add("spin_input_prior", &p->spin_input_prior);
   s->add("init_velocity_sigma", &p->init_velocity_sigma, 0.01, 100.0, "m/s");
   s->add("init_spin_sigma", &p->init_spin_sigma, 0.01, 5000.0, "rad/s");
   s->add("max_gap", &p->max_gap, 0.001, 10.0, "s");

@@ -154,3 +154,39 @@ TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
   EXPECT_NE(json.find("\"spin_brand_share\": 0.75,"), std::string::npos) << json;
   EXPECT_NE(r.table().find("3 of 4"), std::string::npos) << r.table();
 }
+
+TEST(PredictionScore, SpinNeesAgainstTheTruthAtEachStamp) {
+  // Estimates stamped between the simulator's frames, arriving before or after the frames
+  // around them, are scored against the interpolated truth; none across a bounce (the truth's
+  // spin jumps), none with a covariance that is not positive definite. Seeded Gaussian errors
+  // drawn from the stated covariance give a mean NEES near 3.
+  sim::PredictionScorer s;
+  EXPECT_NE(s.summary().toJson().find("\"spin_nees_mean\": null"), std::string::npos);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Matrix3d C = Eigen::Vector3d(4.0, 1.0, 9.0).asDiagonal();
+  auto truth = [](double t) { return Eigen::Vector3d(10.0 + 100.0 * t, -150.0, 20.0); };
+  const double T = 1.0 / 120;
+  for (int k = 0; k < 400; ++k) {
+    const double t = k * T, te = t - 0.5 * T;  // an estimate half a frame before this frame
+    const Eigen::Vector3d e(2.0 * g(rng), 1.0 * g(rng), 3.0 * g(rng));
+    if (k % 2 == 0) s.addTrueSpin(t, truth(t));  // the frame first, then the late estimate
+    if (k > 0) s.addSpinEstimate(te, truth(te) + e, C);
+    if (k % 2 == 1) s.addTrueSpin(t, truth(t));  // the estimate first
+  }
+  const sim::ScoreSummary r = s.summary();
+  ASSERT_EQ(r.spin_nees.size(), 399u);
+  double mean = 0;
+  for (double v : r.spin_nees) mean += v / r.spin_nees.size();
+  EXPECT_NEAR(mean, 3.0, 0.5);
+  // A bounce between two frames: the estimate between them is not scored; a singular
+  // covariance is not scored either.
+  s.addTrueSpin(400 * T, Eigen::Vector3d(0.0, 80.0, 0.0));
+  s.addSpinEstimate(399.5 * T, truth(399.5 * T), C);
+  s.addSpinEstimate(400 * T, Eigen::Vector3d(0.0, 80.0, 0.0), Eigen::Matrix3d::Zero());
+  EXPECT_EQ(s.summary().spin_nees.size(), 399u);
+  const std::string json = s.summary().toJson();
+  EXPECT_NE(json.find("\"spin_nees_samples\": 399"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"spin_rate_error_p90_pct\": null"), std::string::npos) << json;
+  EXPECT_NE(s.summary().table().find("spin NEES over 399"), std::string::npos);
+}

@@ -27,6 +27,13 @@ struct EkfConfig {
   double spin_noise = 5.0;         ///< random-walk spin noise [rad/s/sqrt(s)] (spin as state)
   double gate_chi2 = 16.27;        ///< Mahalanobis gate on the innovation (3 dof, 99.9 %)
   bool spin_as_state = false;      ///< estimate ω in the state (else it is an input)
+  /// Spin input (spin_as_state false) as the prior of ω in the state rather than a fixed
+  /// input: each flight starts from N(w, cov) of the latest spin (re-filtered when it
+  /// changes), and the observations update ω by their gain, so an uncertain spin moves the
+  /// state and the prediction only as much as its covariance allows (issue 16). No random walk.
+  bool spin_input_prior = false;
+  /// ω is in the filter's state (estimated, or an input taken as its prior).
+  bool spinInState() const { return spin_as_state || spin_input_prior; }
   double init_velocity_sigma = 5.0;  ///< prior σ of v at initialisation [m/s]
   double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
   double max_gap = 0.1;            ///< restart the track after this long without data [s]

@@ -108,7 +108,7 @@ double applyContact(const EkfModel& m, const SpinInput& spin, EkfPoint* f) {
   const double y = zc - x[kPz];
   const double d2 = y * y / s;
   StateVector K = P.col(kPz) / s;
-  if (!cfg.spin_as_state) K.segment<3>(kWx).setZero();
+  if (!cfg.spinInState()) K.segment<3>(kWx).setZero();
   x += K * y;
   StateCovariance IKH = StateCovariance::Identity();
   IKH.col(kPz) -= K;
@@ -122,9 +122,9 @@ double applyContact(const EkfModel& m, const SpinInput& spin, EkfPoint* f) {
   const double sv = cfg.hypothesis_velocity_sigma, sw = cfg.hypothesis_spin_sigma;
   for (int i = 0; i < 3; ++i) {
     P(kVx + i, kVx + i) += sv * sv;
-    if (cfg.spin_as_state) P(kWx + i, kWx + i) += sw * sw;
+    if (cfg.spinInState()) P(kWx + i, kWx + i) += sw * sw;
   }
-  if (!cfg.spin_as_state) {
+  if (!cfg.spinInState()) {
     P.block<3, 6>(kWx, kPx).setZero();
     P.block<6, 3>(kPx, kWx).setZero();
     P.block<3, 3>(kWx, kWx) = spin.cov;

@@ -26,7 +26,7 @@ bool predictStep(const EkfModel& m, const SpinInput& spin, double t1, bool bounc
   StateVector xn = bounces ? flowWithBounces(m.model, m.c, f->x, dt, max_step, &F, &nb)
                            : flow(m.c, f->x, dt, max_step, &F);
   const bool bounced = nb > 0;
-  if (!config.spin_as_state) {
+  if (!config.spinInState()) {
     // Spin is an input: its row/column carry the input covariance, not filter correlations.
     F.block<3, 3>(kWx, kWx).setIdentity();
     F.block<3, 6>(kWx, kPx).setZero();
@@ -37,10 +37,10 @@ bool predictStep(const EkfModel& m, const SpinInput& spin, double t1, bool bounc
     const double sv = config.bounce_velocity_sigma, sw = config.bounce_spin_sigma;
     for (int i = 0; i < 3; ++i) {
       P(kVx + i, kVx + i) += sv * sv;
-      if (config.spin_as_state) P(kWx + i, kWx + i) += sw * sw;
+      if (config.spinInState()) P(kWx + i, kWx + i) += sw * sw;
     }
   }
-  if (!config.spin_as_state) {
+  if (!config.spinInState()) {
     P.block<3, 6>(kWx, kPx).setZero();
     P.block<6, 3>(kPx, kWx).setZero();
     P.block<3, 3>(kWx, kWx) = spin.cov;
@@ -68,7 +68,7 @@ double updateStep(const EkfModel& m, const Eigen::Vector3d& z, const Eigen::Matr
   if (gate && !(d2 <= m.config.gate_chi2)) return -1.0;
   Eigen::Matrix<double, kStateSize, 3> K =
       Sf.solve(P.block<kStateSize, 3>(0, kPx).transpose()).transpose();  // K = P Hᵀ S⁻¹
-  if (!m.config.spin_as_state) K.block<3, 3>(kWx, 0).setZero();
+  if (!m.config.spinInState()) K.block<3, 3>(kWx, 0).setZero();
   x += K * y;
   // Joseph form: P = (I - K H) P (I - K H)ᵀ + K R Kᵀ
   StateCovariance IKH = StateCovariance::Identity();

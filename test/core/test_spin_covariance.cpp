@@ -1,0 +1,253 @@
+// Honest spin covariances (issue 16): the NEES of the brand estimates on seeded synthetic brand
+// sequences, including the classes that made the demo's tail (the brand near the spin axis,
+// the first frames of a track, a trajectory prior that contradicts the brand, staggered heads
+// with jittered triggers), the fallback's widened covariance, and the EKF's weighing of the
+// spin input's covariance (an uncertain spin moves the prediction less).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "topspin/estimation/ekf.h"
+#include "topspin/estimation/predictor.h"
+#include "topspin/physics/propagator.h"
+#include "topspin/vision/brand_spin.h"
+
+using namespace topspin;
+using namespace topspin::vision;
+
+namespace {
+
+Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0, 1);
+  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+}
+
+/// Rotates `d` by a random tangent angle of σ `sigma` [rad].
+Eigen::Vector3d jitter(const Eigen::Vector3d& d, double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0, sigma);
+  const Eigen::Vector3d a = d.unitOrthogonal(), b = d.cross(a);
+  return (d + g(rng) * a + g(rng) * b).normalized();
+}
+
+double nees(const Eigen::Vector3d& e, const Eigen::Matrix3d& C) { return e.dot(C.ldlt().solve(e)); }
+
+enum class Kind { kNormal, kNearAxis, kFirstFrames, kContradictingPrior };
+
+struct Sequence {
+  Eigen::Vector3d w;                 ///< true spin [rad/s]
+  BrandSpinEstimator est;
+  Eigen::Vector3d prior;             ///< the trajectory spin [rad/s]
+  Eigen::Matrix3d prior_cov;         ///< its (claimed) covariance
+  Eigen::Vector3d prior_truth_err;   ///< prior - w
+};
+
+/// One brand track of kind `k`: two heads staggered by half a frame at 120 fps with 0.1-frame
+/// trigger jitter, brand readings on a circle of latitude about the axis with per-reading
+/// error 0.02 rad / confidence and one systematic rotation (pose error) of 0.01 rad per track;
+/// some frames without a reading.
+Sequence makeSequence(Kind k, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(0, 1);
+  Sequence s{Eigen::Vector3d::Zero(), BrandSpinEstimator(), Eigen::Vector3d::Zero(),
+             Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
+  s.w = randomUnit(rng) * (60 + 240 * U(rng));
+  const Eigen::Vector3d ax = s.w.normalized();
+  // The brand's angle from the axis: anywhere in [35, 145] deg, or 10-17 deg (near the axis:
+  // circle radius 0.17-0.29, below the old 0.3 limit).
+  const double lat = k == Kind::kNearAxis ? (10 + 7 * U(rng)) * M_PI / 180
+                                          : (35 + 110 * U(rng)) * M_PI / 180;
+  Eigen::Vector3d d0 = Eigen::AngleAxisd(lat, ax.unitOrthogonal()) * ax;
+  d0 = Eigen::AngleAxisd(2 * M_PI * U(rng), ax) * d0;
+  const Eigen::Matrix3d pose_err = Eigen::AngleAxisd(0.01, randomUnit(rng)).toRotationMatrix();
+  const int frames = k == Kind::kFirstFrames ? 3 + static_cast<int>(4 * U(rng)) : 12 + static_cast<int>(30 * U(rng));
+  const double T = 1.0 / 120;
+  for (int i = 0; i < frames; ++i)
+    for (int h = 0; h < 2; ++h) {
+      const double t = i * T + h * 0.5 * T - (i % 2 == 1 ? 0.1 * T : 0.0) * h;
+      if (U(rng) < 0.3) {
+        s.est.addFrame(t, {});
+        continue;
+      }
+      const double conf = 0.5 + 0.5 * U(rng);
+      const Eigen::Vector3d d = Eigen::AngleAxisd(s.w.norm() * t, ax) * d0;
+      s.est.addFrame(t, {{jitter(pose_err * d, 0.02 / conf, rng), conf}});
+    }
+  // The trajectory prior: honest (error drawn from its covariance), or a confident one that
+  // is 200-300 rad/s off (the demo's early-flight trajectory spins: 150-250 rad/s off).
+  std::normal_distribution<double> g(0, 1);
+  const Eigen::Vector3d sig(250, 60, 60);
+  s.prior_cov = sig.cwiseAbs2().asDiagonal();
+  if (k == Kind::kContradictingPrior) {
+    s.prior_truth_err = randomUnit(rng) * (200 + 100 * U(rng));
+    s.prior_cov = Eigen::Matrix3d::Identity() * 20 * 20;
+  } else {
+    s.prior_truth_err = Eigen::Vector3d(sig.x() * g(rng), sig.y() * g(rng), sig.z() * g(rng));
+  }
+  s.prior = s.w + s.prior_truth_err;
+  return s;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+
+double quantileOf(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? NAN : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+}
+
+}  // namespace
+
+TEST(SpinCovariance, BrandNeesIsHonestOnEveryClass) {
+  // Per class, the valid estimates' NEES against the truth: a 3-D Gaussian error with the
+  // stated covariance has mean 3; a covariance that hides an error class shows as a mean far
+  // above it (before these changes a brand near the axis was refused, a contradicted prior
+  // fell back to itself with NEES in the hundreds). Bounds: mean in [1, 6], p95 below 20
+  // (χ²₃'s p95 is 7.8; the floors make the covariance conservative for the easy tracks).
+  std::mt19937_64 rng(20261222);
+  const Kind kinds[] = {Kind::kNormal, Kind::kNearAxis, Kind::kFirstFrames, Kind::kContradictingPrior};
+  const char* names[] = {"normal", "near the axis", "first frames", "contradicting prior"};
+  std::vector<double> all;
+  for (int c = 0; c < 4; ++c) {
+    std::vector<double> n;
+    int valid = 0, wrong = 0;
+    const int tracks = 60;
+    for (int i = 0; i < tracks; ++i) {
+      Sequence s = makeSequence(kinds[c], rng);
+      const BrandSpinEstimate e = s.est.estimate(s.prior, s.prior_cov);
+      if (!e.valid) continue;
+      ++valid;
+      ASSERT_TRUE(e.cov.allFinite());
+      const double v = nees(e.w - s.w, e.cov);
+      ASSERT_TRUE(std::isfinite(v));
+      n.push_back(v);
+      all.push_back(v);
+      if (v > 50) ++wrong;
+    }
+    std::printf("%-20s valid %2d of %d: NEES mean %.2f, median %.2f, p95 %.2f, > 50: %d\n", names[c],
+                valid, tracks, mean(n), quantileOf(n, 0.5), quantileOf(n, 0.95), wrong);
+    ASSERT_GE(valid, kinds[c] == Kind::kFirstFrames ? 5 : tracks / 2) << names[c];
+    EXPECT_GE(mean(n), 0.5) << names[c];
+    EXPECT_LE(mean(n), 6.0) << names[c];
+    EXPECT_LT(quantileOf(n, 0.95), 20.0) << names[c];
+    EXPECT_EQ(wrong, 0) << names[c] << ": a confidently wrong brand spin";
+  }
+  EXPECT_GE(mean(all), 1.0);
+  EXPECT_LE(mean(all), 6.0);
+}
+
+TEST(SpinCovariance, ContradictedPriorKeepsAnUnambiguousBrand) {
+  // Two staggered heads make the brand's rate unambiguous up to 1508 rad/s; a trajectory
+  // prior 200-300 rad/s off with a 20 rad/s σ (beyond the gate even once inflated) must not
+  // veto it (it did: the spin then fell back to that prior); the brand's rate is the truth's.
+  std::mt19937_64 rng(5);
+  int kept = 0;
+  for (int i = 0; i < 20; ++i) {
+    Sequence s = makeSequence(Kind::kContradictingPrior, rng);
+    const BrandSpinEstimate e = s.est.estimate(s.prior, s.prior_cov);
+    if (!e.valid) continue;
+    ++kept;
+    EXPECT_TRUE(e.prior_contradicted);
+    EXPECT_LT(std::abs(e.rate - s.w.norm()) / s.w.norm(), 0.02);
+  }
+  EXPECT_GE(kept, 15);
+}
+
+TEST(SpinCovariance, FallbackCovarianceCoversAContradictedTrajectorySpin) {
+  // The brand refused (here: one head, uniform frames, so aliases 754 rad/s apart fit alike),
+  // the spin falls back to the trajectory's. Its covariance as published must cover its error
+  // where the brand's candidate contradicts it: the NEES of the (wrong) fallback is then
+  // bounded, while the raw trajectory covariance claims a NEES of about 150.
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> U(0, 1);
+  int widened = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector3d w = randomUnit(rng) * (100 + 150 * U(rng));
+    const Eigen::Vector3d ax = w.normalized();
+    const Eigen::Vector3d d0 = Eigen::AngleAxisd(1.2, ax.unitOrthogonal()) * ax;
+    BrandSpinEstimator est;
+    for (int k = 0; k < 20; ++k)
+      est.addFrame(k / 120.0, {{jitter(Eigen::AngleAxisd(w.norm() * k / 120.0, ax) * d0, 0.01, rng), 0.9}});
+    const Eigen::Vector3d prior = w + randomUnit(rng) * 250;  // confidently wrong
+    const Eigen::Matrix3d prior_cov = Eigen::Matrix3d::Identity() * 20 * 20;
+    const BrandSpinEstimate e = est.estimate(prior, prior_cov);
+    if (e.valid) continue;  // the prior was not needed
+    const Eigen::Matrix3d C = est.fallbackCovariance(e, prior, prior_cov);
+    const SpinChoice c = chooseSpin(e, prior, C);
+    ASSERT_EQ(c.method, SpinMethod::kTrajectory);
+    EXPECT_EQ(c.w, prior);
+    const double raw = nees(prior - w, prior_cov), published = nees(c.w - w, c.cov);
+    EXPECT_LE(published, raw + 1e-9);
+    if (e.w_candidate.squaredNorm() > 0 && published < 16.3 && raw > 16.3) ++widened;
+  }
+  EXPECT_GE(widened, 5);
+}
+
+TEST(EkfSpinWeighting, AnUncertainSpinMovesThePredictionLess) {
+  // A wrong spin input (100 rad/s off) is the prior of the state's spin: with a small
+  // covariance the filter keeps it and the bounce point predicted 0.1 s ahead moves with it;
+  // with its honest, large covariance the observations correct the spin by their gain and the
+  // prediction moves less. With the right spin the prediction is accurate. (As a fixed input,
+  // spin_input_prior false, both move it alike.)
+  const physics::Model model = physics::preset("topspin");
+  physics::Propagator prop(model);
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::normal_distribution<double> n(0.0, 0.002);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.002 * 0.002;
+  std::vector<double> moved_sure, moved_unsure;
+  for (int shot = 0; shot < 12; ++shot) {
+    physics::BallState s0;
+    s0.p = Eigen::Vector3d(1.3 + 0.1 * U(rng), 0.3 * U(rng), 0.30 + 0.05 * U(rng));
+    s0.v = Eigen::Vector3d(-5.0 + 0.5 * U(rng), 0.3 * U(rng), 1.3 + 0.2 * U(rng));
+    s0.w = Eigen::Vector3d(30 * U(rng), -120 + 30 * U(rng), 30 * U(rng));
+    std::vector<double> times;
+    for (double t = 0; t < 1.2; t += 1.0 / 150) times.push_back(t);
+    const std::vector<physics::BallState> truth = prop.statesAt(s0, times, 0.001);
+    size_t bounce = truth.size();
+    for (size_t i = 1; i < truth.size(); ++i)
+      if (truth[i].v.z() > 0 && truth[i - 1].v.z() < 0) {
+        bounce = i;
+        break;
+      }
+    if (bounce == truth.size() || bounce < 40) continue;  // into the net: no bounce to predict
+    const size_t decide = bounce - 15;  // 0.1 s before the bounce
+    std::vector<Eigen::Vector3d> z;
+    for (const auto& s : truth) z.push_back(s.p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    const Eigen::Vector3d wrong = s0.w + randomUnit(rng) * 100.0;
+    auto bounceAt = [&](const Eigen::Vector3d& w, double sigma) {
+      estimation::EkfConfig cfg;
+      cfg.spin_input_prior = true;  // TrajectoryPrediction's default with a spin input
+      estimation::BallEkf ekf(model, cfg);
+      ekf.setSpin(w, Eigen::Matrix3d::Identity() * sigma * sigma);
+      for (size_t i = 0; i <= decide; ++i) ekf.addObservation(truth[i].t, z[i], R);
+      const estimation::Prediction p = estimation::predict(model, ekf.state(), ekf.covariance(), {});
+      EXPECT_TRUE(p.ok && p.has_bounce);
+      return Eigen::Vector2d(p.bounce.p.head<2>());
+    };
+    const Eigen::Vector2d right = bounceAt(s0.w, 1.0);
+    // The contact lies between the samples before and after it.
+    const Eigen::Vector2d a = truth[bounce - 1].p.head<2>(), b = truth[bounce].p.head<2>();
+    const double u = std::clamp((right - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    EXPECT_LT((right - (a + u * (b - a))).norm(), 0.02) << "shot " << shot;  // sanity
+    moved_sure.push_back((bounceAt(wrong, 1.0) - right).norm());
+    moved_unsure.push_back((bounceAt(wrong, 100.0) - right).norm());
+  }
+  std::printf("bounce point moved by a spin 100 rad/s off: median %.1f mm (sigma 1 rad/s), "
+              "%.1f mm (sigma 100 rad/s)\n",
+              1e3 * quantileOf(moved_sure, 0.5), 1e3 * quantileOf(moved_unsure, 0.5));
+  EXPECT_LT(quantileOf(moved_unsure, 0.5), 0.85 * quantileOf(moved_sure, 0.5));
+  int less = 0;
+  for (size_t i = 0; i < moved_sure.size(); ++i) less += moved_unsure[i] < moved_sure[i];
+  ASSERT_GE(moved_sure.size(), 8u);
+  std::printf("moved less in %d of %zu shots\n", less, moved_sure.size());
+  EXPECT_GE(less, static_cast<int>(moved_sure.size()) * 2 / 3);
+}
