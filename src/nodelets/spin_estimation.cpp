@@ -85,6 +85,7 @@ class SpinEstimation : public nodelet::Nodelet {
   /// restarted for a bounce the state has not reported yet.
   double surface_z_ = 0.0;
   bool restarted_ahead_ = false;
+  double restarted_at_ = 0.0;  ///< image time of that restart [s]
   void restartIfBounced(double t);
 };
 
@@ -190,6 +191,8 @@ void SpinEstimation::onState(const topspin::BallState::ConstPtr& msg) {
     restarted_ahead_ = false;
     trajectory_id_ = info.trajectory_id;
     bounces_ = info.bounces;
+  } else if (restarted_ahead_ && s.t > restarted_at_ + 0.1) {
+    restarted_ahead_ = false;  // no bounce reported within 0.1 s (off the table): forget it
   }
   state_ = s;
   state_info_ = info;
@@ -218,6 +221,7 @@ void SpinEstimation::restartIfBounced(double t) {
   if (state_.p.z() >= contact && z < contact) {
     estimator_->restart();
     restarted_ahead_ = true;
+    restarted_at_ = t;
   }
 }
 
