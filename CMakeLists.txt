@@ -124,6 +124,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/tune/segment.cpp
   src/core/tune/spin_prior.cpp
   src/core/tune/tune.cpp
+  src/core/vision/brand_pipeline.cpp
   src/core/vision/brand_pose.cpp
   src/core/vision/brand_recognition.cpp
   src/core/vision/brand_spin.cpp
@@ -329,6 +330,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_segment.cpp
   test/core/test_setup.cpp
   test/core/test_sim.cpp
+  test/core/test_spin_covariance.cpp
   test/core/test_spin_drag.cpp
   test/core/test_spin_drag_cli.cpp
   test/core/test_spin_evidence.cpp

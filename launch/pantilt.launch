@@ -70,6 +70,7 @@
       <remap from="pantilt_left/camera_info" to="$(arg left_head)/camera_info"/>
       <remap from="pantilt_right/image_raw" to="$(arg right_head)/image_raw"/>
       <remap from="pantilt_right/camera_info" to="$(arg right_head)/camera_info"/>
+      <param name="setup" value="$(arg setup)"/>
       <remap from="state" to="trajectory_spin/state"/>
       <remap from="spin" to="$(arg spin_topic)"/>
     </node>
