@@ -91,6 +91,13 @@ set(TOPSPIN_CORE_SOURCES
   src/core/estimation/spin_evidence.cpp
   src/core/estimation/trajectory_fit.cpp
   src/core/estimation/window_flow.cpp
+  src/core/eval/accuracy_001.cpp
+  src/core/eval/accuracy_common.cpp
+  src/core/eval/filter_bounce_score.cpp
+  src/core/eval/playback_score.cpp
+  src/core/eval/predict_score.cpp
+  src/core/eval/prediction_score.cpp
+  src/core/eval/stage_profile.cpp
   src/core/io/input_flaws.cpp
   src/core/io/number_list.cpp
   src/core/io/numeric_table.cpp
@@ -110,16 +117,12 @@ set(TOPSPIN_CORE_SOURCES
   src/core/sim/brand_render.cpp
   src/core/sim/brand_scene.cpp
   src/core/sim/effects.cpp
-  src/core/sim/filter_bounce_score.cpp
   src/core/sim/live_scene.cpp
   src/core/sim/pan_tilt_rig.cpp
-  src/core/sim/prediction_score.cpp
   src/core/sim/render.cpp
   src/core/sim/return_score.cpp
   src/core/sim/scene.cpp
-  src/core/sim/stage_profile.cpp
   src/core/sim/start_gate.cpp
-  src/core/tune/playback_score.cpp
   src/core/tune/report.cpp
   src/core/tune/segment.cpp
   src/core/tune/spin_prior.cpp
@@ -220,8 +223,7 @@ set(TOPSPIN_CLI_SOURCES
   src/tools/cmd_predict.cpp
   src/tools/cmd_racket.cpp
   src/tools/cmd_simulate.cpp
-  src/tools/cmd_tune.cpp
-  src/tools/predict_score.cpp)
+  src/tools/cmd_tune.cpp)
 add_executable(topspin_cli ${TOPSPIN_CLI_SOURCES})
 set_target_properties(topspin_cli PROPERTIES OUTPUT_NAME topspin)
 target_link_libraries(topspin_cli topspin_tool_support)
@@ -231,8 +233,6 @@ target_compile_options(topspin_cli PRIVATE ${TOPSPIN_WARNINGS})
 set(TOPSPIN_BENCH_SOURCES
   src/tools/bench_main.cpp
   src/tools/bench_registry.cpp
-  src/tools/accuracy_001.cpp
-  src/tools/accuracy_common.cpp
   src/tools/bench_accuracy.cpp
   src/tools/bench_audit.cpp
   src/tools/bench_bounce.cpp

@@ -1,11 +1,11 @@
 /// @file topspin/DemoScorer: scores /topspin/prediction against /topspin/sim/truth in the same
-/// nodelet manager (sim::PredictionScorer), so the latency observation -> prediction is measured
+/// nodelet manager (eval::PredictionScorer), so the latency observation -> prediction is measured
 /// without an extra process hop. When the simulator reports it has finished (sim/finished) and
 /// the pipeline has answered the last shot (a prediction stamped after the last instant the
 /// scores look at: bounce - bounce_lead, hit - hit_lead; ~settle is only the longest wait for
 /// it), it writes ~summary_json and ~summary_table (the demo's output) and logs the table. It also
 /// collects the nodelets' FrameTiming messages (frame_timing) into the per-stage latency
-/// breakdown (sim::StageProfile), added to the table and as "pipeline_stages" to the JSON.
+/// breakdown (eval::StageProfile), added to the table and as "pipeline_stages" to the JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -33,9 +33,9 @@
 
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/ros/node_params.h"
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/sim/return_score.h"
-#include "topspin/sim/stage_profile.h"
+#include "topspin/eval/stage_profile.h"
 
 namespace topspin {
 namespace nodelets {
@@ -61,14 +61,14 @@ class DemoScorer : public nodelet::Nodelet {
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
-  std::unique_ptr<sim::PredictionScorer> scorer_;
+  std::unique_ptr<eval::PredictionScorer> scorer_;
   /// Return planning: racket commands executed on the true ball at the hitting plane (scored
   /// when the run ends, once every command has arrived).
   std::unique_ptr<sim::ReturnScorer> returns_;
   std::vector<physics::BallState> true_hits_;
   bool any_command_ = false;
   ros::Subscriber command_sub_;
-  sim::StageProfile stages_{sim::StageProfile::imagePipelineStages()};
+  eval::StageProfile stages_{eval::StageProfile::imagePipelineStages()};
   std::mutex mutex_;
   std::string json_path_, table_path_;
   double settle_ = 5.0;
@@ -100,7 +100,7 @@ void DemoScorer::onInit() {
     NODELET_FATAL("DemoScorer: %s", error.c_str());
     throw std::runtime_error(error);
   }
-  sim::ScoringConfig c;
+  eval::ScoringConfig c;
   c.bounce_lead = params.bounce_lead;
   c.hit_lead = params.hit_lead;
   settle_ = params.settle;
@@ -108,7 +108,7 @@ void DemoScorer::onInit() {
   hit_lead_ = params.hit_lead;
   json_path_ = params.summary_json;
   table_path_ = params.summary_table;
-  scorer_ = std::make_unique<sim::PredictionScorer>(c);
+  scorer_ = std::make_unique<eval::PredictionScorer>(c);
   sim::ReturnScoreConfig rc;
   rc.lead = params.return_lead;
   rc.angle_sigma = params.return_angle_sigma;
@@ -156,7 +156,7 @@ void DemoScorer::onInit() {
 }
 
 void DemoScorer::onTruth(const topspin::ShotTruth::ConstPtr& m) {
-  sim::TruthRecord t;
+  eval::TruthRecord t;
   t.id = m->shot_id;
   t.t_launch = m->header.stamp.toSec();
   t.t_end = m->end.toSec();
@@ -186,7 +186,7 @@ void DemoScorer::onTruth(const topspin::ShotTruth::ConstPtr& m) {
 }
 
 void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
-  sim::ScoredPrediction p;
+  eval::ScoredPrediction p;
   p.t_received = ros::Time::now().toSec();
   p.t_start = m->header.stamp.toSec();
   p.has_bounce = m->has_bounce && m->bounce_on_table;
@@ -275,7 +275,7 @@ void DemoScorer::onTimer(const ros::WallTimerEvent&) {
 
 void DemoScorer::write() {
   written_ = true;
-  const sim::ScoreSummary s = scorer_->summary();
+  const eval::ScoreSummary s = scorer_->summary();
   std::string table = s.table(), json = s.toJson();
   for (const physics::BallState& h : true_hits_) returns_->addTrueHit(h);
   if (any_command_) {
@@ -286,7 +286,7 @@ void DemoScorer::write() {
       json = json.substr(0, json.find_last_not_of(" \n", close - 1) + 1) + ",\n  " +
              r.jsonFields() + "\n}\n";
   }
-  const sim::StageSummary st = stages_.summary();
+  const eval::StageSummary st = stages_.summary();
   if (st.frames > 0) {  // image mode (every stage reported): the per-stage breakdown
     table += st.table();
     const std::size_t close = json.rfind('}');

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "accuracy_001.h"
-#include "accuracy_common.h"
+#include "topspin/eval/accuracy_001.h"
+#include "topspin/eval/accuracy_common.h"
 #include "bench.h"
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/nakashima.h"
@@ -24,6 +24,7 @@
 
 namespace topspin {
 namespace cli {
+namespace accuracy = eval::accuracy;
 namespace {
 
 using estimation::Observations;

@@ -8,7 +8,7 @@
 
 #include "bench.h"
 #include "topspin/sim/effects.h"
-#include "topspin/sim/filter_bounce_score.h"
+#include "topspin/eval/filter_bounce_score.h"
 
 namespace topspin {
 namespace cli {
@@ -94,7 +94,7 @@ int run(const std::vector<std::string>& argv) {
   std::string out = "{";
   for (const bool on : {false, true}) {
     if (!only.empty() && (only == "on") != on) continue;
-    sim::FilterBounceConfig c;
+    eval::FilterBounceConfig c;
     c.ekf.spin_as_state = true;  // TrajectoryPrediction's default (config/prediction.yaml)
     c.ekf.bounce_hypotheses = on;
     c.ekf.hypothesis_min_gated = min_gated;
@@ -104,7 +104,7 @@ int run(const std::vector<std::string>& argv) {
     c.frames_after = frames;
     c.error_frame = std::min(5, frames);
     const auto t0 = std::chrono::steady_clock::now();
-    const sim::FilterBounceSummary s = sim::scoreFilterBounces(sims, world, model, c);
+    const eval::FilterBounceSummary s = eval::scoreFilterBounces(sims, world, model, c);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("\nbounce hypotheses %s (filter and scoring: %.1f us per observation, wall)\n%s",
                 on ? "on" : "off", 1e6 * wall / std::max(1, s.observations), s.table().c_str());

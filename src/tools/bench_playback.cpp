@@ -11,7 +11,7 @@
 #include "topspin/io/printable.h"
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
-#include "topspin/tune/playback_score.h"
+#include "topspin/eval/playback_score.h"
 
 #ifdef TOPSPIN_WITH_ROS
 #include <rosbag/bag.h>
@@ -44,7 +44,7 @@ const char* kUsage =
 
 #ifdef TOPSPIN_WITH_ROS
 /// The PredictedTrajectory messages on `topic`, in bag order.
-std::vector<tune::RecordedPrediction> readPredictions(const std::string& path,
+std::vector<eval::RecordedPrediction> readPredictions(const std::string& path,
                                                       const std::string& topic, bool strict,
                                                       io::InputFlaws* flaws) {
   rosbag::Bag bag;
@@ -63,7 +63,7 @@ std::vector<tune::RecordedPrediction> readPredictions(const std::string& path,
                          ", not topspin/PredictedTrajectory");
     }
   if (!found) throw UsageError(path + ": no topic " + topic + " in the bag");
-  std::vector<tune::RecordedPrediction> out;
+  std::vector<eval::RecordedPrediction> out;
   rosbag::View view(bag, rosbag::TopicQuery(topic));
   long index = 0;
   for (const rosbag::MessageInstance& m : view) {
@@ -84,7 +84,7 @@ std::vector<tune::RecordedPrediction> readPredictions(const std::string& path,
       bad("is not a topspin/PredictedTrajectory");
       continue;
     }
-    tune::RecordedPrediction p;
+    eval::RecordedPrediction p;
     p.t_start = msg->header.stamp.toSec();
     std::string why;
     if (msg->times.size() != msg->positions.size())
@@ -145,13 +145,13 @@ int run(const std::vector<std::string>& argv) {
   io::InputFlaws flaws;
   const std::vector<io::Trajectory> obs = readBagObservations(bag, obs_topic, strict, &flaws);
   if (obs.empty()) throw UsageError(bag + ": no usable observation on " + obs_topic);
-  const std::vector<tune::RecordedPrediction> preds =
+  const std::vector<eval::RecordedPrediction> preds =
       readPredictions(bag, pred_topic, strict, &flaws);
   if (preds.empty()) throw UsageError(bag + ": no usable prediction on " + pred_topic);
-  tune::PlaybackScoreOptions opt;
+  eval::PlaybackScoreOptions opt;
   opt.segment.max_gap = max_gap;
   opt.min_observed = min_observed;
-  const tune::PlaybackScore s = tune::scorePlayback(obs[0], preds, model, opt);
+  const eval::PlaybackScore s = eval::scorePlayback(obs[0], preds, model, opt);
   flaws.print(stderr, "bench playback");
   if (!flaws.empty()) std::fprintf(stderr, "bench playback: %s\n", flaws.summary().c_str());
   std::cout << "bench playback: " << bag << " (" << pred_topic << " against " << obs_topic

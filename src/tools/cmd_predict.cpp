@@ -11,7 +11,7 @@
 #include "bag_input.h"
 #include "cli.h"
 #include "frame_offset.h"
-#include "predict_score.h"
+#include "topspin/eval/predict_score.h"
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/predictor.h"
 #include "topspin/io/output_guard.h"
@@ -23,6 +23,8 @@
 namespace topspin {
 namespace cli {
 namespace {
+
+using eval::TrajectoryScore;
 
 const char* kUsage =
     "usage: topspin predict --input FILE.csv --observe-frames N --out FILE.csv [options]\n"
@@ -238,7 +240,7 @@ int run(const std::vector<std::string>& argv) {
       req.with_covariance = false;
       req.horizon = std::max(0.05, tr.t.back() - e.state.t + 0.1);
       const estimation::Prediction pred = estimation::predict(flown, e.state, e.cov, req);
-      scores.push_back(scoreTrajectory(tr, nf, pt, pred, frame.R, frame.d, model));
+      scores.push_back(eval::scoreTrajectory(tr, nf, pt, pred, frame.R, frame.d, model));
     }
   }
   if (predicted.empty()) {
@@ -266,8 +268,8 @@ int run(const std::vector<std::string>& argv) {
     std::printf("setup %s: no net\n", setup.name.c_str());
   if (!score_path.empty()) {
     std::map<std::string, std::string> classes;
-    if (!classes_path.empty()) classes = readClasses(classes_path);
-    writeScores(score_path, scores, classes);
+    if (!classes_path.empty()) classes = eval::readClasses(classes_path);
+    eval::writeScores(score_path, scores, classes);
   }
   return 0;
 }

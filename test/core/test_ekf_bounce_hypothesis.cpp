@@ -10,8 +10,8 @@
 
 #include "topspin/estimation/ekf.h"
 #include "topspin/physics/propagator.h"
-#include "topspin/sim/filter_bounce_score.h"
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/filter_bounce_score.h"
+#include "topspin/eval/prediction_score.h"
 
 using namespace topspin;
 using estimation::BallEkf;
@@ -44,8 +44,8 @@ std::vector<sim::SimulatedShot> demoShots(const physics::Model& world, int n, st
   return sim::simulate(shots, sim::MeasurementConfig{}, world);
 }
 
-sim::FilterBounceConfig filterConfig(bool hypotheses) {
-  sim::FilterBounceConfig c;
+eval::FilterBounceConfig filterConfig(bool hypotheses) {
+  eval::FilterBounceConfig c;
   c.ekf.spin_as_state = true;  // TrajectoryPrediction's default
   c.ekf.bounce_hypotheses = hypotheses;
   return c;
@@ -59,10 +59,10 @@ TEST(EkfBounceHypothesis, KeepsTheFlightThroughAMismatchedBounce) {
   std::mt19937_64 rng(20261215);
   const Worlds w(rng);
   const auto shots = demoShots(w.world, 24, 7);
-  const sim::FilterBounceSummary off =
-      sim::scoreFilterBounces(shots, w.world, w.filter, filterConfig(false));
-  const sim::FilterBounceSummary on =
-      sim::scoreFilterBounces(shots, w.world, w.filter, filterConfig(true));
+  const eval::FilterBounceSummary off =
+      eval::scoreFilterBounces(shots, w.world, w.filter, filterConfig(false));
+  const eval::FilterBounceSummary on =
+      eval::scoreFilterBounces(shots, w.world, w.filter, filterConfig(true));
   ASSERT_GE(on.bounces.size(), 20u);
   // Without hypotheses this world makes the filter gate observations after most bounces.
   EXPECT_GE(off.bouncesWithGating(), 12) << off.table();
@@ -74,10 +74,10 @@ TEST(EkfBounceHypothesis, KeepsTheFlightThroughAMismatchedBounce) {
   EXPECT_GE(on.hypotheses, on.bouncesByHypothesis());
   // The state 5 frames after the contact is close to the truth.
   const auto p5 = on.positionErrorsAt(5), v5 = on.velocityErrorsAt(5);
-  EXPECT_LT(sim::quantile(p5, 0.5), 0.006) << on.table();
-  EXPECT_LT(sim::quantile(p5, 1.0), 0.025) << on.table();
-  EXPECT_LT(sim::quantile(v5, 0.5), 0.4) << on.table();
-  EXPECT_LT(sim::quantile(p5, 0.9), 0.5 * sim::quantile(off.positionErrorsAt(5), 0.9))
+  EXPECT_LT(eval::quantile(p5, 0.5), 0.006) << on.table();
+  EXPECT_LT(eval::quantile(p5, 1.0), 0.025) << on.table();
+  EXPECT_LT(eval::quantile(v5, 0.5), 0.4) << on.table();
+  EXPECT_LT(eval::quantile(p5, 0.9), 0.5 * eval::quantile(off.positionErrorsAt(5), 0.9))
       << off.table() << on.table();
 }
 
@@ -85,11 +85,11 @@ TEST(EkfBounceHypothesis, SameWorldIsUnchanged) {
   // The filter's own world: bounces are predicted; hypotheses change (almost) nothing.
   const physics::Model m = physics::preset("topspin");
   const auto shots = demoShots(m, 12, 3);
-  const auto off = sim::scoreFilterBounces(shots, m, m, filterConfig(false));
-  const auto on = sim::scoreFilterBounces(shots, m, m, filterConfig(true));
+  const auto off = eval::scoreFilterBounces(shots, m, m, filterConfig(false));
+  const auto on = eval::scoreFilterBounces(shots, m, m, filterConfig(true));
   EXPECT_EQ(on.restarts, 0);
   EXPECT_LE(on.gated, off.gated);
-  EXPECT_LT(sim::quantile(on.positionErrorsAt(5), 0.5), 0.004) << on.table();
+  EXPECT_LT(eval::quantile(on.positionErrorsAt(5), 0.5), 0.004) << on.table();
 }
 
 TEST(EkfBounceHypothesis, AnOutlierFarFromAnyHypothesisIsStillGated) {

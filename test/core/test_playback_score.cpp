@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "topspin/physics/propagator.h"
-#include "topspin/tune/playback_score.h"
+#include "topspin/eval/playback_score.h"
 
 using namespace topspin;
 
@@ -68,16 +68,16 @@ Recording record(const physics::Model& world, int shots, unsigned seed) {
 }
 
 /// Predictions by `model` from the true state at every 4th observation, arc at 10 ms.
-std::vector<tune::RecordedPrediction> predictions(const Recording& r, const physics::Model& model) {
+std::vector<eval::RecordedPrediction> predictions(const Recording& r, const physics::Model& model) {
   physics::Propagator prop(model);
-  std::vector<tune::RecordedPrediction> out;
+  std::vector<eval::RecordedPrediction> out;
   for (size_t k = 0; k < r.truth.size(); k += 4) {
     physics::FlyOptions fo;
     fo.hit_plane.enabled = false;
     fo.horizon = 0.6;
     fo.max_bounces = 1;
     const physics::FlightResult fr = prop.fly(r.truth[k], fo);
-    tune::RecordedPrediction p;
+    eval::RecordedPrediction p;
     p.t_start = r.truth[k].t;
     for (const auto& s : fr.samples) {
       if (!p.times.empty() && s.t <= p.times.back()) continue;
@@ -110,14 +110,14 @@ TEST(PlaybackScore, TheMeasuredBounceIsWhereTheTwoParabolasMeet) {
   for (size_t i = 0; i < flights.size(); ++i) {
     double t = 0;
     Eigen::Vector3d p;
-    ASSERT_TRUE(tune::measuredBounce(flights[i].data.t, flights[i].data.p, m.rebound.radius, &t, &p));
+    ASSERT_TRUE(eval::measuredBounce(flights[i].data.t, flights[i].data.p, m.rebound.radius, &t, &p));
     EXPECT_NEAR(t, r.true_bounce_t[i], 0.002);
     EXPECT_LT((p - r.true_bounce_p[i]).head<2>().norm(), 0.004);
   }
 }
 
 TEST(PlaybackScore, ArcInterpolationKeepsTheBounceKink) {
-  tune::RecordedPrediction p;
+  eval::RecordedPrediction p;
   p.times = {0.0, 0.01, 0.02};
   p.positions = {Eigen::Vector3d(0, 0, 0.06), Eigen::Vector3d(0.05, 0, 0.05),
                  Eigen::Vector3d(0.1, 0, 0.06)};
@@ -125,12 +125,12 @@ TEST(PlaybackScore, ArcInterpolationKeepsTheBounceKink) {
   p.t_bounce = 0.015;
   p.bounce_p = Eigen::Vector3d(0.075, 0, 0.02);
   Eigen::Vector3d q;
-  ASSERT_TRUE(tune::arcPosition(p, 0.015, &q));
+  ASSERT_TRUE(eval::arcPosition(p, 0.015, &q));
   EXPECT_NEAR(q.z(), 0.02, 1e-12);
-  ASSERT_TRUE(tune::arcPosition(p, 0.005, &q));
+  ASSERT_TRUE(eval::arcPosition(p, 0.005, &q));
   EXPECT_NEAR(q.z(), 0.055, 1e-12);
-  EXPECT_FALSE(tune::arcPosition(p, 0.03, &q));
-  EXPECT_FALSE(tune::arcPosition(p, -0.001, &q));
+  EXPECT_FALSE(eval::arcPosition(p, 0.03, &q));
+  EXPECT_FALSE(eval::arcPosition(p, -0.001, &q));
 }
 
 TEST(PlaybackScore, TheWorldsOwnModelScoresBetterThanAWrongOne) {
@@ -143,8 +143,8 @@ TEST(PlaybackScore, TheWorldsOwnModelScoresBetterThanAWrongOne) {
   wrong.flight.a_D *= drag;
   wrong.rebound.restitution -= 0.04 + 0.04 * u(rng);
   const Recording r = record(world, 4, 42);
-  const tune::PlaybackScore good = tune::scorePlayback(r.obs, predictions(r, world), world);
-  const tune::PlaybackScore bad = tune::scorePlayback(r.obs, predictions(r, wrong), world);
+  const eval::PlaybackScore good = eval::scorePlayback(r.obs, predictions(r, world), world);
+  const eval::PlaybackScore bad = eval::scorePlayback(r.obs, predictions(r, wrong), world);
   EXPECT_EQ(good.flights, 4);
   EXPECT_EQ(good.measured_bounces, 4);
   EXPECT_GT(good.scored, good.predictions * 9 / 10);
@@ -167,7 +167,7 @@ TEST(PlaybackScore, TheWorldsOwnModelScoresBetterThanAWrongOne) {
 
 TEST(PlaybackScore, NoObservationsOrPredictionsScoreNothing) {
   const physics::Model m = physics::preset("topspin");
-  const tune::PlaybackScore s = tune::scorePlayback(io::Trajectory{}, {}, m);
+  const eval::PlaybackScore s = eval::scorePlayback(io::Trajectory{}, {}, m);
   EXPECT_EQ(s.scored, 0);
   EXPECT_EQ(s.toJson().find("nan"), std::string::npos);
   EXPECT_NE(s.toJson().find("\"median\": null"), std::string::npos);

@@ -3,20 +3,20 @@
 #include <cmath>
 #include <random>
 
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 
 using namespace topspin;
 
 TEST(PredictionScore, QuantileInterpolates) {
-  EXPECT_DOUBLE_EQ(sim::quantile({3, 1, 2}, 0.5), 2.0);
-  EXPECT_DOUBLE_EQ(sim::quantile({1, 2, 3, 4}, 0.5), 2.5);
-  EXPECT_DOUBLE_EQ(sim::quantile({0, 10}, 0.9), 9.0);
-  EXPECT_TRUE(std::isnan(sim::quantile({}, 0.5)));
+  EXPECT_DOUBLE_EQ(eval::quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(eval::quantile({1, 2, 3, 4}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(eval::quantile({0, 10}, 0.9), 9.0);
+  EXPECT_TRUE(std::isnan(eval::quantile({}, 0.5)));
 }
 
 TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
-  sim::PredictionScorer scorer;
-  sim::TruthRecord t;
+  eval::PredictionScorer scorer;
+  eval::TruthRecord t;
   t.id = "a";
   t.t_launch = 10.0;
   t.t_end = 10.6;
@@ -29,7 +29,7 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
   t.spin = Eigen::Vector3d(0, -100, 0);
   scorer.addTruth(t);
   auto pred = [&](double ts, double err) {
-    sim::ScoredPrediction p;
+    eval::ScoredPrediction p;
     p.t_start = ts;
     p.t_received = ts + 0.002;
     p.has_bounce = true;
@@ -46,7 +46,7 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
   EXPECT_TRUE(scorer.addPrediction(pred(10.39, 0.02)));  // last before 10.4: hit decision
   EXPECT_TRUE(scorer.addPrediction(pred(10.45, 0.09)));
   EXPECT_FALSE(scorer.addPrediction(pred(11.0, 0.0))) << "outside every shot";
-  const sim::ScoreSummary s = scorer.summary();
+  const eval::ScoreSummary s = scorer.summary();
   EXPECT_EQ(s.shots, 1);
   EXPECT_EQ(s.shots_tracked, 1);
   EXPECT_EQ(s.predictions, 5);
@@ -54,7 +54,7 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
   EXPECT_NEAR(s.bounce_errors[0], 0.01, 1e-12);
   ASSERT_EQ(s.hit_errors.size(), 1u);
   EXPECT_NEAR(s.hit_errors[0], 0.02, 1e-12);
-  EXPECT_NEAR(sim::quantile(s.latencies, 0.5), 0.002, 1e-9);
+  EXPECT_NEAR(eval::quantile(s.latencies, 0.5), 0.002, 1e-9);
   ASSERT_EQ(s.spin_rate_pct.size(), 1u);
   EXPECT_NEAR(s.spin_rate_pct[0], 10.0, 1e-9);
   EXPECT_NEAR(s.spin_axis_deg[0], 0.0, 1e-6);
@@ -66,21 +66,21 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
   EXPECT_NE(s.table().find("bounce point error"), std::string::npos);
   EXPECT_NE(json.find("\"rebound_restitution_learnt\": null"), std::string::npos);
   scorer.setRebound("sliding_rolling", 0.9, 0.2, 12);
-  const sim::ScoreSummary r = scorer.summary();
+  const eval::ScoreSummary r = scorer.summary();
   EXPECT_NE(r.toJson().find("\"rebound_restitution_learnt\": 0.9,"), std::string::npos);
   EXPECT_NE(r.table().find("e 0.900, mu 0.200 from 12 bounces"), std::string::npos);
 }
 
 TEST(PredictionScore, UnpredictedShotsAreCountedAndNull) {
-  sim::PredictionScorer scorer;
-  sim::TruthRecord t;
+  eval::PredictionScorer scorer;
+  eval::TruthRecord t;
   t.t_launch = 0;
   t.t_end = 1;
   t.has_bounce = t.has_hit = true;
   t.t_bounce = 0.5;
   t.t_hit = 0.8;
   scorer.addTruth(t);
-  const sim::ScoreSummary s = scorer.summary();
+  const eval::ScoreSummary s = scorer.summary();
   EXPECT_EQ(s.shots, 1);
   EXPECT_EQ(s.shots_tracked, 0);
   EXPECT_NE(s.toJson().find("\"bounce_error_median_m\": null"), std::string::npos);
@@ -91,7 +91,7 @@ TEST(PredictionScore, TriangulationRmsePairsObservationsWithTruthByStamp) {
   // unmatched stamps must not count.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(0.0005, 0.004);
-  sim::PredictionScorer scorer;
+  eval::PredictionScorer scorer;
   double sq = 0.0;
   const int n = 40;
   for (int k = 0; k < n; ++k) {
@@ -110,7 +110,7 @@ TEST(PredictionScore, TriangulationRmsePairsObservationsWithTruthByStamp) {
     scorer.addTruePosition(ns + 1, truth + Eigen::Vector3d(1, 1, 1));  // no observation
   }
   scorer.addObservation(5, Eigen::Vector3d(9, 9, 9));  // no truth
-  const sim::ScoreSummary s = scorer.summary();
+  const eval::ScoreSummary s = scorer.summary();
   ASSERT_EQ(s.triangulation_errors.size(), static_cast<std::size_t>(n));
   EXPECT_NEAR(s.triangulationRmse(), std::sqrt(sq / n), 1e-12);
   EXPECT_NE(s.toJson().find("\"triangulation_rmse_m\": 0.00"), std::string::npos) << s.toJson();
@@ -118,35 +118,35 @@ TEST(PredictionScore, TriangulationRmsePairsObservationsWithTruthByStamp) {
 }
 
 TEST(PredictionScore, PipelineLatenciesReplaceStampLatencies) {
-  sim::PredictionScorer scorer;
-  sim::TruthRecord t;
+  eval::PredictionScorer scorer;
+  eval::TruthRecord t;
   t.t_launch = 1.0;
   t.t_end = 2.0;
   scorer.addTruth(t);
-  sim::ScoredPrediction p;
+  eval::ScoredPrediction p;
   p.t_start = 1.5;
   p.t_received = 1.5;  // simulated time: no latency visible
   scorer.addPrediction(p);
   EXPECT_FALSE(scorer.summary().latency_from_images);
   scorer.addPipelineLatency(0.003);
   scorer.addPipelineLatency(0.001);
-  const sim::ScoreSummary s = scorer.summary();
+  const eval::ScoreSummary s = scorer.summary();
   EXPECT_TRUE(s.latency_from_images);
-  EXPECT_DOUBLE_EQ(sim::quantile(s.latencies, 0.5), 0.002);
+  EXPECT_DOUBLE_EQ(eval::quantile(s.latencies, 0.5), 0.002);
   EXPECT_NE(s.table().find("images -> prediction"), std::string::npos);
 }
 
 TEST(PredictionScore, BrandModeTrackingErrorsAndSpinSource) {
-  sim::PredictionScorer none;
+  eval::PredictionScorer none;
   EXPECT_NE(none.summary().toJson().find("\"tracking_error_median_px\": null"), std::string::npos);
   EXPECT_NE(none.summary().toJson().find("\"spin_brand_share\": null"), std::string::npos);
-  sim::PredictionScorer s;
+  eval::PredictionScorer s;
   for (double px : {1.0, 2.0, 3.0, 9.0, std::nan("")}) s.addTrackingError(px);
   s.addSpinMessage(true);
   s.addSpinMessage(true);
   s.addSpinMessage(false);
   s.addSpinMessage(true);
-  const sim::ScoreSummary r = s.summary();
+  const eval::ScoreSummary r = s.summary();
   EXPECT_EQ(r.tracking_errors_px.size(), 4u);  // the NaN is not a measurement
   const std::string json = r.toJson();
   EXPECT_NE(json.find("\"tracking_error_median_px\": 2.5,"), std::string::npos) << json;

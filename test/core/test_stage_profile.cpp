@@ -1,35 +1,35 @@
-// sim::StageProfile: per-stage latency intervals of the image pipeline from the wall times the
+// eval::StageProfile: per-stage latency intervals of the image pipeline from the wall times the
 // nodelets publish (FrameTiming), and which stage the slowest frames spent their time in.
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "topspin/sim/stage_profile.h"
+#include "topspin/eval/stage_profile.h"
 
 namespace topspin {
 namespace {
 
 TEST(StageProfile, RefusesBadStageListsAndUnknownStages) {
-  EXPECT_THROW(sim::StageProfile({"only"}), std::invalid_argument);
-  EXPECT_THROW(sim::StageProfile({"a", "b", "a"}), std::invalid_argument);
-  sim::StageProfile p({"a", "b"});
+  EXPECT_THROW(eval::StageProfile({"only"}), std::invalid_argument);
+  EXPECT_THROW(eval::StageProfile({"a", "b", "a"}), std::invalid_argument);
+  eval::StageProfile p({"a", "b"});
   EXPECT_FALSE(p.add(1, "c", 1.0));
   EXPECT_FALSE(p.add(1, "a", std::nan("")));
   EXPECT_TRUE(p.add(1, "a", 1.0));
-  const sim::StageSummary s = p.summary();
+  const eval::StageSummary s = p.summary();
   EXPECT_EQ(s.frames, 0);
   EXPECT_EQ(s.incomplete, 1);
 }
 
 TEST(StageProfile, FindsTheStageThatMakesTheTailWhateverItIs) {
-  const std::vector<std::string> stages = sim::StageProfile::imagePipelineStages();
+  const std::vector<std::string> stages = eval::StageProfile::imagePipelineStages();
   std::mt19937_64 rng(4242);
   for (int trial = 0; trial < 4; ++trial) {
     // The slow stage and its extra delay are drawn at random; 2 % of the frames carry it.
     const std::size_t slow = std::uniform_int_distribution<std::size_t>(0, stages.size() - 2)(rng);
     const double extra = std::uniform_real_distribution<double>(0.002, 0.01)(rng);
     std::normal_distribution<double> jitter(0.0, 2e-5);
-    sim::StageProfile p(stages);
+    eval::StageProfile p(stages);
     const int frames = 500;
     for (int k = 0; k < frames; ++k) {
       double w = 1000.0 + 0.01 * k;
@@ -44,7 +44,7 @@ TEST(StageProfile, FindsTheStageThatMakesTheTailWhateverItIs) {
       if (k % 10 == 0) p.addFullFrameSearches(k, 2);
     }
     p.add(frames + 1, stages[0], 2000.0);  // a frame that never got further
-    const sim::StageSummary s = p.summary();
+    const eval::StageSummary s = p.summary();
     EXPECT_EQ(s.frames, frames);
     EXPECT_EQ(s.incomplete, 1);
     EXPECT_EQ(s.full_frame_frames, frames / 10);

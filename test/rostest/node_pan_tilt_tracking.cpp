@@ -28,7 +28,7 @@
 #include <topspin/TrackingStatus.h>
 
 #include "topspin/ros/pan_tilt_head_config.h"
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/vision/long_lens.h"
 
 using namespace topspin;
@@ -262,14 +262,14 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
               "10 px; %zu blocked frames on the prediction alone: max %.2f px; excluded %d at a "
               "joint limit, %d in the bounce transient; %d shots acquired after pointing at the "
               "prediction\n",
-              servo, acquisition_frames.size(), sim::quantile(acquisition_frames, 0.5),
-              tracked.size(), sim::quantile(tracked, 0.5), sim::quantile(tracked, 0.95),
-              sim::quantile(tracked, 1.0), over, blocked.size(), sim::quantile(blocked, 1.0),
+              servo, acquisition_frames.size(), eval::quantile(acquisition_frames, 0.5),
+              tracked.size(), eval::quantile(tracked, 0.5), eval::quantile(tracked, 0.95),
+              eval::quantile(tracked, 1.0), over, blocked.size(), eval::quantile(blocked, 1.0),
               limit_frames, bounce_frames, acquired_after_pointing);
   const long transient_over = std::count_if(transient.begin(), transient.end(), [](double e) { return e > 10.0; });
   std::printf("left head through the bounces (%zu bounces, 2 frames before to 6 after): servo frames "
               "%zu, median %.2f, max %.2f px, %ld over 10 px\n", rec.bounces.size(), transient.size(),
-              sim::quantile(transient, 0.5), sim::quantile(transient, 1.0), transient_over);
+              eval::quantile(transient, 0.5), eval::quantile(transient, 1.0), transient_over);
   for (size_t i = 0; i < std::min<size_t>(5, worst.size()); ++i)
     std::printf("  worst: %s\n", worst[i].second.c_str());
   // Through every bounce, with the pipeline's defaults (bounce hypotheses on): within 10 px
@@ -278,7 +278,7 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
   // uncertain or its state lies on the far side of the contact.
   for (size_t b = 0; b < rec.bounces.size(); ++b) {
     const bool restart = restart_cycles[b] >= 3;
-    const double worst_b = sim::quantile(per_bounce[b], 1.0);
+    const double worst_b = eval::quantile(per_bounce[b], 1.0);
     std::printf("  bounce %zu: %zu servo frames, max %.2f px, %ld over 10 px%s\n", b,
                 per_bounce[b].size(), worst_b,
                 static_cast<long>(std::count_if(per_bounce[b].begin(), per_bounce[b].end(),
@@ -289,10 +289,10 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
     EXPECT_LT(restart_cycles[b], 3) << "bounce " << b << ": led by the line of sight";
   }
   ASSERT_GT(tracked.size(), 100u);
-  EXPECT_LE(sim::quantile(tracked, 1.0), 10.0);
+  EXPECT_LE(eval::quantile(tracked, 1.0), 10.0);
   EXPECT_GE(acquired_after_pointing, 1);
   EXPECT_GT(blocked.size(), 0u) << "no blocked frame seen: occlusion_prob not applied";
-  EXPECT_LE(sim::quantile(blocked, 1.0), 10.0);
+  EXPECT_LE(eval::quantile(blocked, 1.0), 10.0);
 
   // (2) Right head: tilt limited below where the ball flies.
   int at_limit = 0;

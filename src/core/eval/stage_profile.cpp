@@ -1,4 +1,4 @@
-#include "topspin/sim/stage_profile.h"
+#include "topspin/eval/stage_profile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/io/json_number.h"
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -153,5 +153,5 @@ std::string StageSummary::json() const {
   return os.str();
 }
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin

@@ -14,7 +14,7 @@
 #include "topspin/tune/segment.h"
 
 namespace topspin {
-namespace tune {
+namespace eval {
 
 /// One prediction as recorded (table frame, absolute times).
 struct RecordedPrediction {
@@ -30,7 +30,7 @@ struct RecordedPrediction {
 struct PlaybackScoreOptions {
   /// Horizon bins [s]: bin i holds horizons in (edges[i], edges[i+1]].
   std::vector<double> bin_edges = {0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
-  SegmentOptions segment;  ///< how the observations are cut into flights
+  tune::SegmentOptions segment;  ///< how the observations are cut into flights
   /// A measured bounce further than this from the predicted one in time is another event,
   /// not scored [s].
   double bounce_match_dt = 0.1;
@@ -71,7 +71,7 @@ Eigen::Vector3d fitQuadratic(const std::vector<double>& t, const std::vector<dou
 
 /// The measured first bounce of a flight: the time where the quadratics z(t) fitted to the
 /// samples before and after the lowest sample meet, x and y from the pre-bounce quadratics at
-/// that time. False when the flight shows no bounce (segment.h findBounce) or too few samples
+/// that time. False when the flight shows no bounce (tune/segment.h findBounce) or too few samples
 /// on either side.
 bool measuredBounce(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p,
                     double radius, double* t_bounce, Eigen::Vector3d* p_bounce);
@@ -87,5 +87,5 @@ PlaybackScore scorePlayback(const io::Trajectory& observations,
                             const std::vector<RecordedPrediction>& predictions,
                             const physics::Model& model, const PlaybackScoreOptions& options = {});
 
-}  // namespace tune
+}  // namespace eval
 }  // namespace topspin

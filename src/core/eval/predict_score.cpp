@@ -1,4 +1,4 @@
-#include "predict_score.h"
+#include "topspin/eval/predict_score.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 
 #include <Eigen/Dense>
 
-#include "topspin/tune/playback_score.h"
+#include "topspin/eval/playback_score.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 
 namespace {
 
@@ -58,8 +58,8 @@ TrajectoryScore scoreTrajectory(const io::Trajectory& m, int frames, const io::T
   if (k < 4 || k + 4 > z.size() || !pred.has_bounce) return s;
   const size_t a0 = k >= 5 ? k - 5 : 0;
   const double t0 = t[k];
-  const Eigen::Vector3d before = tune::fitQuadratic(t, z, a0, k + 1, t0);
-  const Eigen::Vector3d after = tune::fitQuadratic(t, z, k + 1, std::min(z.size(), k + 6), t0);
+  const Eigen::Vector3d before = eval::fitQuadratic(t, z, a0, k + 1, t0);
+  const Eigen::Vector3d after = eval::fitQuadratic(t, z, k + 1, std::min(z.size(), k + 6), t0);
   // Meeting point of the two parabolas nearest the lowest sample.
   const Eigen::Vector3d diff = before - after;
   double tb = NAN;
@@ -74,7 +74,7 @@ TrajectoryScore scoreTrajectory(const io::Trajectory& m, int frames, const io::T
     tb = -diff[0] / diff[1];
   }
   if (!std::isfinite(tb) || std::abs(tb) > 0.02) return s;
-  const Eigen::Vector3d qx = tune::fitQuadratic(t, x, a0, k + 1, t0), qy = tune::fitQuadratic(t, y, a0, k + 1, t0);
+  const Eigen::Vector3d qx = eval::fitQuadratic(t, x, a0, k + 1, t0), qy = eval::fitQuadratic(t, y, a0, k + 1, t0);
   const Eigen::Vector2d measured(qx[0] + qx[1] * tb + qx[2] * tb * tb,
                                  qy[0] + qy[1] * tb + qy[2] * tb * tb);
   s.bounce_error = (pred.bounce.p.head<2>() - measured).norm();
@@ -145,5 +145,5 @@ void writeScores(const std::string& path, const std::vector<TrajectoryScore>& sc
   std::printf("wrote %s\n", path.c_str());
 }
 
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

@@ -1,4 +1,4 @@
-#include "topspin/tune/playback_score.h"
+#include "topspin/eval/playback_score.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 
 #include <Eigen/Dense>
 
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/io/json_number.h"
 
 namespace topspin {
-namespace tune {
+namespace eval {
 
 namespace {
 
@@ -26,8 +26,8 @@ std::string mm(double v) {
 
 
 std::string stats(const std::vector<double>& v) {
-  return "{\"median\": " + io::jsonNumber(sim::quantile(v, 0.5)) + ", \"p90\": " +
-         io::jsonNumber(sim::quantile(v, 0.9)) + ", \"n\": " + std::to_string(v.size()) + "}";
+  return "{\"median\": " + io::jsonNumber(eval::quantile(v, 0.5)) + ", \"p90\": " +
+         io::jsonNumber(eval::quantile(v, 0.9)) + ", \"n\": " + std::to_string(v.size()) + "}";
 }
 
 }  // namespace
@@ -46,7 +46,7 @@ Eigen::Vector3d fitQuadratic(const std::vector<double>& t, const std::vector<dou
 
 bool measuredBounce(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p,
                     double radius, double* t_bounce, Eigen::Vector3d* p_bounce) {
-  const int k = findBounce(t, p, radius);
+  const int k = tune::findBounce(t, p, radius);
   const size_t side = 8;  // samples fitted on each side of the lowest one
   if (k < 0 || static_cast<size_t>(k) < 3 || static_cast<size_t>(k) + 4 > p.size()) return false;
   const size_t ku = static_cast<size_t>(k);
@@ -138,7 +138,7 @@ PlaybackScore scorePlayback(const io::Trajectory& obs,
       if (h > b.lo && h <= b.hi) return &b;
     return nullptr;
   };
-  const std::vector<Flight> flights = segmentFlights({obs}, model, opt.segment);
+  const std::vector<tune::Flight> flights = tune::segmentFlights({obs}, model, opt.segment);
   s.flights = static_cast<int>(flights.size());
   struct Measured {
     bool ok = false;
@@ -201,8 +201,8 @@ std::string PlaybackScore::table() const {
   auto row = [&](const std::string& name, const std::vector<double>& p,
                  const std::vector<double>& b) {
     std::snprintf(line, sizeof line, "%-13s | %9s %9s %7zu | %9s %9s %5zu\n", name.c_str(),
-                  mm(sim::quantile(p, 0.5)).c_str(), mm(sim::quantile(p, 0.9)).c_str(), p.size(),
-                  mm(sim::quantile(b, 0.5)).c_str(), mm(sim::quantile(b, 0.9)).c_str(), b.size());
+                  mm(eval::quantile(p, 0.5)).c_str(), mm(eval::quantile(p, 0.9)).c_str(), p.size(),
+                  mm(eval::quantile(b, 0.5)).c_str(), mm(eval::quantile(b, 0.9)).c_str(), b.size());
     o << line;
   };
   for (const HorizonBin& b : bins) {
@@ -233,5 +233,5 @@ std::string PlaybackScore::toJson() const {
   return o.str();
 }
 
-}  // namespace tune
+}  // namespace eval
 }  // namespace topspin

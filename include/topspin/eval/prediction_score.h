@@ -12,7 +12,7 @@
 #include <Eigen/Core>
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 /// Ground truth of one shot (absolute times) [SI].
 struct TruthRecord {
@@ -128,5 +128,5 @@ class PredictionScorer {
   int predictions_ = 0;
 };
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin

@@ -10,7 +10,7 @@
 #include "topspin/io/trajectory_csv.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 
 struct TrajectoryScore {
   std::string id;
@@ -33,5 +33,5 @@ std::map<std::string, std::string> readClasses(const std::string& path);
 void writeScores(const std::string& path, const std::vector<TrajectoryScore>& scores,
                  const std::map<std::string, std::string>& classes);
 
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

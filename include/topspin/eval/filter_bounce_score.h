@@ -14,7 +14,7 @@
 #include "topspin/sim/scene.h"
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 struct FilterBounceConfig {
   estimation::EkfConfig ekf;  ///< the filter (spin_as_state as in the demo by default)
@@ -64,10 +64,10 @@ struct FilterBounceSummary {
 };
 
 /// Runs one filter per shot over the measured trajectory and scores every table bounce.
-FilterBounceSummary scoreFilterBounces(const std::vector<SimulatedShot>& shots,
+FilterBounceSummary scoreFilterBounces(const std::vector<sim::SimulatedShot>& shots,
                                        const physics::Model& world,
                                        const physics::Model& filter_model,
                                        const FilterBounceConfig& config);
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin

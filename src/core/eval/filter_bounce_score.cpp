@@ -1,4 +1,4 @@
-#include "topspin/sim/filter_bounce_score.h"
+#include "topspin/eval/filter_bounce_score.h"
 
 #include <cmath>
 #include <cstdio>
@@ -6,11 +6,11 @@
 
 #include "topspin/estimation/flight_dynamics.h"
 #include "topspin/physics/propagator.h"
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/io/json_number.h"
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 int FilterBounceSummary::bouncesWithGating() const {
   int n = 0;
@@ -117,7 +117,7 @@ std::string FilterBounceSummary::json() const {
   return os.str();
 }
 
-FilterBounceSummary scoreFilterBounces(const std::vector<SimulatedShot>& shots,
+FilterBounceSummary scoreFilterBounces(const std::vector<sim::SimulatedShot>& shots,
                                        const physics::Model& world,
                                        const physics::Model& filter_model,
                                        const FilterBounceConfig& config) {
@@ -128,7 +128,7 @@ FilterBounceSummary scoreFilterBounces(const std::vector<SimulatedShot>& shots,
   const estimation::DynamicsConstants c = estimation::dynamicsConstants(filter_model.flight);
   const Eigen::Matrix3d R =
       Eigen::Matrix3d::Identity() * config.noise_sigma * config.noise_sigma;
-  for (const SimulatedShot& shot : shots) {
+  for (const sim::SimulatedShot& shot : shots) {
     const io::Trajectory& m = shot.measured;
     if (m.size() < 2) continue;
     ++out.shots;
@@ -188,5 +188,5 @@ FilterBounceSummary scoreFilterBounces(const std::vector<SimulatedShot>& shots,
   return out;
 }
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin

@@ -15,7 +15,7 @@
 #include "topspin/sim/scene.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 namespace accuracy {
 
 enum MethodId { kNoSpin, kChen, kNakashima, kOurs, kOursTrueSpin, kEkfTrueSpin, kMethods };
@@ -57,5 +57,5 @@ struct Online {
 };
 
 }  // namespace accuracy
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

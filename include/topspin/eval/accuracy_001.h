@@ -5,10 +5,10 @@
 
 #include <cstdint>
 
-#include "accuracy_common.h"
+#include "topspin/eval/accuracy_common.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 namespace accuracy {
 
 struct Options001 {
@@ -27,5 +27,5 @@ double sigma001(const Options001& o);
 bool runProtocol001(const Options001& o, const Settings& settings);
 
 }  // namespace accuracy
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

@@ -1,4 +1,4 @@
-#include "accuracy_001.h"
+#include "topspin/eval/accuracy_001.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "topspin/estimation/cramer_rao.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 namespace accuracy {
 
 namespace {
@@ -258,5 +258,5 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
 }
 
 }  // namespace accuracy
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

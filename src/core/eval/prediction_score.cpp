@@ -1,4 +1,4 @@
-#include "topspin/sim/prediction_score.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/io/json_number.h"
 
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <sstream>
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -289,5 +289,5 @@ std::string ScoreSummary::table() const {
   return os.str();
 }
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin

@@ -1,4 +1,4 @@
-#include "accuracy_common.h"
+#include "topspin/eval/accuracy_common.h"
 
 #include <algorithm>
 
@@ -6,7 +6,7 @@
 #include "topspin/estimation/polynomial_fit.h"
 
 namespace topspin {
-namespace cli {
+namespace eval {
 namespace accuracy {
 
 const char* const kMethodNames[kMethods] = {"no spin", "Chen 000",       "Nakashima 002",
@@ -108,5 +108,5 @@ estimation::TrajectoryEstimate Online::estimate(int m) {
 }
 
 }  // namespace accuracy
-}  // namespace cli
+}  // namespace eval
 }  // namespace topspin

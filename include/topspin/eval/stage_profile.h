@@ -11,7 +11,7 @@
 #include <vector>
 
 namespace topspin {
-namespace sim {
+namespace eval {
 
 /// One interval between consecutive stages, over the frames that reached every stage.
 struct StageInterval {
@@ -59,5 +59,5 @@ class StageProfile {
   std::map<std::int64_t, Frame> frames_;
 };
 
-}  // namespace sim
+}  // namespace eval
 }  // namespace topspin
