@@ -104,6 +104,13 @@ set(TOPSPIN_CORE_SOURCES
   src/core/io/output_guard.cpp
   src/core/io/stamp_gate.cpp
   src/core/io/trajectory_csv.cpp
+  src/core/pantilt/joint_preview.cpp
+  src/core/pantilt/pan_tilt.cpp
+  src/core/pantilt/pan_tilt_layout.cpp
+  src/core/pantilt/pan_tilt_servo.cpp
+  src/core/pantilt/sight_line_predictor.cpp
+  src/core/pantilt/tracker.cpp
+  src/core/pantilt/tracker_start.cpp
   src/core/physics/flight_law.cpp
   src/core/physics/flight_model.cpp
   src/core/physics/model.cpp
@@ -132,13 +139,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/vision/brand_spin.cpp
   src/core/vision/camera.cpp
   src/core/vision/detector.cpp
-  src/core/vision/joint_preview.cpp
-  src/core/vision/pan_tilt.cpp
-  src/core/vision/pan_tilt_layout.cpp
-  src/core/vision/pan_tilt_servo.cpp
-  src/core/vision/sight_line_predictor.cpp
   src/core/vision/stereo_pipeline.cpp
-  src/core/vision/tracker_start.cpp
   src/core/vision/triangulation.cpp)
 add_library(topspin_core ${TOPSPIN_CORE_SOURCES})
 target_include_directories(topspin_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
@@ -310,6 +311,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_pan_tilt_layout.cpp
   test/core/test_pan_tilt_rig.cpp
   test/core/test_pan_tilt_servo.cpp
+  test/core/test_pantilt_tracker.cpp
   test/core/test_physics_flight.cpp
   test/core/test_playback_score.cpp
   test/core/test_prediction_score.cpp

@@ -8,7 +8,7 @@
 namespace topspin {
 namespace bridge {
 
-void declareLimits(vision::PanTiltLimits* l, ParamSet* s) {
+void declareLimits(pantilt::PanTiltLimits* l, ParamSet* s) {
   s->add("pan_min", &l->pan_min, -M_PI, M_PI, "rad");
   s->add("pan_max", &l->pan_max, -M_PI, M_PI, "rad");
   s->add("tilt_min", &l->tilt_min, -M_PI / 2, M_PI / 2, "rad");
@@ -18,8 +18,8 @@ void declareLimits(vision::PanTiltLimits* l, ParamSet* s) {
   s->add("latency", &l->latency, 0.0, 0.5, "s");
 }
 
-void declareBase(vision::PanTiltBase* b, ParamSet* s) {
-  // Wide ranges: the layout check (vision::validateLayout) says what is wrong with a pose.
+void declareBase(pantilt::PanTiltBase* b, ParamSet* s) {
+  // Wide ranges: the layout check (pantilt::validateLayout) says what is wrong with a pose.
   s->add("base_x", &b->position.x(), -50.0, 50.0, "m");
   s->add("base_y", &b->position.y(), -50.0, 50.0, "m");
   s->add("base_z", &b->position.z(), -50.0, 50.0, "m");
@@ -28,7 +28,7 @@ void declareBase(vision::PanTiltBase* b, ParamSet* s) {
 
 std::string defaultHeadNames() {
   std::string out;
-  for (const vision::PanTiltBase& b : vision::defaultPanTiltLayout())
+  for (const pantilt::PanTiltBase& b : pantilt::defaultPanTiltLayout())
     out += (out.empty() ? "" : ",") + b.name;
   return out;
 }
@@ -50,21 +50,21 @@ std::string readHeads(const std::function<std::string(ParamSet&, const std::stri
                       const std::string& where, std::vector<PanTiltHeadConfig>* out) {
   out->clear();
   std::string heads = defaultHeadNames();
-  vision::PanTiltLimits common;
+  pantilt::PanTiltLimits common;
   ParamSet top;
   top.add("heads", &heads);
   declareLimits(&common, &top);
   std::string error = read(top, "");
   if (!error.empty()) return error + " (in " + where + ")";
   if (std::string e = common.validate(); !e.empty()) return "parameter " + where + ": " + e;
-  const std::vector<vision::PanTiltBase> defaults = vision::defaultPanTiltLayout();
-  std::vector<vision::PanTiltBase> bases;
+  const std::vector<pantilt::PanTiltBase> defaults = pantilt::defaultPanTiltLayout();
+  std::vector<pantilt::PanTiltBase> bases;
   for (const std::string& name : splitHeadNames(heads)) {
     PanTiltHeadConfig c;
     c.base.name = name;
     c.base.position.setConstant(std::numeric_limits<double>::quiet_NaN());
     c.base.yaw = std::numeric_limits<double>::quiet_NaN();
-    for (const vision::PanTiltBase& d : defaults)
+    for (const pantilt::PanTiltBase& d : defaults)
       if (d.name == name) c.base = d;
     c.limits = common;
     ParamSet own;
@@ -79,7 +79,7 @@ std::string readHeads(const std::function<std::string(ParamSet&, const std::stri
     bases.push_back(c.base);
     out->push_back(c);
   }
-  error = vision::validateLayout(bases);
+  error = pantilt::validateLayout(bases);
   if (!error.empty()) return error + " (parameter " + where + "/heads)";
   return "";
 }

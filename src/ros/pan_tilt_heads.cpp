@@ -58,11 +58,11 @@ sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
 }
 
 std::vector<geometry_msgs::TransformStamped> headTransforms(
-    const vision::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
+    const pantilt::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
     const std::string& table_frame, const ros::Time& stamp) {
   Eigen::Isometry3d pan = Eigen::Isometry3d::Identity(), tilt = Eigen::Isometry3d::Identity();
-  pan.linear() = Eigen::AngleAxisd(q(vision::kPan), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  tilt.linear() = Eigen::AngleAxisd(q(vision::kTilt), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pan.linear() = Eigen::AngleAxisd(q(pantilt::kPan), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  tilt.linear() = Eigen::AngleAxisd(q(pantilt::kTilt), Eigen::Vector3d::UnitY()).toRotationMatrix();
   // The optical link from the chain itself, so that the composition equals cameraPose(q).
   const Eigen::Isometry3d optical = (kin.base() * pan * tilt).inverse() * kin.cameraPose(q);
   const std::string frames[5] = {table_frame, head + "_base", head + "_pan", head + "_tilt",
@@ -98,7 +98,7 @@ PanTiltHeadsSim::PanTiltHeadsSim(ros::NodeHandle nh, ros::NodeHandle pnh,
   std::string error = readHeadConfigs(shared, &heads);
   if (!error.empty()) throw std::runtime_error(error);
   // The heads' description has one source, the shared namespace (the trackers read it too).
-  vision::PanTiltLimits unused;
+  pantilt::PanTiltLimits unused;
   ParamSet limit_keys;
   declareLimits(&unused, &limit_keys);
   std::vector<std::string> keys = limit_keys.names();
@@ -152,7 +152,7 @@ void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
   std::vector<cv::Mat> images(rig_->size());
   std::vector<Eigen::Vector2d> q(rig_->size()), qdot(rig_->size());
   std::vector<double> t_exp(rig_->size());
-  std::vector<vision::PanTiltKinematics> kin;
+  std::vector<pantilt::PanTiltKinematics> kin;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     rig_->advanceTo(t, ball);
@@ -198,8 +198,8 @@ void PanTiltHeadsSim::frame(double t, const physics::BallState* ball) {
     sensor_msgs::JointStatePtr js(new sensor_msgs::JointState);
     js->header.stamp = stamp;
     js->name = {"pan", "tilt"};
-    js->position = {q[h](vision::kPan), q[h](vision::kTilt)};
-    js->velocity = {qdot[h](vision::kPan), qdot[h](vision::kTilt)};
+    js->position = {q[h](pantilt::kPan), q[h](pantilt::kTilt)};
+    js->velocity = {qdot[h](pantilt::kPan), qdot[h](pantilt::kTilt)};
     joint_pubs_[h].publish(js);
   }
 }

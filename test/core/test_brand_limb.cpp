@@ -18,10 +18,11 @@
 #include "topspin/sim/scene.h"
 #include "topspin/vision/brand_pose.h"
 #include "topspin/vision/brand_recognition.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 using namespace topspin;
 using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 

@@ -6,10 +6,11 @@
 #include <random>
 
 #include "topspin/vision/brand_pose.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 using namespace topspin;
 using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {

@@ -18,7 +18,7 @@
 #include "topspin/physics/model.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/scene.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 using namespace topspin;
 namespace fs = std::filesystem;
@@ -97,8 +97,8 @@ TEST(StepBound, TimeLoopsEndForStampsThatCannotAdvance) {
   std::mt19937_64 rng64(1);
   EXPECT_THROW(sim::measure(truth, m, sim::MeasurementConfig{}, rng64), std::runtime_error);
   // The pan-tilt head: a stamp a day ahead or 1e300 does not step for ever.
-  vision::PanTiltHead head(vision::PanTiltKinematics(Eigen::Isometry3d::Identity()),
-                           vision::PanTiltLimits{});
+  pantilt::PanTiltHead head(pantilt::PanTiltKinematics(Eigen::Isometry3d::Identity()),
+                           pantilt::PanTiltLimits{});
   const auto start = std::chrono::steady_clock::now();
   head.advanceTo(86400.0);
   head.advanceTo(1e300);

@@ -1,4 +1,4 @@
-// vision::previewCommand: the acceleration-limited joint's command planned over the next
+// pantilt::previewCommand: the acceleration-limited joint's command planned over the next
 // periods. A joint that follows a path with a kink (the line of sight at a bounce) trails it by
 // about Δω² / (2 a) when it turns at the kink; previewed, it starts the turn before and the
 // largest distance at the exposures falls. Reachable paths are left as they are; bad input
@@ -9,9 +9,9 @@
 #include <cmath>
 #include <limits>
 
-#include "topspin/vision/joint_preview.h"
+#include "topspin/pantilt/joint_preview.h"
 
-using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 

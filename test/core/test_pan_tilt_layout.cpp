@@ -1,4 +1,4 @@
-// Where the pan-tilt heads stand (vision::defaultPanTiltLayout, 001's layout): over the
+// Where the pan-tilt heads stand (pantilt::defaultPanTiltLayout, 001's layout): over the
 // simulated shots up to 10 m/s the joint rates the true flight asks of each head stay within
 // its velocity limit (printed; the bound of the layout's comment), the heads of the previous
 // layout (1.3 m from the centre on both axes) were asked more; the layout check refuses
@@ -12,10 +12,10 @@
 #include "topspin/physics/model.h"
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/scene.h"
-#include "topspin/vision/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
 
 using namespace topspin;
-using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 

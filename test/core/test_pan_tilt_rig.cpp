@@ -12,7 +12,7 @@
 
 #include "topspin/sim/pan_tilt_rig.h"
 #include "topspin/vision/brand_recognition.h"
-#include "topspin/vision/sight_line_predictor.h"
+#include "topspin/pantilt/sight_line_predictor.h"
 
 using namespace topspin;
 
@@ -60,13 +60,13 @@ TEST(PanTiltRig, CommandActsAfterTheLatencyWithinTheLimits) {
   // Accelerates at the limit to `rate`, then holds it.
   const double ramp = rate / c.limits.acceleration_max;
   const double expect = rate * (0.2 - c.limits.latency - ramp) + 0.5 * rate * ramp;
-  EXPECT_NEAR(rig.head(1).q()(vision::kPan) - q0(vision::kPan), expect, 2e-3);
-  EXPECT_NEAR(rig.head(1).qdot()(vision::kPan), rate, 1e-9);
+  EXPECT_NEAR(rig.head(1).q()(pantilt::kPan) - q0(pantilt::kPan), expect, 2e-3);
+  EXPECT_NEAR(rig.head(1).qdot()(pantilt::kPan), rate, 1e-9);
   // Far too fast a command is held to the velocity limit; a joint stops at its limit.
   ASSERT_EQ(rig.command(1, 1.2, 1.2, {0.0, 1e3}), "");
   rig.advanceTo(1.6, nullptr);
-  EXPECT_NEAR(rig.head(1).q()(vision::kTilt), c.limits.tilt_max, 1e-12);
-  EXPECT_TRUE(rig.head(1).atLimit(vision::kTilt));
+  EXPECT_NEAR(rig.head(1).q()(pantilt::kTilt), c.limits.tilt_max, 1e-12);
+  EXPECT_TRUE(rig.head(1).atLimit(pantilt::kTilt));
   EXPECT_TRUE(rig.head(1).q().allFinite());
 }
 
@@ -161,9 +161,9 @@ TEST(PanTiltRig, StaggeredHeadExposesBetweenFrames) {
 }
 
 TEST(PanTiltHeadSync, FollowsTheMeasuredStateAndKeepsCommandsInFlight) {
-  const vision::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
-  vision::PanTiltLimits lim;
-  vision::PanTiltHead real(kin, lim), model(kin, lim);
+  const pantilt::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
+  pantilt::PanTiltLimits lim;
+  pantilt::PanTiltHead real(kin, lim), model(kin, lim);
   real.command(0.0, Eigen::Vector2d(2.0, -1.0));
   model.command(0.0, Eigen::Vector2d(2.0, -1.0));
   real.advanceTo(0.05);
@@ -175,8 +175,8 @@ TEST(PanTiltHeadSync, FollowsTheMeasuredStateAndKeepsCommandsInFlight) {
   EXPECT_LT((predicted - real.q()).norm(), 1e-9);
   // A measurement beyond a limit is clamped and reads as at the limit.
   model.sync(0.2, Eigen::Vector2d(0.0, lim.tilt_max + 0.1), Eigen::Vector2d::Zero());
-  EXPECT_TRUE(model.atLimit(vision::kTilt));
-  EXPECT_DOUBLE_EQ(model.q()(vision::kTilt), lim.tilt_max);
+  EXPECT_TRUE(model.atLimit(pantilt::kTilt));
+  EXPECT_DOUBLE_EQ(model.q()(pantilt::kTilt), lim.tilt_max);
 }
 
 TEST(SightLinePredictor, ExtrapolatesTheLineOfSightOverTheLatency) {
@@ -184,9 +184,9 @@ TEST(SightLinePredictor, ExtrapolatesTheLineOfSightOverTheLatency) {
   // with a random error, extrapolates the ball's direction 12 ms ahead to within a pixel.
   std::mt19937_64 rng(31);
   std::normal_distribution<double> g(0, 1);
-  const vision::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
+  const pantilt::PanTiltKinematics kin = sim::PanTiltRigConfig().heads[0];
   const vision::LongLensIntrinsics K;
-  vision::SightLinePredictor pred;
+  pantilt::SightLinePredictor pred;
   const Eigen::Vector3d p0(1.2, 0.2, 0.35), v0(-7.0, -0.5, 1.0);
   auto ball = [&](double t) { return Eigen::Vector3d(p0 + v0 * t - Eigen::Vector3d(0, 0, 4.905 * t * t)); };
   const double depth_error = 0.05 * g(rng);  // [m]

@@ -12,11 +12,12 @@
 #include "topspin/physics/propagator.h"
 #include "topspin/sim/brand_scene.h"
 #include "topspin/sim/scene.h"
-#include "topspin/vision/pan_tilt_layout.h"
-#include "topspin/vision/pan_tilt_servo.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt_servo.h"
 
 using namespace topspin;
 using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 

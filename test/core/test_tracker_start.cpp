@@ -1,4 +1,4 @@
-// vision::judgeStart: a pan-tilt tracker keeps the arc that flew through a bounce while the
+// pantilt::judgeStart: a pan-tilt tracker keeps the arc that flew through a bounce while the
 // filter's post-bounce velocity is uncertain (same flight), drops it when the filter restarts
 // on a new ball (a new trajectory id: an old arc must not lead the head after a new throw),
 // and ignores a start of the same flight below the contact height still descending.
@@ -7,10 +7,10 @@
 #include <cmath>
 
 #include "topspin/physics/model.h"
-#include "topspin/vision/tracker_start.h"
+#include "topspin/pantilt/tracker_start.h"
 
 using namespace topspin;
-using namespace topspin::vision;
+using namespace topspin::pantilt;
 
 namespace {
 

@@ -48,10 +48,10 @@ TEST(PanTiltParams, YamlMatchesCode) {
   bridge::ParamSet sim_code_set, sim_yaml_set;
   bridge::declare(&sim_code, &sim_code_set);
   bridge::declare(&sim_yaml, &sim_yaml_set);
-  vision::PanTiltLimits lim_code;
+  pantilt::PanTiltLimits lim_code;
   bridge::ParamSet lim_set;
   bridge::declareLimits(&lim_code, &lim_set);
-  const std::vector<vision::PanTiltBase> layout = vision::defaultPanTiltLayout();
+  const std::vector<pantilt::PanTiltBase> layout = pantilt::defaultPanTiltLayout();
   YAML::Node sim_keys(YAML::NodeType::Map);
   size_t described = 0;
   for (const auto& kv : node) {
@@ -75,7 +75,7 @@ TEST(PanTiltParams, YamlMatchesCode) {
     EXPECT_EQ(heads[i].base.yaw, layout[i].yaw) << layout[i].name;
     ASSERT_TRUE(node[layout[i].name]) << layout[i].name;
     EXPECT_EQ(node[layout[i].name].size(), 4u) << layout[i].name << ": base_x, base_y, base_z, base_yaw";
-    const vision::PanTiltLimits& l = heads[i].limits;
+    const pantilt::PanTiltLimits& l = heads[i].limits;
     EXPECT_EQ(std::make_tuple(l.pan_min, l.pan_max, l.tilt_min, l.tilt_max, l.velocity_max,
                               l.acceleration_max, l.latency),
               std::make_tuple(lim_code.pan_min, lim_code.pan_max, lim_code.tilt_min, lim_code.tilt_max,
@@ -86,7 +86,7 @@ TEST(PanTiltParams, YamlMatchesCode) {
 TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   const bridge::PanTiltTrackerParams t;
   const bridge::PanTiltHeadsParams h;
-  const vision::PanTiltServoConfig s;
+  const pantilt::PanTiltServoConfig s;
   const sim::BrandRenderConfig r;
   std::vector<bridge::PanTiltHeadConfig> heads;
   ASSERT_EQ(bridge::readHeadConfigs(YAML::Node(YAML::NodeType::Map), &heads), "");
@@ -102,13 +102,24 @@ TEST(PanTiltParams, DefaultsAgreeWithTheCore) {
   EXPECT_DOUBLE_EQ(rig.command_timeout, core.command_timeout);
   EXPECT_DOUBLE_EQ(rig.render.exposure, r.exposure);
   EXPECT_DOUBLE_EQ(rig.render.noise_sigma, r.noise_sigma);
-  const vision::PanTiltServoConfig sc = bridge::servoConfig(t);
-  EXPECT_DOUBLE_EQ(sc.lambda, s.lambda);
-  EXPECT_DOUBLE_EQ(sc.pointing_gain, s.pointing_gain);
-  EXPECT_DOUBLE_EQ(sc.lost_after, s.lost_after);
-  EXPECT_DOUBLE_EQ(sc.image_rate_gain, s.image_rate_gain);
-  EXPECT_EQ(sc.preview_periods, s.preview_periods);
-  EXPECT_NEAR(sc.period, s.period, 1e-12);
+  // The tracker's configuration is the core's (no copied defaults), its period from rate_hz.
+  const pantilt::TrackerConfig tc = bridge::trackerConfig(t);
+  EXPECT_DOUBLE_EQ(tc.servo.lambda, s.lambda);
+  EXPECT_DOUBLE_EQ(tc.servo.lost_after, s.lost_after);
+  EXPECT_EQ(tc.servo.preview_periods, s.preview_periods);
+  EXPECT_NEAR(tc.servo.period, s.period, 1e-12);
+  EXPECT_DOUBLE_EQ(tc.home_after, pantilt::TrackerConfig().home_after);
+  EXPECT_EQ(tc.validate(), "");
+  // A parameter read reaches the configuration the tracker runs.
+  bridge::PanTiltTrackerParams read;
+  bridge::ParamSet set;
+  bridge::declare(&read, &set);
+  ASSERT_EQ(set.readYaml(YAML::Load("rate_hz: 200.0\nlambda: 30.0\nhome_z: 0.5\nsearch_px: 80.0")), "");
+  const pantilt::TrackerConfig rc = bridge::trackerConfig(read);
+  EXPECT_DOUBLE_EQ(rc.servo.period, 1.0 / 200.0);
+  EXPECT_DOUBLE_EQ(rc.servo.lambda, 30.0);
+  EXPECT_DOUBLE_EQ(rc.home.z(), 0.5);
+  EXPECT_DOUBLE_EQ(rc.search_px, 80.0);
   EXPECT_EQ(t.head + "," + "pantilt_right", bridge::defaultHeadNames());
   // The heads' trigger phases: as the core's rig and the bench's scene (head 1 half a frame on).
   EXPECT_EQ(rig.trigger_offset, core.trigger_offset);
@@ -154,7 +165,7 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
                                                "base_yaw: 0.0, velocity_max: 20.0}"), &heads), "");
   ASSERT_EQ(heads.size(), 3u);
   EXPECT_DOUBLE_EQ(heads[2].limits.velocity_max, 20.0);
-  EXPECT_DOUBLE_EQ(heads[0].limits.velocity_max, vision::PanTiltLimits().velocity_max);
+  EXPECT_DOUBLE_EQ(heads[0].limits.velocity_max, pantilt::PanTiltLimits().velocity_max);
   // Trigger phases: numbers in [0, 1), at most one per head (the two default heads).
   std::vector<bridge::PanTiltHeadConfig> two;
   ASSERT_EQ(bridge::readHeadConfigs(YAML::Node(YAML::NodeType::Map), &two), "");
@@ -186,7 +197,7 @@ TEST(PanTiltParams, BadValuesAreRefusedByName) {
 TEST(PanTiltHeadsTf, ChainComposesToTheCameraPose) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (const vision::PanTiltKinematics& kin : sim::PanTiltRigConfig().heads) {
+  for (const pantilt::PanTiltKinematics& kin : sim::PanTiltRigConfig().heads) {
     for (int i = 0; i < 5; ++i) {
       const Eigen::Vector2d q(2.0 * U(rng), 0.8 * U(rng));
       const auto tfs = bridge::headTransforms(kin, q, "h", "table", ros::Time(1.0));

@@ -170,7 +170,7 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
   std::vector<bridge::PanTiltHeadConfig> head_configs;
   ASSERT_EQ(bridge::readHeadConfigs(ros::NodeHandle(nh, "pantilt"), &head_configs), "");
   ASSERT_EQ(head_configs.size(), 2u);
-  std::vector<vision::PanTiltKinematics> kin;
+  std::vector<pantilt::PanTiltKinematics> kin;
   for (const bridge::PanTiltHeadConfig& c : head_configs) kin.push_back(c.base.kinematics());
   EXPECT_DOUBLE_EQ(head_configs[1].limits.tilt_max, tilt_max_right) << "the test's right-head limit";
   const vision::LongLensIntrinsics K;
@@ -302,7 +302,7 @@ TEST(PanTiltTracking, TracksHoldsAtLimitsAndRefusesBadCommands) {
   }
   for (const auto& [k, q] : rec.q[1]) {
     ASSERT_TRUE(q.allFinite());
-    EXPECT_LE(q(vision::kTilt), tilt_max_right + 1e-9);
+    EXPECT_LE(q(pantilt::kTilt), tilt_max_right + 1e-9);
   }
   std::printf("right head: %d of %zu cycles at a joint limit\n", at_limit, rec.status[1].size());
   EXPECT_GT(at_limit, 50);

@@ -137,7 +137,7 @@ void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int 
     sh[1].t = s.t + dt1;
     qh[1] = sim::spinOrientation(q, s.w, dt1);
     for (int i = 0; i < 2; ++i) {
-      const vision::PanTiltKinematics& kin = cfg.heads[i];
+      const pantilt::PanTiltKinematics& kin = cfg.heads[i];
       const Eigen::Isometry3d T = kin.cameraPose(kin.aim(sh[i].p));
       geometry_msgs::TransformStamped ts = tf2::eigenToTransform(T);
       ts.header.stamp = bridge::toRosTime(sh[i].t);
@@ -150,7 +150,7 @@ void film(Rig& rig, const physics::BallState& s0, int frames, bool printed, int 
     // older than the instant it is collecting.
     const int order[2] = {offset < 0.0 ? 1 : 0, offset < 0.0 ? 0 : 1};
     for (int i : order) {
-      const vision::PanTiltKinematics& kin = cfg.heads[i];
+      const pantilt::PanTiltKinematics& kin = cfg.heads[i];
       const Eigen::Isometry3d T = kin.cameraPose(kin.aim(sh[i].p));
       const cv::Mat img =
           sim::renderBrandView(cfg.render, T, {sh[i].p, sh[i].v, qh[i], sh[i].w}, &rng);

@@ -4,7 +4,7 @@
 /// its own heads' YAML there) the head names (`heads`), the limits shared by all heads (joint,
 /// velocity, acceleration, latency: declareLimits, the one declaration of those keys), and per
 /// head `<name>/base_x`, `base_y`, `base_z` [m], `base_yaw` [rad] (default 001's layout,
-/// vision::defaultPanTiltLayout()) and `<name>/<limit key>` overrides. Validated: ranges, inverted
+/// pantilt::defaultPanTiltLayout()) and `<name>/<limit key>` overrides. Validated: ranges, inverted
 /// limits, non-finite bases, a base inside the table volume, duplicate names.
 #pragma once
 
@@ -15,24 +15,24 @@
 #include <yaml-cpp/yaml.h>
 
 #include "topspin/ros/param_set.h"
-#include "topspin/vision/pan_tilt.h"
-#include "topspin/vision/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
 
 namespace topspin {
 namespace bridge {
 
 /// One head as the description gives it.
 struct PanTiltHeadConfig {
-  vision::PanTiltBase base;      ///< name and base pose (table frame)
-  vision::PanTiltLimits limits;  ///< joint, velocity, acceleration limits and latency
+  pantilt::PanTiltBase base;      ///< name and base pose (table frame)
+  pantilt::PanTiltLimits limits;  ///< joint, velocity, acceleration limits and latency
 };
 
 /// The one declaration of the head limit keys (pan_min, pan_max, tilt_min, tilt_max,
-/// velocity_max, acceleration_max, latency); defaults are vision::PanTiltLimits'.
-void declareLimits(vision::PanTiltLimits* l, ParamSet* set);
+/// velocity_max, acceleration_max, latency); defaults are pantilt::PanTiltLimits'.
+void declareLimits(pantilt::PanTiltLimits* l, ParamSet* set);
 /// A head's base keys: base_x, base_y, base_z [m], base_yaw [rad].
-void declareBase(vision::PanTiltBase* b, ParamSet* set);
-/// The default `heads` value: the names of vision::defaultPanTiltLayout(), comma-separated.
+void declareBase(pantilt::PanTiltBase* b, ParamSet* set);
+/// The default `heads` value: the names of pantilt::defaultPanTiltLayout(), comma-separated.
 std::string defaultHeadNames();
 /// Splits a comma-separated list of head names (empty entries dropped).
 std::vector<std::string> splitHeadNames(const std::string& heads);

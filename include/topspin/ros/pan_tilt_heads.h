@@ -61,7 +61,7 @@ sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
 /// The tf2 chain of one head at joint angles q (pan, tilt) [rad]: table -> base -> pan -> tilt
 /// -> optical; composed, they equal PanTiltKinematics::cameraPose(q).
 std::vector<geometry_msgs::TransformStamped> headTransforms(
-    const vision::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
+    const pantilt::PanTiltKinematics& kin, const Eigen::Vector2d& q, const std::string& head,
     const std::string& table_frame, const ros::Time& stamp);
 
 /// Checks a command message: "" or the reason; on success *qdot holds (pan, tilt) [rad/s].

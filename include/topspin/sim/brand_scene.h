@@ -13,17 +13,17 @@
 #include "topspin/sim/brand_render.h"
 #include "topspin/vision/brand_recognition.h"
 #include "topspin/vision/brand_spin.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 namespace topspin {
 namespace sim {
 
 struct BrandSceneConfig {
   BrandRenderConfig render;
-  /// Head bases in the table frame; default: the pipeline's (vision::defaultPanTiltLayout,
+  /// Head bases in the table frame; default: the pipeline's (pantilt::defaultPanTiltLayout,
   /// config/pan_tilt_heads.yaml), one head on each side of the table, raised and diagonal, at
   /// (-1.3, -2.2, 1.0) and (1.3, 2.2, 1.0) m, facing the table centre.
-  std::vector<vision::PanTiltKinematics> heads = defaultHeads();
+  std::vector<pantilt::PanTiltKinematics> heads = defaultHeads();
   double rate_hz = 120.0;             ///< pan-tilt camera rate [Hz]
   /// Hardware-trigger phase of each head as a share of the frame period, in [0, 1) [-]: head h
   /// exposes at t_i + trigger_offset[h] / rate_hz. Default: head 0 at 0, head 1 half a frame
@@ -46,7 +46,7 @@ struct BrandSceneConfig {
   double tracking_noise_px = 3.0;     ///< ball offset from the image centre (tracking) [px]
   vision::BrandRecognitionConfig recognition;
   vision::BrandSpinConfig spin;
-  static std::vector<vision::PanTiltKinematics> defaultHeads();
+  static std::vector<pantilt::PanTiltKinematics> defaultHeads();
   /// Head h's exposure in frame `frame` after the frame's time [s]: its trigger offset less
   /// the frame's jitter (negative: before the frame time).
   double triggerDelay(size_t h, size_t frame = 0) const;

@@ -1,5 +1,5 @@
 /// @file The simulated pan-tilt heads of the scene (001 section III): two heads, one on each side
-/// of the table, each a vision::PanTiltHead (joint, velocity and acceleration limits, command
+/// of the table, each a pantilt::PanTiltHead (joint, velocity and acceleration limits, command
 /// latency) carrying a long-lens camera that films the ball with its brand patch turning with
 /// the true spin (sim::renderBrandView). Velocity commands are validated (size, finite, stale)
 /// before they reach a head. No ROS: the BallSimulator's heads helper converts at the edge.
@@ -17,7 +17,7 @@
 
 #include "topspin/physics/types.h"
 #include "topspin/sim/brand_render.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 namespace topspin {
 namespace sim {
@@ -25,11 +25,11 @@ namespace sim {
 struct PanTiltRigConfig {
   /// Head names (the `<name>/...` namespaces); one per entry of `heads`.
   std::vector<std::string> names = {"pantilt_left", "pantilt_right"};
-  /// Head bases in the table frame; default vision::defaultPanTiltLayout() (001's layout).
-  std::vector<vision::PanTiltKinematics> heads;
-  vision::PanTiltLimits limits;
+  /// Head bases in the table frame; default pantilt::defaultPanTiltLayout() (001's layout).
+  std::vector<pantilt::PanTiltKinematics> heads;
+  pantilt::PanTiltLimits limits;
   /// Per-head limits (entry h for head h); empty: every head has `limits`.
-  std::vector<vision::PanTiltLimits> head_limits;
+  std::vector<pantilt::PanTiltLimits> head_limits;
   BrandRenderConfig render;        ///< long-lens camera, brand, light, exposure
   double command_timeout = 0.05;   ///< a command stamped longer ago than this is stale [s]
   /// Hardware-trigger phase of each head as a share of the frame period, in [0, 1) [-] (as
@@ -75,7 +75,7 @@ class PanTiltRig {
   /// Head h's trigger offset as a share of the frame period [-].
   double triggerOffset(std::size_t h) const;
 
-  const vision::PanTiltHead& head(std::size_t h) const { return heads_[h]; }
+  const pantilt::PanTiltHead& head(std::size_t h) const { return heads_[h]; }
   /// The ball centre's true pixel in head h's image at its exposure; nullopt when no ball or
   /// behind the camera.
   std::optional<Eigen::Vector2d> ballPixel(std::size_t h) const;
@@ -88,7 +88,7 @@ class PanTiltRig {
 
  private:
   PanTiltRigConfig config_;
-  std::vector<vision::PanTiltHead> heads_;
+  std::vector<pantilt::PanTiltHead> heads_;
   /// What one head sees at its exposure.
   struct Exposure {
     double t = std::nan("");

@@ -5,17 +5,17 @@
 #include <stdexcept>
 
 #include "topspin/vision/brand_pose.h"
-#include "topspin/vision/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
 
 namespace topspin {
 namespace sim {
 
-std::vector<vision::PanTiltKinematics> BrandSceneConfig::defaultHeads() {
-  // The pipeline's heads (vision::defaultPanTiltLayout, config/pan_tilt_heads.yaml): one on
+std::vector<pantilt::PanTiltKinematics> BrandSceneConfig::defaultHeads() {
+  // The pipeline's heads (pantilt::defaultPanTiltLayout, config/pan_tilt_heads.yaml): one on
   // each side of the table (001), raised and set diagonally so that neither line of sight lies
   // along the common topspin (y) or sidespin (z) axes, facing the table centre at zero pan.
-  std::vector<vision::PanTiltKinematics> h;
-  for (const vision::PanTiltBase& b : vision::defaultPanTiltLayout()) h.emplace_back(b.pose());
+  std::vector<pantilt::PanTiltKinematics> h;
+  for (const pantilt::PanTiltBase& b : pantilt::defaultPanTiltLayout()) h.emplace_back(b.pose());
   return h;
 }
 
@@ -161,7 +161,7 @@ std::vector<BrandFrame> filmBrandSpin(const BrandSceneConfig& config,
                                           : spinOrientation(q, s0.w, delay);
       BallPose pose{s.p, s.v, qh, s.w};
       const Eigen::Vector3d p_meas = s.p + p_noise;
-      const vision::PanTiltKinematics& kin = config.heads[h];
+      const pantilt::PanTiltKinematics& kin = config.heads[h];
       // The tracker keeps the ball near the image centre: aim at a slightly displaced point.
       const Eigen::Vector2d q_aim = kin.aim(s.p);
       const Eigen::Isometry3d T0 = kin.cameraPose(q_aim);

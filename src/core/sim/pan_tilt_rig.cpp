@@ -4,14 +4,14 @@
 #include <cmath>
 
 #include "topspin/sim/brand_scene.h"
-#include "topspin/vision/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
 
 namespace topspin {
 namespace sim {
 
 PanTiltRigConfig::PanTiltRigConfig() {
   names.clear();
-  for (const vision::PanTiltBase& b : vision::defaultPanTiltLayout()) {
+  for (const pantilt::PanTiltBase& b : pantilt::defaultPanTiltLayout()) {
     names.push_back(b.name);
     heads.push_back(b.kinematics());
   }
@@ -29,7 +29,7 @@ std::string PanTiltRigConfig::validate() const {
     return e;
   if (!head_limits.empty() && head_limits.size() != heads.size())
     return "head_limits needs one entry per head";
-  for (const vision::PanTiltLimits& l : head_limits)
+  for (const pantilt::PanTiltLimits& l : head_limits)
     if (!l.validate().empty()) return l.validate();
   std::string e = limits.validate();
   if (e.empty()) e = render.camera.validate();
@@ -38,7 +38,7 @@ std::string PanTiltRigConfig::validate() const {
 
 PanTiltRig::PanTiltRig(const PanTiltRigConfig& config) : config_(config) {
   for (std::size_t h = 0; h < config_.heads.size(); ++h) {
-    const vision::PanTiltKinematics& k = config_.heads[h];
+    const pantilt::PanTiltKinematics& k = config_.heads[h];
     heads_.emplace_back(k, h < config_.head_limits.size() ? config_.head_limits[h] : config_.limits,
                         k.aim(config_.home));
   }
@@ -56,16 +56,16 @@ double PanTiltRig::exposureTime(std::size_t h) const {
 std::string PanTiltRig::command(std::size_t h, double t_now, double t_stamp,
                                 const std::vector<double>& qdot) {
   if (h >= heads_.size()) return "no such head";
-  if (qdot.size() != vision::kPanTiltJoints)
+  if (qdot.size() != pantilt::kPanTiltJoints)
     return "command has " + std::to_string(qdot.size()) + " velocities, expected 2 (pan, tilt)";
-  if (!std::isfinite(qdot[vision::kPan]) || !std::isfinite(qdot[vision::kTilt]))
+  if (!std::isfinite(qdot[pantilt::kPan]) || !std::isfinite(qdot[pantilt::kTilt]))
     return "command velocity is not finite";
   if (!std::isfinite(t_stamp) || t_now - t_stamp > config_.command_timeout)
     return "command is stale (stamped " + std::to_string(t_now - t_stamp) + " s ago)";
   if (t_stamp > t_now + config_.command_timeout) return "command stamped in the future";
-  vision::PanTiltHead& head = heads_[h];
+  pantilt::PanTiltHead& head = heads_[h];
   head.command(std::max(t_stamp, head.time()),
-               Eigen::Vector2d(qdot[vision::kPan], qdot[vision::kTilt]));
+               Eigen::Vector2d(qdot[pantilt::kPan], qdot[pantilt::kTilt]));
   return "";
 }
 

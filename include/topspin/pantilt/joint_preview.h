@@ -18,7 +18,7 @@
 #include <vector>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 struct JointPreviewConfig {
   double period = 1.0 / 120.0;     ///< a command holds this long [s]
@@ -45,5 +45,5 @@ double previewCommand(double v0, const std::vector<double>& nominal, const Joint
 std::vector<double> previewPositions(double v0, const std::vector<double>& commands,
                                      const std::vector<double>& times, const JointPreviewConfig& config);
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

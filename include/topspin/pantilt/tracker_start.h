@@ -11,7 +11,7 @@
 #include "topspin/physics/types.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 /// A start state with what the tracker needs to judge it.
 struct TrackerStart {
@@ -32,5 +32,5 @@ const char* toString(StartUse u);
 StartUse judgeStart(const TrackerStart& next, const TrackerStart* current,
                     double max_velocity_sigma, const physics::Model& model);
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -16,7 +16,7 @@
 #include "topspin/vision/long_lens.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 struct SightLineConfig {
   int points = 2;            ///< detections fitted (the newest) [-]
@@ -30,7 +30,7 @@ class SightLinePredictor {
   explicit SightLinePredictor(const SightLineConfig& config = {}) : cfg_(config) {}
   /// Adds the ball seen at pixel px [px] at time t [s] by a camera at T_table_cam (optical
   /// frame), at distance `depth` [m] from the camera centre. Non-finite input is ignored.
-  void add(double t, const Eigen::Isometry3d& T_table_cam, const LongLensIntrinsics& K,
+  void add(double t, const Eigen::Isometry3d& T_table_cam, const vision::LongLensIntrinsics& K,
            const Eigen::Vector2d& px, double depth);
   void reset() { pts_.clear(); }
   /// The ball at time t [s], table frame [m]; nullopt with fewer than 2 recent points or
@@ -49,5 +49,5 @@ class SightLinePredictor {
   std::deque<Point> pts_;
 };
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 /// Joint indices (never bare 0, 1).
 enum PanTiltJoint : int { kPan = 0, kTilt = 1, kPanTiltJoints = 2 };
@@ -93,5 +93,5 @@ class PanTiltHead {
   std::deque<Pending> pending_;
 };
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

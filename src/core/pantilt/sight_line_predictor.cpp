@@ -1,12 +1,12 @@
-#include "topspin/vision/sight_line_predictor.h"
+#include "topspin/pantilt/sight_line_predictor.h"
 
 #include <cmath>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 void SightLinePredictor::add(double t, const Eigen::Isometry3d& T_table_cam,
-                             const LongLensIntrinsics& K, const Eigen::Vector2d& px, double depth) {
+                             const vision::LongLensIntrinsics& K, const Eigen::Vector2d& px, double depth) {
   if (!std::isfinite(t) || !px.allFinite() || !(depth > 0) || !std::isfinite(depth)) return;
   if (!pts_.empty() && (t <= pts_.back().t || t - pts_.back().t > cfg_.max_gap)) pts_.clear();
   const Eigen::Vector3d ray = (T_table_cam.linear() * K.ray(px.x(), px.y())).normalized();
@@ -42,5 +42,5 @@ std::optional<Eigen::Vector3d> SightLinePredictor::predict(double t) const {
   return Eigen::Vector3d(a + b * dt - Eigen::Vector3d(0, 0, 0.5 * cfg_.gravity * dt * dt));
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -1,7 +1,7 @@
-#include "topspin/vision/tracker_start.h"
+#include "topspin/pantilt/tracker_start.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 const char* toString(StartUse u) {
   switch (u) {
@@ -26,5 +26,5 @@ StartUse judgeStart(const TrackerStart& next, const TrackerStart* current,
   return StartUse::kUse;
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

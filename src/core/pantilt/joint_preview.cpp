@@ -1,11 +1,11 @@
-#include "topspin/vision/joint_preview.h"
+#include "topspin/pantilt/joint_preview.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 namespace {
 
@@ -124,5 +124,5 @@ double previewCommand(double v0, const std::vector<double>& nominal, const Joint
   return c[0];
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

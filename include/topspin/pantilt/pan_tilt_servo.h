@@ -4,7 +4,7 @@
 /// the period the command acts on (through the arc's bounce), the prediction's own error rate
 /// as measured in the last three images, and the measured image point moved forward over the
 /// command latency, the whole planned a few periods ahead within the head's acceleration limit
-/// (vision/joint_preview.h). Before the ball is in view the head points at the predicted position, no
+/// (pantilt/joint_preview.h). Before the ball is in view the head points at the predicted position, no
 /// faster than its acceleration limit lets it stop there.
 #pragma once
 
@@ -16,10 +16,10 @@
 #include <Eigen/Core>
 
 #include "topspin/vision/long_lens.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 struct PanTiltServoConfig {
   double lambda = 60.0;         ///< servo gain [1/s] (half the error per 120 Hz period)
@@ -32,7 +32,7 @@ struct PanTiltServoConfig {
   /// mispredicted); 0 off [-].
   double image_rate_gain = 1.0;
   /// Periods whose commands are planned within the head's acceleration limit
-  /// (vision::previewCommand along the predicted aim, one more period at the law's velocity;
+  /// (pantilt::previewCommand along the predicted aim, one more period at the law's velocity;
   /// the head's exposures in them count): a bounce's turn starts before the contact. 0 = off,
   /// the law's velocity sent as is [-].
   int preview_periods = 2;
@@ -57,7 +57,7 @@ struct ServoOutput {
 
 class PanTiltServo {
  public:
-  PanTiltServo(const LongLensIntrinsics& camera, const PanTiltServoConfig& config);
+  PanTiltServo(const vision::LongLensIntrinsics& camera, const PanTiltServoConfig& config);
   ~PanTiltServo();
   PanTiltServo(const PanTiltServo&) = delete;
   PanTiltServo& operator=(const PanTiltServo&) = delete;
@@ -73,5 +73,5 @@ class PanTiltServo {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

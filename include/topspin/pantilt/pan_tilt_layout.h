@@ -11,10 +11,10 @@
 #include <Eigen/Geometry>
 
 #include "topspin/physics/table.h"
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 /// One head's base: table frame, z up; zero pan looks along the base's x axis, yawed by `yaw`
 /// about the table's z.
@@ -44,5 +44,5 @@ std::vector<PanTiltBase> defaultPanTiltLayout();
 std::string validateLayout(const std::vector<PanTiltBase>& heads,
                            const physics::TableGeometry& table = physics::TableGeometry());
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -1,4 +1,4 @@
-#include "topspin/vision/pan_tilt.h"
+#include "topspin/pantilt/pan_tilt.h"
 
 #include "topspin/physics/propagator.h"
 
@@ -11,7 +11,7 @@
 #include <visp3/core/vpTranslationVector.h>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 namespace {
 
@@ -195,5 +195,5 @@ Eigen::Vector2d PanTiltHead::predictQ(double t) const {
   return copy.q_;
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -1,11 +1,11 @@
-#include "topspin/vision/pan_tilt_layout.h"
+#include "topspin/pantilt/pan_tilt_layout.h"
 
 #include <cmath>
 #include <set>
 #include <sstream>
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 Eigen::Isometry3d PanTiltBase::pose() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -43,5 +43,5 @@ std::string validateLayout(const std::vector<PanTiltBase>& heads,
   return "";
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin

@@ -1,4 +1,4 @@
-#include "topspin/vision/pan_tilt_servo.h"
+#include "topspin/pantilt/pan_tilt_servo.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,10 @@
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/vs/vpServo.h>
 
-#include "topspin/vision/joint_preview.h"
+#include "topspin/pantilt/joint_preview.h"
 
 namespace topspin {
-namespace vision {
+namespace pantilt {
 
 std::string PanTiltServoConfig::validate() const {
   if (!(lambda > 0)) return "lambda must be positive [1/s]";
@@ -35,7 +35,7 @@ const char* toString(TrackingMode m) {
 }
 
 struct PanTiltServo::Impl {
-  LongLensIntrinsics cam;
+  vision::LongLensIntrinsics cam;
   PanTiltServoConfig cfg;
   vpServo task;
   vpFeaturePoint s, sd;  // current and desired (image centre) features, owned here
@@ -46,7 +46,7 @@ struct PanTiltServo::Impl {
   Eigen::Vector2d seen_aim[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
 };
 
-PanTiltServo::PanTiltServo(const LongLensIntrinsics& camera, const PanTiltServoConfig& config)
+PanTiltServo::PanTiltServo(const vision::LongLensIntrinsics& camera, const PanTiltServoConfig& config)
     : impl_(new Impl) {
   impl_->cam = camera;
   impl_->cfg = config;
@@ -232,5 +232,5 @@ ServoOutput PanTiltServo::update(double t, const std::optional<Eigen::Vector2d>&
   return out;
 }
 
-}  // namespace vision
+}  // namespace pantilt
 }  // namespace topspin
