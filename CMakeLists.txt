@@ -76,6 +76,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/audit/hidden_effect.cpp
   src/core/audit/report.cpp
   src/core/audit/stats.cpp
+  src/core/estimation/bounce_detector.cpp
   src/core/estimation/bounce_hypothesis.cpp
   src/core/estimation/cramer_rao.cpp
   src/core/estimation/ekf.cpp
@@ -88,6 +89,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/estimation/plausibility.cpp
   src/core/estimation/polynomial_fit.cpp
   src/core/estimation/predictor.cpp
+  src/core/estimation/rebound_learner.cpp
   src/core/estimation/spin_evidence.cpp
   src/core/estimation/trajectory_fit.cpp
   src/core/estimation/window_flow.cpp
@@ -115,12 +117,10 @@ set(TOPSPIN_CORE_SOURCES
   src/core/physics/flight_model.cpp
   src/core/physics/model.cpp
   src/core/physics/propagator.cpp
+  src/core/physics/racket.cpp
+  src/core/physics/rebound_law.cpp
   src/core/physics/setup.cpp
   src/core/planning/return_planner.cpp
-  src/core/rebound/bounce_detector.cpp
-  src/core/rebound/racket.cpp
-  src/core/rebound/rebound_learner.cpp
-  src/core/rebound/rebound_model.cpp
   src/core/sim/brand_render.cpp
   src/core/sim/brand_scene.cpp
   src/core/sim/effects.cpp
@@ -417,7 +417,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${TOPSPIN_ROSTESTS})
     add_rostest(${t})
   endforeach()
-  # The README's parameter tables agree with config/*.yaml, cfg/Prediction.cfg and the
+  # The parameter tables (docs/parameters.md, linked per nodelet from the README) agree with
+  # config/*.yaml, cfg/Prediction.cfg and the
   # declarations in src/ros/ (test/docs/check_readme_params.py; no build needed).
   catkin_run_tests_target("docs" "check_readme_params" "docs-check_readme_params.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_readme_params.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/docs-check_readme_params.xml"

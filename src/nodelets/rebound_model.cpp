@@ -12,8 +12,8 @@
 #include <topspin/ComputeRebound.h>
 
 #include "topspin/physics/model.h"
-#include "topspin/rebound/bounce_detector.h"
-#include "topspin/rebound/rebound_learner.h"
+#include "topspin/estimation/bounce_detector.h"
+#include "topspin/estimation/rebound_learner.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
 
@@ -48,13 +48,8 @@ bool ReboundModel::readParameters(std::string* error) {
   if (!error->empty()) return false;
   if (!bridge::loadModelParam(params_.model, params_.setup, &model_, error)) return false;
   rebound::parseReboundKind(params_.rebound_kind, &model_.rebound.kind);
-  detector_config_.max_contact_height = params_.max_contact_height;
-  detector_config_.settle_states = params_.settle_states;
-  detector_config_.max_gap = params_.max_gap;
-  learner_config_.min_samples = params_.min_samples;
-  learner_config_.max_samples = params_.max_samples;
-  learner_config_.fit_spin_rows = params_.fit_spin_rows;
-  learner_config_.prior_weight = params_.prior_weight;
+  detector_config_ = params_.detector;
+  learner_config_ = params_.learner;
   for (const std::string& err :
        {rebound::validate(detector_config_), rebound::validate(learner_config_)}) {
     if (!err.empty()) {
@@ -102,7 +97,7 @@ void ReboundModel::onState(const topspin::BallState::ConstPtr& msg) {
   }
   std::lock_guard<std::mutex> lock(mutex_);
   rebound::BounceSample sample;
-  if (!detector_->add(s, info.trajectory_id, info.spin_valid && params_.fit_spin_rows, &sample))
+  if (!detector_->add(s, info.trajectory_id, info.spin_valid && params_.learner.fit_spin_rows, &sample))
     return;
   const bool taken = learner_->add(sample);
   fit_ = learner_->fit();

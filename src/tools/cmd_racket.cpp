@@ -14,7 +14,7 @@
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
 #include "topspin/planning/return_planner.h"
-#include "topspin/rebound/racket.h"
+#include "topspin/physics/racket.h"
 
 namespace topspin {
 namespace cli {

@@ -10,7 +10,7 @@
 #include "topspin/audit/hidden_effect.h"
 #include "topspin/physics/flight_law.h"
 #include "topspin/physics/model.h"
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace {

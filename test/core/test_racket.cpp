@@ -1,4 +1,4 @@
-// Racket rebound laws (rebound/racket.h): the table's laws in the moving, tilted racket frame
+// Racket rebound laws (physics/racket.h): the table's laws in the moving, tilted racket frame
 // (invariants), and their fits to measured racket bounces (gossardt/tt_rackets, MIT, a subset in
 // test/data/tt_rackets/: every law must beat the constant-coefficient baseline on the test split).
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 
 #include <Eigen/Geometry>
 
-#include "topspin/rebound/racket.h"
+#include "topspin/physics/racket.h"
 
 using namespace topspin::rebound;
 

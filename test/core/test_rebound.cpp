@@ -5,7 +5,7 @@
 #include <random>
 
 #include "topspin/physics/model.h"
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 using namespace topspin::rebound;
 

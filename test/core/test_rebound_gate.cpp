@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "topspin/rebound/rebound_learner.h"
+#include "topspin/estimation/rebound_learner.h"
 
 using namespace topspin;
 

@@ -5,8 +5,8 @@
 
 #include "topspin/physics/model.h"
 #include "topspin/physics/propagator.h"
-#include "topspin/rebound/bounce_detector.h"
-#include "topspin/rebound/rebound_learner.h"
+#include "topspin/estimation/bounce_detector.h"
+#include "topspin/estimation/rebound_learner.h"
 
 using namespace topspin;
 

@@ -1,7 +1,10 @@
 #!/usr/bin/python3
-"""The README's parameter tables agree with the code and the YAML, so they cannot drift.
+"""The parameter tables agree with the code and the YAML, so they cannot drift.
 
-For every `Parameters (`config/X.yaml` ...)` table of README.md (and the heads' description):
+The tables are in docs/parameters.md (TABLES), one section per nodelet; README.md's section of
+each nodelet links its table there (a `[`config/X.yaml`](docs/parameters.md#anchor)` link to a
+heading that exists). For every `Parameters (`config/X.yaml` ...)` table of docs/parameters.md
+(and the heads' description):
 - its rows are exactly the keys of config/X.yaml (nested keys as `head/key`);
 - each row's default equals the YAML value;
 - each row's type, range and unit equal the parameter's declaration in the code
@@ -20,6 +23,9 @@ import xml.sax.saxutils
 import yaml
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..'))
+# Where the parameter tables are (relative to ROOT), and the README that links them.
+TABLES = 'docs/parameters.md'
+README = 'README.md'
 
 # config file -> the declare() functions (file, signature) whose add() calls declare its keys.
 SOURCES = {
@@ -169,7 +175,7 @@ def same_default(readme_value, yaml_value):
 
 def check_table(yaml_file, rows):
     errors = []
-    where = f'README.md, table of config/{yaml_file}'
+    where = f'{TABLES}, table of config/{yaml_file}'
     values = flatten(yaml.safe_load(read('config/' + yaml_file)) or {})
     decl = declarations(yaml_file)
     names = [r['parameter'] for _, r in rows]
@@ -179,7 +185,7 @@ def check_table(yaml_file, rows):
         errors.append(f'{where}: row `{extra}` is not in config/{yaml_file}')
     for line, r in rows:
         name = r['parameter']
-        at = f'README.md:{line} `{name}`'
+        at = f'{TABLES}:{line} `{name}`'
         if name in values and not same_default(r['default'], values[name]):
             errors.append(f'{at}: default {r["default"]} but config/{yaml_file} has '
                           f'{values[name]!r}')
@@ -225,9 +231,9 @@ def check_live(rows):
         live[m.group(1)] = args
     marked = {r['parameter']: (line, r) for line, r in rows if '*live*' in r['meaning']}
     for name in sorted(set(live) - set(marked)):
-        errors.append(f'README.md: `{name}` is in {LIVE_CFG[1]} but its row is not marked *live*')
+        errors.append(f'{TABLES}: `{name}` is in {LIVE_CFG[1]} but its row is not marked *live*')
     for name in sorted(set(marked) - set(live)):
-        errors.append(f'README.md:{marked[name][0]} `{name}` is marked *live* but is not in '
+        errors.append(f'{TABLES}:{marked[name][0]} `{name}` is marked *live* but is not in '
                       f'{LIVE_CFG[1]}')
     for name in sorted(set(live) & set(marked)):
         line, r = marked[name]
@@ -235,24 +241,53 @@ def check_live(rows):
         default = args[0].strip('"')
         if not same_default(r['default'], float(default) if re.fullmatch(r'[-+.e0-9]+', default)
                             else default):
-            errors.append(f'README.md:{line} `{name}`: default {r["default"]}, '
+            errors.append(f'{TABLES}:{line} `{name}`: default {r["default"]}, '
                           f'{LIVE_CFG[1]} has {default}')
         nums = [a for a in args[1:] if not a.startswith('edit_method')]
         if len(nums) == 2:
             m = re.fullmatch(r'\[(.+),(.+)\]', r['range'].replace(' ', ''))
             if not m or number(m.group(1)) != number(nums[0]) or number(m.group(2)) != number(nums[1]):
-                errors.append(f'README.md:{line} `{name}`: range {r["range"]}, {LIVE_CFG[1]} has '
+                errors.append(f'{TABLES}:{line} `{name}`: range {r["range"]}, {LIVE_CFG[1]} has '
                               f'[{nums[0]}, {nums[1]}]')
+    return errors
+
+
+def anchor(heading):
+    """GitHub's anchor of a markdown heading: lower case, punctuation dropped, blanks to '-'."""
+    return re.sub(r'[^\w\- ]', '', heading.strip().lower()).replace(' ', '-')
+
+
+def check_links(yaml_file, tables_text, readme):
+    """README.md links the table of config/yaml_file: [`config/X.yaml`](TABLES#anchor), the
+    anchor a heading of TABLES whose section holds that table."""
+    sections, current = {}, None
+    for line in tables_text.split('\n'):
+        if line.startswith('#'):
+            current = anchor(line.lstrip('#'))
+            sections[current] = ''
+        elif current is not None:
+            sections[current] += line + '\n'
+    links = re.findall(r'\[`config/' + re.escape(yaml_file) + r'`\]\(' + re.escape(TABLES) +
+                       r'#([\w-]+)\)', readme)
+    if not links:
+        return [f'{README}: no link [`config/{yaml_file}`]({TABLES}#...) to its parameter table']
+    errors = []
+    for a in links:
+        if a not in sections:
+            errors.append(f'{README}: link to {TABLES}#{a}: no such heading')
+        elif f'`config/{yaml_file}`' not in sections[a] or '| parameter |' not in sections[a]:
+            errors.append(f'{README}: {TABLES}#{a} holds no table of config/{yaml_file}')
     return errors
 
 
 def main(argv):
     xunit = argv[argv.index('--xunit') + 1] if '--xunit' in argv else None
-    tables = readme_tables(read('README.md'))
+    tables_text, readme = read(TABLES), read(README)
+    tables = readme_tables(tables_text)
     cases = []
     for yaml_file in sorted(SOURCES):
         if yaml_file not in tables:
-            errs = [f'README.md: no parameter table for config/{yaml_file} (a line with '
+            errs = [f'{TABLES}: no parameter table for config/{yaml_file} (a line with '
                     f'"Parameters (`config/{yaml_file}`" followed by a "| parameter |" table)']
         else:
             try:
@@ -261,6 +296,7 @@ def main(argv):
                     errs += check_live(tables[yaml_file])
             except (RuntimeError, ValueError, OSError, yaml.YAMLError) as e:
                 errs = [f'config/{yaml_file}: {e}']
+        errs += check_links(yaml_file, tables_text, readme)
         cases.append((yaml_file, errs))
     failed = 0
     for name, errs in cases:

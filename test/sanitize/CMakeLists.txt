@@ -12,7 +12,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(GTest REQUIRED)
 
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
-# short: io, physics, rebound (CI); all: + estimation.
+# short: io, physics (flight and rebound laws, racket), bounce detection and rebound learning
+# (CI); all: + the estimators.
 set(TOPSPIN_SANITIZE_SET short CACHE STRING "short | all")
 
 set(SAN_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -22,8 +23,8 @@ set(CORE_SOURCES
   src/core/io/output_guard.cpp src/core/io/trajectory_csv.cpp
   src/core/physics/flight_law.cpp src/core/physics/flight_model.cpp src/core/physics/model.cpp
   src/core/physics/propagator.cpp
-  src/core/rebound/bounce_detector.cpp src/core/rebound/racket.cpp
-  src/core/rebound/rebound_learner.cpp src/core/rebound/rebound_model.cpp
+  src/core/estimation/bounce_detector.cpp src/core/physics/racket.cpp
+  src/core/estimation/rebound_learner.cpp src/core/physics/rebound_law.cpp
   src/core/tune/spin_prior.cpp)
 set(TESTS test_io_csv test_flawed_rows test_output_guard test_fuzz_readers test_model_yaml
   test_physics_flight test_propagator_events test_rebound test_rebound_learner test_racket)

@@ -70,6 +70,13 @@ class PanTiltServo {
 
  private:
   struct Impl;
+  struct Cycle;  ///< one update's instants, prediction and feed-forward
+  /// The update's named steps (pan_tilt_servo.cpp).
+  Eigen::Vector2d measuredErrorRate(Cycle& c, const Eigen::Vector2d& ball_px);
+  Eigen::Vector2d servoOnImage(const Cycle& c, const Eigen::Vector2d& ball_px,
+                               const Eigen::Vector2d& q_late);
+  Eigen::Vector2d pointAtPrediction(const Cycle& c, const Eigen::Vector2d& q_late) const;
+  void previewWithinAcceleration(const Cycle& c, ServoOutput* out) const;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -7,7 +7,7 @@
 
 #include "topspin/physics/flight_model.h"
 #include "topspin/physics/table.h"
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace physics {

@@ -1,5 +1,5 @@
 /// @file Return planning: the racket normal and velocity that send the ball to a target on the
-/// opponent's half, through the racket rebound law (rebound/racket.h) and the flight model.
+/// opponent's half, through the racket rebound law (physics/racket.h) and the flight model.
 ///
 /// 002 names this as the subtask after prediction: "the racket motion means the velocity and
 /// orientation at the predicted position and at the time of arrival", chosen "to make the ball
@@ -24,7 +24,7 @@
 
 #include "topspin/physics/model.h"
 #include "topspin/physics/types.h"
-#include "topspin/rebound/racket.h"
+#include "topspin/physics/racket.h"
 
 namespace topspin {
 namespace planning {

@@ -19,7 +19,7 @@
 #include "topspin/estimation/ekf.h"
 #include "topspin/estimation/predictor.h"
 #include "topspin/physics/types.h"
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace bridge {

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "topspin/estimation/bounce_detector.h"
+#include "topspin/estimation/rebound_learner.h"
 #include "topspin/physics/model.h"
 #include "topspin/physics/setup.h"
 #include "topspin/ros/param_set.h"
@@ -82,13 +84,11 @@ struct ReboundNodeParams {
   std::string model = "topspin";  ///< flight model (for the contact) and rebound prior
   std::string setup = "ittf";     ///< the lab's table and net: ittf | no_net | YAML file
   std::string rebound_kind = "sliding_rolling";  ///< sliding_rolling|chen_friction|zhang_linear|chen_linear
-  int min_samples = 3;            ///< bounces before the fit replaces the prior [-]
-  int max_samples = 200;          ///< sliding window of bounces [-]
-  bool fit_spin_rows = false;     ///< fit b4..b6 of 001 eq (20) (needs measured spin)
-  double prior_weight = 0.001;    ///< ridge weight toward the prior [-]
-  double max_contact_height = 0.10;  ///< detector: last descending state height limit [m]
-  int settle_states = 8;          ///< detector: ascending states before measuring [-]
-  double max_gap = 0.05;          ///< detector: reset after this gap [s]
+  /// The learner (min_samples, max_samples, fit_spin_rows, prior_weight; the rest at the core's
+  /// defaults) and the bounce detector (max_contact_height, settle_states, max_gap): the core's
+  /// configurations themselves, their defaults the core's.
+  rebound::LearnerConfig learner;
+  rebound::BounceDetectorConfig detector;
 };
 void declare(ReboundNodeParams* p, ParamSet* set);
 

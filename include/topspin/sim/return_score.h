@@ -12,7 +12,7 @@
 
 #include "topspin/physics/model.h"
 #include "topspin/physics/types.h"
-#include "topspin/rebound/racket.h"
+#include "topspin/physics/racket.h"
 
 namespace topspin {
 namespace sim {

@@ -673,23 +673,52 @@ const std::vector<std::string>& vocabulary() {
   return v;
 }
 
-AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const physics::Model& base,
-                     const AuditOptions& opt) {
-  const auto t_start = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& s) {
+namespace {
+
+/// One audit, its state shared by the steps runAudit() takes in order.
+class AuditRun {
+ public:
+  explicit AuditRun(const AuditOptions& options) : opt(options) {
+    vocab = opt.candidates.empty() ? vocabulary() : opt.candidates;
+  }
+  /// The trajectories long enough to judge, the noise level, the folds, the report's header.
+  void readData(const std::vector<io::Trajectory>& trajectories, const physics::Model& base);
+  /// 0. What the measured spin (or the flight before the bounce) supports.
+  void weighSpinEvidence();
+  /// 1. The current model, k-fold (with a spin frame found, first with the spins as measured).
+  void fitCurrentModel();
+  /// 2. Every rebound law of the family against the base's own.
+  void tryReboundLaws();
+  /// 3. One round of the greedy forward selection; false when it found nothing (stop).
+  bool selectionRound(int round);
+  /// 4. The extended model on all trajectories, its parameters, the verdict.
+  void fitExtendedModel(const physics::Model& base);
+  AuditReport rep;
+
+ private:
+  void say(const std::string& s) const {
     if (opt.progress) opt.progress(s);
-  };
-  const std::string err = physics::validate(base);
-  if (!err.empty()) throw AuditError("base model: " + err);
-  if (opt.folds < 2) throw AuditError("folds must be >= 2");
-  const std::vector<std::string> vocab = opt.candidates.empty() ? vocabulary() : opt.candidates;
-  auto inVocab = [&](const std::string& e) {
+  }
+  bool inVocab(const std::string& e) const {
     return std::find(vocab.begin(), vocab.end(), e) != vocab.end();
-  };
+  }
+  const AuditOptions& opt;
+  std::vector<std::string> vocab;
   Context c;
+  bool all_spin = true;
+  ModelSpec cur;
+  CvOut cv;
+  StageErrors cur_err;
+  Finding frame_finding;
+  bool frame_found = false;
+  std::vector<Eigen::Vector3d> raw_spin;
+};
+
+void AuditRun::readData(const std::vector<io::Trajectory>& trajectories,
+                        const physics::Model& base) {
   c.folds = opt.folds;
   c.sigma = estimateNoise(trajectories);
-  bool all_spin = true;
+  all_spin = true;
   for (const auto& tr : trajectories) {
     if (tr.size() < 12) continue;  // too short to tell a model from another
     FitData d;
@@ -708,14 +737,12 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
                      std::to_string(c.data.size()) + ")");
   for (size_t i = 0; i < c.data.size(); ++i) c.fold_of.push_back(static_cast<int>(i) % c.folds);
 
-  AuditReport rep;
   rep.noise_sigma_m = c.sigma;
   rep.samples = c.samples;
   rep.folds = c.folds;
   rep.spin_known = all_spin;
   for (const auto& d : c.data) rep.trajectory_ids.push_back(d.id);
 
-  ModelSpec cur;
   cur.base = base;
   // The model flight meets the net only where the data end at it: a recording goes on past
   // x = 0 only when the ball cleared the net, so the fit flies without it.
@@ -724,11 +751,10 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
   rep.base_parameter_names = cur.sharedNames();
   say("audit of " + std::to_string(c.data.size()) + " trajectories (" +
       std::to_string(c.samples) + " samples, noise " + mm(c.sigma) + ")");
+}
 
+void AuditRun::weighSpinEvidence() {
   // 0. Spin evidence: what the flight before the bounce supports.
-  Finding frame_finding;
-  bool frame_found = false;
-  std::vector<Eigen::Vector3d> raw_spin;
   if (all_spin) {
     std::vector<double> mag;
     for (const auto& d : c.data) mag.push_back(d.spin.norm());
@@ -754,10 +780,11 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
   }
   rep.latent_spin = cur.latent_spin;
   say(rep.spin_evidence);
+}
 
+void AuditRun::fitCurrentModel() {
   // 1. The current model: per-trajectory initial state (and latent spin), shared
   // restitution, k-fold. With a spin frame found, first with the spins as measured.
-  CvOut cv;
   if (frame_found) {
     Context raw = c;
     for (size_t i = 0; i < raw.data.size(); ++i) raw.data[i].spin = raw_spin[i];
@@ -777,14 +804,17 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
     rep.findings.push_back(frame_finding);
     say("found spin_measurement_frame: held-out RMSE " + mm(cv_raw.rmse) + " -> " + mm(cv.rmse));
   } else {
-    const std::vector<Latent> w0 = startLatents(c, cur, opt.threads, say);
+    const std::vector<Latent> w0 =
+        startLatents(c, cur, opt.threads, [this](const std::string& s) { say(s); });
     cv = cvMany(c, {cur}, {sameForFolds(c, cur.initialShared())}, w0, opt.threads)[0];
     rep.base = stageErrors(c, cur, cv, opt.threads, "base", &rep.residuals);
     rep.base_rmse_m = cv.rmse;
   }
   say("current model: held-out RMSE " + mm(cv.rmse));
-  StageErrors cur_err = frame_found ? frame_finding.after : rep.base;
+  cur_err = frame_found ? frame_finding.after : rep.base;
+}
 
+void AuditRun::tryReboundLaws() {
   // 2. The base's rebound law: every law of the family, each with its coefficients, the drag
   // level and the table height fitted, against the base's own law fitted the same way.
   if (inVocab("rebound_law")) {
@@ -854,89 +884,92 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
           mm(f.rmse_after_m));
     }
   }
+}
 
+bool AuditRun::selectionRound(int round) {
   // 3. Greedy forward selection over the effects; spin effects only with spin support.
-  for (int round = 0; round < opt.max_findings; ++round) {
-    std::vector<std::string> cands;
-    for (const auto& e : vocab) {
-      if (e == "rebound_law" || e == "spin_measurement_frame") continue;
-      if (isSpinEffect(e) && !rep.spin_supported) continue;
-      if (effectApplicable(cur, e)) cands.push_back(e);
-    }
-    if (cands.empty()) break;
-    say("round " + std::to_string(round + 1) + ": scoring " + std::to_string(cands.size()) +
-        " candidates x " + std::to_string(c.folds) + " folds");
-    std::vector<ModelSpec> specs;
-    std::vector<std::vector<std::vector<double>>> th0;
-    for (const auto& e : cands) {
-      specs.push_back(cur.with(e));
-      std::vector<std::vector<double>> th;
-      for (int f = 0; f < c.folds; ++f)
-        th.push_back(extendTheta(specs.back(), cv.theta[static_cast<size_t>(f)]));
-      th0.push_back(th);
-    }
-    std::vector<CvOut> outs = cvMany(c, specs, th0, cv.latent, opt.threads);
-    // Polish: the two best candidates by held-out SSR are fitted once more, starting from
-    // their own results (a fit that started in a poor basin gets a second chance).
-    {
-      std::vector<size_t> order(cands.size());
-      for (size_t ci = 0; ci < order.size(); ++ci) order[ci] = ci;
-      auto total = [&](size_t ci) {
-        double s = 0;
-        for (double x : outs[ci].ssr) s += x;
-        return s;
-      };
-      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return total(a) < total(b); });
-      order.resize(std::min<size_t>(2, order.size()));
-      std::vector<CvOut> first;
-      for (size_t ci : order) first.push_back(outs[ci]);
-      parallelFor(static_cast<int>(order.size()) * c.folds, opt.threads, [&](int j) {
-        const size_t k = static_cast<size_t>(j / c.folds);
-        const int f = j % c.folds;
-        cvFold(c, specs[order[k]], f, first[k].theta[static_cast<size_t>(f)], first[k].latent,
-               &outs[order[k]]);
-      });
-      for (size_t k = 0; k < order.size(); ++k) {
-        for (size_t i = 0; i < c.data.size(); ++i)
-          if (first[k].ssr[i] < outs[order[k]].ssr[i]) {
-            outs[order[k]].ssr[i] = first[k].ssr[i];
-            outs[order[k]].latent[i] = first[k].latent[i];
-          }
-        outs[order[k]].rmse = pooledRmse(c, outs[order[k]].ssr);
-      }
-    }
-    std::vector<CandidateScore> scores;
-    int best = -1;
-    for (size_t ci = 0; ci < cands.size(); ++ci) {
-      const CandidateScore s =
-          scoreAgainst(c, cv, outs[ci], cands[ci], effectSharedDim(cands[ci], cur.spin_known),
-                       effectLatentDim(cands[ci], cur.spin_known), opt);
-      if (s.significant && (best < 0 || s.score > scores[static_cast<size_t>(best)].score))
-        best = static_cast<int>(scores.size());
-      scores.push_back(s);
-    }
-    rep.rounds.push_back(scores);
-    if (best < 0) {
-      say("round " + std::to_string(round + 1) + ": no significant candidate");
-      break;
-    }
-    const size_t bi = static_cast<size_t>(best);
-    Finding f;
-    f.effect = cands[bi];
-    f.rmse_before_m = cv.rmse;
-    f.rmse_after_m = outs[bi].rmse;
-    f.p_value = scores[bi].p_value;
-    f.before = cur_err;
-    cur = specs[bi];
-    cv = outs[bi];
-    cur_err = stageErrors(c, cur, cv, opt.threads, "", nullptr);
-    f.after = cur_err;
-    f.evidence = evidenceFor(f, scores[bi].improved, static_cast<int>(c.data.size()));
-    say("found " + f.effect + ": held-out RMSE " + mm(f.rmse_before_m) + " -> " +
-        mm(f.rmse_after_m));
-    rep.findings.push_back(f);
+  std::vector<std::string> cands;
+  for (const auto& e : vocab) {
+    if (e == "rebound_law" || e == "spin_measurement_frame") continue;
+    if (isSpinEffect(e) && !rep.spin_supported) continue;
+    if (effectApplicable(cur, e)) cands.push_back(e);
   }
+  if (cands.empty()) return false;
+  say("round " + std::to_string(round + 1) + ": scoring " + std::to_string(cands.size()) +
+      " candidates x " + std::to_string(c.folds) + " folds");
+  std::vector<ModelSpec> specs;
+  std::vector<std::vector<std::vector<double>>> th0;
+  for (const auto& e : cands) {
+    specs.push_back(cur.with(e));
+    std::vector<std::vector<double>> th;
+    for (int f = 0; f < c.folds; ++f)
+      th.push_back(extendTheta(specs.back(), cv.theta[static_cast<size_t>(f)]));
+    th0.push_back(th);
+  }
+  std::vector<CvOut> outs = cvMany(c, specs, th0, cv.latent, opt.threads);
+  // Polish: the two best candidates by held-out SSR are fitted once more, starting from
+  // their own results (a fit that started in a poor basin gets a second chance).
+  {
+    std::vector<size_t> order(cands.size());
+    for (size_t ci = 0; ci < order.size(); ++ci) order[ci] = ci;
+    auto total = [&](size_t ci) {
+      double s = 0;
+      for (double x : outs[ci].ssr) s += x;
+      return s;
+    };
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return total(a) < total(b); });
+    order.resize(std::min<size_t>(2, order.size()));
+    std::vector<CvOut> first;
+    for (size_t ci : order) first.push_back(outs[ci]);
+    parallelFor(static_cast<int>(order.size()) * c.folds, opt.threads, [&](int j) {
+      const size_t k = static_cast<size_t>(j / c.folds);
+      const int f = j % c.folds;
+      cvFold(c, specs[order[k]], f, first[k].theta[static_cast<size_t>(f)], first[k].latent,
+             &outs[order[k]]);
+    });
+    for (size_t k = 0; k < order.size(); ++k) {
+      for (size_t i = 0; i < c.data.size(); ++i)
+        if (first[k].ssr[i] < outs[order[k]].ssr[i]) {
+          outs[order[k]].ssr[i] = first[k].ssr[i];
+          outs[order[k]].latent[i] = first[k].latent[i];
+        }
+      outs[order[k]].rmse = pooledRmse(c, outs[order[k]].ssr);
+    }
+  }
+  std::vector<CandidateScore> scores;
+  int best = -1;
+  for (size_t ci = 0; ci < cands.size(); ++ci) {
+    const CandidateScore s =
+        scoreAgainst(c, cv, outs[ci], cands[ci], effectSharedDim(cands[ci], cur.spin_known),
+                     effectLatentDim(cands[ci], cur.spin_known), opt);
+    if (s.significant && (best < 0 || s.score > scores[static_cast<size_t>(best)].score))
+      best = static_cast<int>(scores.size());
+    scores.push_back(s);
+  }
+  rep.rounds.push_back(scores);
+  if (best < 0) {
+    say("round " + std::to_string(round + 1) + ": no significant candidate");
+    return false;
+  }
+  const size_t bi = static_cast<size_t>(best);
+  Finding f;
+  f.effect = cands[bi];
+  f.rmse_before_m = cv.rmse;
+  f.rmse_after_m = outs[bi].rmse;
+  f.p_value = scores[bi].p_value;
+  f.before = cur_err;
+  cur = specs[bi];
+  cv = outs[bi];
+  cur_err = stageErrors(c, cur, cv, opt.threads, "", nullptr);
+  f.after = cur_err;
+  f.evidence = evidenceFor(f, scores[bi].improved, static_cast<int>(c.data.size()));
+  say("found " + f.effect + ": held-out RMSE " + mm(f.rmse_before_m) + " -> " +
+      mm(f.rmse_after_m));
+  rep.findings.push_back(f);
+  return true;
+}
 
+void AuditRun::fitExtendedModel(const physics::Model& base) {
   // 4. The extended model: shared parameters on all trajectories.
   say("fitting the extended model on all trajectories");
   std::vector<double> theta = cv.theta[0];
@@ -988,9 +1021,28 @@ AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const phys
     rep.verdict = "explained";
     rep.verdict_reason = "the extended model explains the data to the noise level: " + why.str();
   }
+}
+
+}  // namespace
+
+AuditReport runAudit(const std::vector<io::Trajectory>& trajectories, const physics::Model& base,
+                     const AuditOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::string err = physics::validate(base);
+  if (!err.empty()) throw AuditError("base model: " + err);
+  if (opt.folds < 2) throw AuditError("folds must be >= 2");
+  AuditRun run(opt);
+  run.readData(trajectories, base);
+  run.weighSpinEvidence();
+  run.fitCurrentModel();
+  run.tryReboundLaws();
+  for (int round = 0; round < opt.max_findings; ++round)
+    if (!run.selectionRound(round)) break;
+  run.fitExtendedModel(base);
+  AuditReport& rep = run.rep;
   rep.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  say("verdict " + rep.verdict + " (" + std::to_string(rep.seconds) + " s)");
+  if (opt.progress) opt.progress("verdict " + rep.verdict + " (" + std::to_string(rep.seconds) + " s)");
   return rep;
 }
 

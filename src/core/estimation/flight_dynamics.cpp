@@ -5,7 +5,7 @@
 
 #include <ceres/jet.h>
 
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace estimation {

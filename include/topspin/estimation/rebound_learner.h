@@ -13,8 +13,8 @@
 #include <deque>
 #include <string>
 
-#include "topspin/rebound/bounce_detector.h"
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/estimation/bounce_detector.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace rebound {

@@ -1,4 +1,4 @@
-#include "topspin/rebound/racket.h"
+#include "topspin/physics/racket.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -7,7 +7,7 @@
 /// with a unit face normal n and a velocity v_r (translation only: a racket's rotation during
 /// the 1-2 ms of contact moves its face by well under a millimetre). In the racket frame
 /// (origin moving with v_r, +z along n) the ball's relative velocity u = v - v_r arrives with
-/// u_z < 0 and its contact point is at -r ẑ, exactly as on the table (rebound_model.h), so every
+/// u_z < 0 and its contact point is at -r ẑ, exactly as on the table (rebound_law.h), so every
 /// law here is a table law evaluated on (u, ω) and mapped back.
 #pragma once
 
@@ -16,7 +16,7 @@
 
 #include <Eigen/Core>
 
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 namespace topspin {
 namespace rebound {

@@ -1,4 +1,4 @@
-#include "topspin/rebound/rebound_learner.h"
+#include "topspin/estimation/rebound_learner.h"
 
 #include <cmath>
 #include <cstdio>

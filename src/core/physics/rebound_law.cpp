@@ -1,4 +1,4 @@
-#include "topspin/rebound/rebound_model.h"
+#include "topspin/physics/rebound_law.h"
 
 #include <cmath>
 #include <limits>

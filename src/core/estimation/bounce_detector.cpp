@@ -1,4 +1,4 @@
-#include "topspin/rebound/bounce_detector.h"
+#include "topspin/estimation/bounce_detector.h"
 
 #include <algorithm>
 #include <cmath>
