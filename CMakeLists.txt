@@ -76,6 +76,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/audit/hidden_effect.cpp
   src/core/audit/report.cpp
   src/core/audit/stats.cpp
+  src/core/estimation/bounce_detector.cpp
   src/core/estimation/bounce_hypothesis.cpp
   src/core/estimation/cramer_rao.cpp
   src/core/estimation/ekf.cpp
@@ -88,38 +89,47 @@ set(TOPSPIN_CORE_SOURCES
   src/core/estimation/plausibility.cpp
   src/core/estimation/polynomial_fit.cpp
   src/core/estimation/predictor.cpp
+  src/core/estimation/rebound_learner.cpp
   src/core/estimation/spin_evidence.cpp
   src/core/estimation/trajectory_fit.cpp
   src/core/estimation/window_flow.cpp
+  src/core/eval/accuracy_001.cpp
+  src/core/eval/accuracy_common.cpp
+  src/core/eval/filter_bounce_score.cpp
+  src/core/eval/playback_score.cpp
+  src/core/eval/predict_score.cpp
+  src/core/eval/prediction_score.cpp
+  src/core/eval/stage_profile.cpp
   src/core/io/input_flaws.cpp
   src/core/io/number_list.cpp
   src/core/io/numeric_table.cpp
   src/core/io/output_guard.cpp
   src/core/io/stamp_gate.cpp
   src/core/io/trajectory_csv.cpp
+  src/core/pantilt/joint_preview.cpp
+  src/core/pantilt/pan_tilt.cpp
+  src/core/pantilt/pan_tilt_layout.cpp
+  src/core/pantilt/pan_tilt_servo.cpp
+  src/core/pantilt/sight_line_predictor.cpp
+  src/core/pantilt/tracker.cpp
+  src/core/pantilt/tracker_start.cpp
   src/core/physics/flight_law.cpp
   src/core/physics/flight_model.cpp
   src/core/physics/model.cpp
   src/core/physics/propagator.cpp
+  src/core/physics/racket.cpp
+  src/core/physics/rebound_law.cpp
   src/core/physics/setup.cpp
   src/core/planning/return_planner.cpp
-  src/core/rebound/bounce_detector.cpp
-  src/core/rebound/racket.cpp
-  src/core/rebound/rebound_learner.cpp
-  src/core/rebound/rebound_model.cpp
   src/core/sim/brand_render.cpp
   src/core/sim/brand_scene.cpp
   src/core/sim/effects.cpp
-  src/core/sim/filter_bounce_score.cpp
   src/core/sim/live_scene.cpp
   src/core/sim/pan_tilt_rig.cpp
-  src/core/sim/prediction_score.cpp
   src/core/sim/render.cpp
   src/core/sim/return_score.cpp
   src/core/sim/scene.cpp
-  src/core/sim/stage_profile.cpp
   src/core/sim/start_gate.cpp
-  src/core/tune/playback_score.cpp
   src/core/tune/report.cpp
   src/core/tune/segment.cpp
   src/core/tune/spin_prior.cpp
@@ -130,13 +140,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/vision/brand_spin.cpp
   src/core/vision/camera.cpp
   src/core/vision/detector.cpp
-  src/core/vision/joint_preview.cpp
-  src/core/vision/pan_tilt.cpp
-  src/core/vision/pan_tilt_layout.cpp
-  src/core/vision/pan_tilt_servo.cpp
-  src/core/vision/sight_line_predictor.cpp
   src/core/vision/stereo_pipeline.cpp
-  src/core/vision/tracker_start.cpp
   src/core/vision/triangulation.cpp)
 add_library(topspin_core ${TOPSPIN_CORE_SOURCES})
 target_include_directories(topspin_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
@@ -223,8 +227,7 @@ set(TOPSPIN_CLI_SOURCES
   src/tools/cmd_predict.cpp
   src/tools/cmd_racket.cpp
   src/tools/cmd_simulate.cpp
-  src/tools/cmd_tune.cpp
-  src/tools/predict_score.cpp)
+  src/tools/cmd_tune.cpp)
 add_executable(topspin_cli ${TOPSPIN_CLI_SOURCES})
 set_target_properties(topspin_cli PROPERTIES OUTPUT_NAME topspin)
 target_link_libraries(topspin_cli topspin_tool_support)
@@ -234,8 +237,6 @@ target_compile_options(topspin_cli PRIVATE ${TOPSPIN_WARNINGS})
 set(TOPSPIN_BENCH_SOURCES
   src/tools/bench_main.cpp
   src/tools/bench_registry.cpp
-  src/tools/accuracy_001.cpp
-  src/tools/accuracy_common.cpp
   src/tools/bench_accuracy.cpp
   src/tools/bench_audit.cpp
   src/tools/bench_bounce.cpp
@@ -316,6 +317,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_pan_tilt_layout.cpp
   test/core/test_pan_tilt_rig.cpp
   test/core/test_pan_tilt_servo.cpp
+  test/core/test_pantilt_tracker.cpp
   test/core/test_physics_flight.cpp
   test/core/test_playback_score.cpp
   test/core/test_prediction_score.cpp
@@ -423,7 +425,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${TOPSPIN_ROSTESTS})
     add_rostest(${t})
   endforeach()
-  # The README's parameter tables agree with config/*.yaml, cfg/Prediction.cfg and the
+  # The parameter tables (docs/parameters.md, linked per nodelet from the README) agree with
+  # config/*.yaml, cfg/Prediction.cfg and the
   # declarations in src/ros/ (test/docs/check_readme_params.py; no build needed).
   catkin_run_tests_target("docs" "check_readme_params" "docs-check_readme_params.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_readme_params.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/docs-check_readme_params.xml"
