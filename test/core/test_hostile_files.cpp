@@ -112,9 +112,9 @@ TEST(StepBound, HeadCoastsLongSpansExactly) {
   std::uniform_real_distribution<double> U(-1, 1);
   for (int trial = 0; trial < 6; ++trial) {
     const Eigen::Vector2d qdot(0.2 * U(rng), 0.05 * U(rng));  // some reach a limit in 20 s
-    vision::PanTiltHead coasted(vision::PanTiltKinematics(Eigen::Isometry3d::Identity()),
-                                vision::PanTiltLimits{});
-    vision::PanTiltHead stepped = coasted;
+    pantilt::PanTiltHead coasted(pantilt::PanTiltKinematics(Eigen::Isometry3d::Identity()),
+                                pantilt::PanTiltLimits{});
+    pantilt::PanTiltHead stepped = coasted;
     coasted.command(0.0, qdot);
     stepped.command(0.0, qdot);
     coasted.advanceTo(20.0);
