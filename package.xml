@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <package format="2">
   <name>topspin</name>
-  <version>0.5.0</version>
+  <version>0.6.0</version>
   <description>
     See the ping-pong ball, know its spin, predict where and when it bounces and arrives:
     flight and rebound models, estimators (polynomial, Nelder-Mead, Ceres, EKF), a simulated

@@ -265,13 +265,13 @@ void PanTiltTracker::publish(double t, const pantilt::TrackerCycle& c) {
   st->command = {out.qdot(pantilt::kPan), out.qdot(pantilt::kTilt)};
   st->message = out.message;
   status_pub_.publish(st);
-  if (sight_pub_.getNumSubscribers() > 0) {
-    const Eigen::Isometry3d pose = head_->cameraPose();
-    double depth = sight_.lastDepth().value_or(2.0);
-    if (const auto p = predicted(t)) depth = (*p - pose.translation()).norm();
+  if (sight_pub_.getNumSubscribers() > 0 && tracker_->head()) {
+    const Eigen::Isometry3d pose = tracker_->head()->cameraPose();
+    double depth = tracker_->sight().lastDepth().value_or(2.0);
+    if (const auto p = tracker_->predicted(t)) depth = (*p - pose.translation()).norm();
     const Eigen::Vector3d end = pose.translation() + depth * pose.linear().col(2);
     sight_pub_.publish(bridge::lineOfSightMarker(
-        params_.head, pose.translation(), end, out.mode == vision::TrackingMode::kServo,
+        params_.head, pose.translation(), end, out.mode == pantilt::TrackingMode::kServo,
         params_.frame));
   }
   ++cycles_;

@@ -14,6 +14,7 @@
 #include "topspin/io/numeric_table.h"
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/physics/model.h"
+#include "topspin/physics/setup.h"
 #include "topspin/tune/spin_prior.h"
 
 using namespace topspin;
@@ -83,6 +84,27 @@ TEST(Fuzz, ModelYamlLoader) {
       const physics::Model m = physics::modelFromYaml(text, "m.yaml");
       ASSERT_EQ(physics::validate(m), "");
     } catch (const physics::ModelError& e) {
+      ASSERT_TRUE(fuzz::oneLine(e.what())) << e.what();
+      ASSERT_LT(std::string(e.what()).size(), 1500u);
+    }
+  });
+  EXPECT_GT(n, 10);  // it ran (the figures: docs/results/hostile_files.md)
+}
+
+TEST(Fuzz, SetupYamlLoader) {
+  // The lab's setup file (physics/setup.h, issue 14): a valid setup or one line naming the
+  // file, line and field; never a non-finite size.
+  std::vector<std::string> corpus;
+  for (const auto& name : physics::setupPresetNames())
+    corpus.push_back(physics::setupToYaml(physics::setupPreset(name)));
+  corpus.push_back("table:\n  length: 2.5\n  width: 1.4\nnet:\n  present: false\n");
+  const long n = fuzz::run("setup_yaml", corpus, [](const std::string& text) {
+    try {
+      const physics::Setup s = physics::setupFromYaml(text, "s.yaml");
+      ASSERT_EQ(physics::validate(s), "");
+      const physics::TableGeometry g = physics::applySetup(s);
+      ASSERT_TRUE(std::isfinite(g.length) && std::isfinite(g.width) && std::isfinite(g.surface_z));
+    } catch (const physics::SetupError& e) {
       ASSERT_TRUE(fuzz::oneLine(e.what())) << e.what();
       ASSERT_LT(std::string(e.what()).size(), 1500u);
     }

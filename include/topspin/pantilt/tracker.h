@@ -86,6 +86,8 @@ class Tracker {
   bool haveHead() const { return head_ != nullptr; }
   /// The head's model (nullptr before the first joint state or image).
   const PanTiltHead* head() const { return head_.get(); }
+  /// The line-of-sight predictor (its last depth along the ray, for the rviz marker).
+  const SightLinePredictor& sight() const { return sight_; }
   const TrackerConfig& config() const { return cfg_; }
 
  private:
