@@ -50,6 +50,20 @@ Eigen::Vector2d flyCommand(const physics::Model& model, const rebound::RacketPar
   return *on_table ? Eigen::Vector2d(f.events.front().before.p.head<2>()) : Eigen::Vector2d::Zero();
 }
 
+/// `ball` with an error drawn from N(0, L Lᵀ) over (p, v, ω).
+physics::BallState drawBall(const physics::BallState& ball, const Eigen::Matrix<double, 9, 9>& L,
+                            std::mt19937& rng) {
+  std::normal_distribution<double> N(0, 1);
+  Eigen::Matrix<double, 9, 1> z;
+  for (int j = 0; j < 9; ++j) z[j] = N(rng);
+  const Eigen::Matrix<double, 9, 1> d = L * z;
+  physics::BallState b = ball;
+  b.p += d.segment<3>(0);
+  b.v += d.segment<3>(3);
+  b.w += d.segment<3>(6);
+  return b;
+}
+
 Eigen::Matrix<double, 9, 9> ballCovariance() {
   Eigen::Matrix<double, 9, 1> sd;
   sd << 0.004, 0.004, 0.004, 0.05, 0.05, 0.05, 8, 8, 8;
@@ -100,7 +114,6 @@ TEST(ReturnPlanner, LandingSpreadIsHonest) {
   const physics::Model model = physics::preset("topspin");
   const planning::ReturnPlanner planner(model, planning::PlannerConfig{});
   std::mt19937 rng(2102);
-  std::normal_distribution<double> N(0, 1);
   const Eigen::Matrix<double, 9, 9> P = ballCovariance();
   const Eigen::Matrix<double, 9, 9> L = P.llt().matrixL();
   double nees_sum = 0.0;
@@ -111,13 +124,7 @@ TEST(ReturnPlanner, LandingSpreadIsHonest) {
     ASSERT_TRUE(plan.feasible) << plan.reason;
     const Eigen::Matrix2d Pinv = plan.landing_covariance.inverse();
     for (int k = 0; k < 40; ++k) {
-      Eigen::Matrix<double, 9, 1> z;
-      for (int j = 0; j < 9; ++j) z[j] = N(rng);
-      const Eigen::Matrix<double, 9, 1> d = L * z;
-      physics::BallState b = s.ball;
-      b.p += d.segment<3>(0);
-      b.v += d.segment<3>(3);
-      b.w += d.segment<3>(6);
+      const physics::BallState b = drawBall(s.ball, L, rng);
       bool on_table = false;
       const Eigen::Vector2d landing = flyCommand(model, planner.config().racket, b, plan.racket,
                                                  &on_table);
@@ -169,13 +176,7 @@ TEST(ReturnPlanner, LandingSpreadIsHonestWithRacketNoise) {
     const Eigen::Matrix2d Pinv = plan.landing_covariance.inverse();
     const Eigen::Matrix2d P0inv = plan0.landing_covariance.inverse();
     for (int k = 0; k < 40; ++k) {
-      Eigen::Matrix<double, 9, 1> z;
-      for (int j = 0; j < 9; ++j) z[j] = N(rng);
-      const Eigen::Matrix<double, 9, 1> d = L * z;
-      physics::BallState b = s.ball;
-      b.p += d.segment<3>(0);
-      b.v += d.segment<3>(3);
-      b.w += d.segment<3>(6);
+      const physics::BallState b = drawBall(s.ball, L, rng);
       const double a1 = config.racket_angle_sigma * N(rng), a2 = config.racket_angle_sigma * N(rng);
       const Eigen::Vector3d dv = config.racket_speed_sigma * Eigen::Vector3d(N(rng), N(rng), N(rng));
       const rebound::RacketPose executed = rebound::perturbRacket(plan.racket, a1, a2, dv);

@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "topspin/io/printable.h"
+
 namespace topspin {
 namespace physics {
 
@@ -48,7 +50,9 @@ void refuseUnknown(const std::string& source, const YAML::Node& map, const std::
     if (!known.count(k)) {
       std::string list;
       for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-      fail(source, kv.first, section.empty() ? k : section + "." + k,
+      // The key is the file's text: echoed printable (no control byte reaches a terminal).
+      const std::string shown = io::printable(k);
+      fail(source, kv.first, section.empty() ? shown : section + "." + shown,
            "is not a known key (known: " + list + ")");
     }
   }
@@ -66,11 +70,12 @@ void number(const std::string& source, const YAML::Node& map, const std::string&
   try {
     v = n.as<double>();
   } catch (const YAML::Exception&) {
-    fail(source, n, field, "must be a number (got '" + n.Scalar() + "')");
+    fail(source, n, field, "must be a number (got '" + io::printable(n.Scalar()) + "')");
   }
-  if (!std::isfinite(v)) fail(source, n, field, "must be finite (got '" + n.Scalar() + "')");
-  if (positive && !(v > 0.0)) fail(source, n, field, "must be > 0 [m] (got " + n.Scalar() + ")");
-  if (non_negative && v < 0.0) fail(source, n, field, "must be >= 0 [m] (got " + n.Scalar() + ")");
+  const std::string got = io::printable(n.Scalar());  // the file's text, echoed printable
+  if (!std::isfinite(v)) fail(source, n, field, "must be finite (got '" + got + "')");
+  if (positive && !(v > 0.0)) fail(source, n, field, "must be > 0 [m] (got " + got + ")");
+  if (non_negative && v < 0.0) fail(source, n, field, "must be >= 0 [m] (got " + got + ")");
   *out = v;
 }
 
@@ -88,7 +93,7 @@ Setup setupFromYaml(const std::string& text, const std::string& source) {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw SetupError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " +
-                     e.msg);
+                     io::printable(e.msg, 160));
   }
   if (!root || root.IsNull()) throw SetupError(source + ":1: empty setup file");
   if (!root.IsMap()) fail(source, root, "setup", "must be a mapping with table and net");
