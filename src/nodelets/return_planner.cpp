@@ -1,8 +1,8 @@
 /// @file topspin/ReturnPlanner: for every prediction with a hitting point, plans the racket
 /// command that returns the ball to the target on the opponent's half (planning::ReturnPlanner:
-/// racket rebound law + flight model, Ceres), publishes it on /topspin/racket_command with rviz
-/// markers (the racket face and the planned return arc) on /topspin/return_markers, and serves
-/// /topspin/plan_return. All planning lives in core.
+/// racket rebound law + flight model, Levenberg-Marquardt with Broyden updates), publishes it
+/// on /topspin/racket_command with rviz markers (the racket face and the planned return arc) on
+/// /topspin/return_markers, and serves /topspin/plan_return. All planning lives in core.
 #include <chrono>
 #include <cmath>
 #include <map>
