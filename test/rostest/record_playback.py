@@ -137,14 +137,21 @@ class RecordPlayback(unittest.TestCase):
         # observations separates shots; the scene pauses 0.4 s) hold at least one prediction
         # stamped at one of them. (A check against the truth's launch..end windows failed once
         # at low load with every shot's observations predicted: the windows, not the pipeline.)
+        # A segment shorter than the filter's min_track_length (5) is not a shot: under
+        # stress-ng the real-time simulator once stalled > 0.2 s at the end of a flight and its
+        # last two observations came alone, each after a gap above max_gap (a new track that
+        # cannot be predicted from one observation).
         obs_stamps.sort()
-        flights = [[obs_stamps[0], obs_stamps[0]]] if obs_stamps else []
+        segments = [[obs_stamps[0], obs_stamps[0], 1]] if obs_stamps else []
         for t in obs_stamps[1:]:
-            if t - flights[-1][1] > 0.2:
-                flights.append([t, t])
+            if t - segments[-1][1] > 0.2:
+                segments.append([t, t, 1])
             else:
-                flights[-1][1] = t
-        self.assertEqual(len(flights), 3, "observed flights in the bag: %s" % flights)
+                segments[-1][1] = t
+                segments[-1][2] += 1
+        flights = [(a, b) for a, b, n in segments if n >= 5]
+        self.assertEqual(len(flights), 3, "observed flights in the bag (start, end, "
+                         "observations): %s" % segments)
         for a, b in flights:
             self.assertTrue(any(a - 1e-6 <= s <= b + 1e-6 for s in stamps),
                             "no prediction in the flight observed %.3f-%.3f s" % (a, b))
