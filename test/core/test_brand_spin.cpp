@@ -16,26 +16,18 @@
 #include "topspin/sim/brand_scene.h"
 #include "topspin/vision/brand_spin.h"
 
+#include "brand_directions.h"
+
 using namespace topspin;
 using namespace topspin::vision;
+using topspin::test::jitter;
+using topspin::test::randomUnit;
 
 namespace {
-
-Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, 1);
-  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-}
 
 /// Brand direction at time t for spin w from direction d0 at t = 0.
 Eigen::Vector3d brandAt(const Eigen::Vector3d& d0, const Eigen::Vector3d& w, double t) {
   return Eigen::AngleAxisd(w.norm() * t, w.normalized()) * d0;
-}
-
-/// Noise of `sigma_deg` in a random tangent direction.
-Eigen::Vector3d jitter(const Eigen::Vector3d& d, double sigma_deg, std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, sigma_deg * M_PI / 180);
-  const Eigen::Vector3d a = d.unitOrthogonal(), b = d.cross(a);
-  return (d + g(rng) * a + g(rng) * b).normalized();
 }
 
 struct Track {

@@ -15,21 +15,14 @@
 #include "topspin/sim/brand_scene.h"
 #include "topspin/vision/brand_spin.h"
 
+#include "brand_directions.h"
+
 using namespace topspin;
 using namespace topspin::vision;
+using topspin::test::jitter;
+using topspin::test::randomUnit;
 
 namespace {
-
-Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, 1);
-  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-}
-
-Eigen::Vector3d jitter(const Eigen::Vector3d& d, double sigma_deg, std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, sigma_deg * M_PI / 180);
-  const Eigen::Vector3d a = d.unitOrthogonal(), b = d.cross(a);
-  return (d + g(rng) * a + g(rng) * b).normalized();
-}
 
 /// Two cameras read the brand of a ball spinning at w for `frames` frames at 120 fps; camera 1
 /// exposes `offset` frame periods after camera 0. Readings at one instant are fused.

@@ -19,22 +19,14 @@
 #include "topspin/physics/propagator.h"
 #include "topspin/vision/brand_spin.h"
 
+#include "brand_directions.h"
+
 using namespace topspin;
 using namespace topspin::vision;
+using topspin::test::jitterRad;
+using topspin::test::randomUnit;
 
 namespace {
-
-Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, 1);
-  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-}
-
-/// Rotates `d` by a random tangent angle of σ `sigma` [rad].
-Eigen::Vector3d jitter(const Eigen::Vector3d& d, double sigma, std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0, sigma);
-  const Eigen::Vector3d a = d.unitOrthogonal(), b = d.cross(a);
-  return (d + g(rng) * a + g(rng) * b).normalized();
-}
 
 double nees(const Eigen::Vector3d& e, const Eigen::Matrix3d& C) { return e.dot(C.ldlt().solve(e)); }
 
@@ -76,7 +68,7 @@ Sequence makeSequence(Kind k, std::mt19937_64& rng) {
       }
       const double conf = 0.5 + 0.5 * U(rng);
       const Eigen::Vector3d d = Eigen::AngleAxisd(s.w.norm() * t, ax) * d0;
-      s.est.addFrame(t, {{jitter(pose_err * d, 0.02 / conf, rng), conf}});
+      s.est.addFrame(t, {{jitterRad(pose_err * d, 0.02 / conf, rng), conf}});
     }
   // The trajectory prior: honest (error drawn from its covariance), or a confident one that
   // is 200-300 rad/s off (the demo's early-flight trajectory spins: 150-250 rad/s off).
@@ -175,7 +167,7 @@ TEST(SpinCovariance, FallbackCovarianceCoversAContradictedTrajectorySpin) {
     const Eigen::Vector3d d0 = Eigen::AngleAxisd(1.2, ax.unitOrthogonal()) * ax;
     BrandSpinEstimator est;
     for (int k = 0; k < 20; ++k)
-      est.addFrame(k / 120.0, {{jitter(Eigen::AngleAxisd(w.norm() * k / 120.0, ax) * d0, 0.01, rng), 0.9}});
+      est.addFrame(k / 120.0, {{jitterRad(Eigen::AngleAxisd(w.norm() * k / 120.0, ax) * d0, 0.01, rng), 0.9}});
     const Eigen::Vector3d prior = w + randomUnit(rng) * 250;  // confidently wrong
     const Eigen::Matrix3d prior_cov = Eigen::Matrix3d::Identity() * 20 * 20;
     const BrandSpinEstimate e = est.estimate(prior, prior_cov);
