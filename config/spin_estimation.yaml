@@ -15,7 +15,7 @@ min_frames: 3             # brand frames before a spin is estimated [-]
 max_rate: 700.0           # largest spin rate searched (aliases beyond are ignored) [rad/s]
 prior_from_state: false   # also take the trajectory prior from the state's spin (state from a filter with spin as state)
 setup: "ittf"             # the lab's table and net: ittf, no_net or a setup YAML file; its surface tells when the ball bounced between its state and an image (the brand track restarts there)
-tf_wait: 0.02            # longest wait for the camera's tf at an image's stamp (moving pan-tilt heads) [s]
+tf_queue: 3               # images per camera held (tf2 MessageFilter) until the camera's tf at their stamp arrives (moving pan-tilt heads); the oldest is dropped, seen without a brand, when more wait [-]
 max_future_s: 0.5         # a stamp further ahead of this node's clock (sim-time aware) is dropped [s]
 order_reset_s: 2.0        # a stamp jumping further than this from the last, or the clock going back, restarts the order check (new flight, replay) [s]
 max_lag_s: 0.5            # warn (and count in diagnostics) when a stamp is further behind the clock [s]

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include <cv_bridge/cv_bridge.h>
+#include <message_filters/subscriber.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
@@ -21,6 +22,7 @@
 #include <sensor_msgs/Image.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/message_filter.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <topspin/BallSpin.h>
@@ -41,7 +43,12 @@ class SpinEstimation : public nodelet::Nodelet {
  private:
   struct CameraState {
     std::string name;
-    ros::Subscriber image_sub, info_sub;
+    ros::Subscriber info_sub;
+    /// The images through a tf2 MessageFilter: each is delivered once the transform from its
+    /// camera to `frame` at its stamp is in the buffer (a moving head's tf may come after the
+    /// image), or dropped (never transformable, or the oldest of more than tf_queue waiting).
+    std::unique_ptr<message_filters::Subscriber<sensor_msgs::Image>> image_sub;
+    std::unique_ptr<tf2_ros::MessageFilter<sensor_msgs::Image>> image_tf;
     bool have_info = false;
     vision::LongLensIntrinsics K;
     std::unique_ptr<vision::BrandPipeline> brand;  ///< the brand steps (vision/brand_pipeline.h)
@@ -49,7 +56,14 @@ class SpinEstimation : public nodelet::Nodelet {
   void onInit() override;
   bool readParameters(std::string* error);
   void onInfo(size_t cam, const sensor_msgs::CameraInfo::ConstPtr& msg);
+  /// An image whose camera transform is in the buffer (from the tf filter).
   void onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg);
+  /// An image the tf filter dropped: seen for the frame, no brand read from it.
+  void onImageWithoutTf(size_t cam, const sensor_msgs::Image::ConstPtr& msg,
+                        tf2_ros::FilterFailureReason reason);
+  /// Both: the stamp gate, the frame collection, the brand when T_table_cam is given.
+  void handleImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg,
+                   const Eigen::Isometry3d* T_table_cam);
   void onState(const topspin::BallState::ConstPtr& msg);
   void onPrior(const topspin::BallSpin::ConstPtr& msg);
   void flushFrame();
@@ -57,12 +71,13 @@ class SpinEstimation : public nodelet::Nodelet {
   bridge::SpinEstimationParams params_;
   vision::BrandPipelineConfig pipe_cfg_;
   vision::BrandSpinConfig spin_cfg_;
+  // Before cams_: the cameras' tf filters refer to the buffer and are destroyed first.
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::vector<CameraState> cams_;
   std::unique_ptr<vision::BrandSpinEstimator> estimator_;
   ros::Subscriber state_sub_, prior_sub_;
   ros::Publisher brand_pub_, spin_pub_;
-  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   // The latest ball state and trajectory spin.
   bool have_state_ = false;
   physics::BallState state_;
@@ -144,9 +159,17 @@ void SpinEstimation::onInit() {
     cams_[i].info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
         cams_[i].name + "/camera_info", 2,
         [this, i](const sensor_msgs::CameraInfo::ConstPtr& m) { onInfo(i, m); });
-    cams_[i].image_sub = nh.subscribe<sensor_msgs::Image>(
-        cams_[i].name + "/image_raw", 5,
+    cams_[i].image_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(
+        nh, cams_[i].name + "/image_raw", 5);
+    // Callbacks through this nodelet's queue (nh), as the other subscriptions.
+    cams_[i].image_tf = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::Image>>(
+        *cams_[i].image_sub, *tf_buffer_, params_.frame, params_.tf_queue, nh);
+    cams_[i].image_tf->registerCallback(
         [this, i](const sensor_msgs::Image::ConstPtr& m) { onImage(i, m); });
+    cams_[i].image_tf->registerFailureCallback(
+        [this, i](const sensor_msgs::Image::ConstPtr& m, tf2_ros::FilterFailureReason r) {
+          onImageWithoutTf(i, m, r);
+        });
   }
   state_sub_ = nh.subscribe("state", 50, &SpinEstimation::onState, this);
   prior_sub_ = nh.subscribe("spin_prior", 20, &SpinEstimation::onPrior, this);
@@ -237,6 +260,34 @@ void SpinEstimation::onPrior(const topspin::BallSpin::ConstPtr& msg) {
 }
 
 void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg) {
+  Eigen::Isometry3d T_table_cam;
+  try {
+    T_table_cam = tf2::transformToEigen(
+        tf_buffer_->lookupTransform(params_.frame, msg->header.frame_id, msg->header.stamp));
+  } catch (const std::exception& e) {  // cannot happen after the filter, unless the buffer was cleared
+    NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no tf %s -> %s: %s", params_.frame.c_str(),
+                          msg->header.frame_id.c_str(), e.what());
+    handleImage(cam, msg, nullptr);
+    return;
+  }
+  handleImage(cam, msg, &T_table_cam);
+}
+
+void SpinEstimation::onImageWithoutTf(size_t cam, const sensor_msgs::Image::ConstPtr& msg,
+                                      tf2_ros::FilterFailureReason reason) {
+  const char* why = reason == tf2_ros::filter_failure_reasons::EmptyFrameID
+                        ? "the image has no frame_id"
+                    : reason == tf2_ros::filter_failure_reasons::OutTheBack
+                        ? "its stamp is older than the tf buffer"
+                        : "not there while tf_queue newer images waited";
+  NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no tf %s -> %s at the %s image's stamp (%s)",
+                        params_.frame.c_str(), msg->header.frame_id.c_str(),
+                        cams_[cam].name.c_str(), why);
+  handleImage(cam, msg, nullptr);
+}
+
+void SpinEstimation::handleImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg,
+                                 const Eigen::Isometry3d* T_table_cam) {
   CameraState& c = cams_[cam];
   const double t = bridge::toSec(msg->header.stamp);
   if (!c.have_info) {
@@ -283,29 +334,13 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
   if (!have_state_ || std::abs(t - state_.t) > params_.state_timeout) {
     NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no recent ball state for the %s image", c.name.c_str());
   } else {
-    Eigen::Isometry3d T_table_cam;
-    // A moving head's tf for this stamp may still be on its way: wait a little, in wall time
-    // (under simulated time the clock may stand still meanwhile).
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.tf_wait);
-    while (!tf_buffer_->canTransform(params_.frame, msg->header.frame_id, msg->header.stamp) &&
-           ros::WallTime::now() < give_up)
-      ros::WallDuration(0.001).sleep();
-    try {
-      T_table_cam = tf2::transformToEigen(
-          tf_buffer_->lookupTransform(params_.frame, msg->header.frame_id, msg->header.stamp));
-    } catch (const std::exception& e) {
-      NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no tf %s -> %s: %s", params_.frame.c_str(),
-                            msg->header.frame_id.c_str(), e.what());
-      T_table_cam.setIdentity();
-      frame_seen_[cam] = true;
-      img.reset();
-    }
+    if (!T_table_cam) img.reset();  // seen for the frame, no brand without the camera's pose
     if (img) {
       restartIfBounced(t);
       // The ball where the state says (001: the position vision system), refined in the image;
       // the brand and its direction in the ball frame (vision::BrandPipeline).
       const Eigen::Vector3d p = state_.p + state_.v * (t - state_.t);
-      const vision::BrandPipelineResult r = c.brand->process(img->image, c.K, T_table_cam, p);
+      const vision::BrandPipelineResult r = c.brand->process(img->image, c.K, *T_table_cam, p);
       if (r.read) {
         frame_samples_.push_back(r.sample);
         bridge::BrandReading o;

@@ -117,24 +117,12 @@ bool TrajectoryPrediction::readParameters(std::string* error) {
 }
 
 void TrajectoryPrediction::rebuildFilter() {
-  estimation::EkfConfig c;
-  c.accel_noise = params_.accel_noise;
-  c.spin_noise = params_.spin_noise;
-  c.gate_chi2 = params_.gate_chi2;
-  c.spin_as_state = params_.spin_as_state;
-  c.spin_input_prior = params_.spin_input_prior;
-  c.init_velocity_sigma = params_.init_velocity_sigma;
-  c.init_spin_sigma = params_.init_spin_sigma;
-  c.max_gap = params_.max_gap;
-  c.max_consecutive_rejections = params_.max_consecutive_rejections;
-  c.bounce_hypotheses = params_.bounce_hypotheses;
-  c.hypothesis_velocity_sigma = params_.hypothesis_velocity_sigma;
   if (ekf_) {
     id_base_ += ekf_->trajectoryId() + 1;
     addCounters(ekf_->counters(), counted_, &totals_);
   }
   counted_ = estimation::EkfCounters{};
-  ekf_ = std::make_unique<estimation::BallEkf>(model_, c);
+  ekf_ = std::make_unique<estimation::BallEkf>(model_, params_.ekf);
   filter_dirty_ = false;
   track_length_ = 0;
   last_id_ = -1;
@@ -185,8 +173,8 @@ void TrajectoryPrediction::onInit() {
   watchdog_ = nh.createTimer(ros::Duration(0.25), &TrajectoryPrediction::onWatchdog, this);
   NODELET_INFO("TrajectoryPrediction: model %s on setup %s (%s), spin %s, hitting plane %s = %.3f m",
                model_.name.c_str(), params_.setup.c_str(), model_.table.net ? "net" : "no net",
-               params_.spin_as_state ? "from the trajectory" : "as input",
-               params_.hit_plane_axis.c_str(), params_.hit_plane_value);
+               params_.ekf.spin_as_state ? "from the trajectory" : "as input",
+               params_.hit_plane_axis.c_str(), params_.request.plane.value);
 }
 
 void TrajectoryPrediction::onReconfigure(topspin::PredictionConfig& config, uint32_t) {
@@ -196,23 +184,15 @@ void TrajectoryPrediction::onReconfigure(topspin::PredictionConfig& config, uint
   for (const std::string& refused : bridge::applyReconfigure(&config, &params_))
     NODELET_WARN("TrajectoryPrediction: dynamic_reconfigure refused, old value kept: %s",
                  refused.c_str());
-  const bool filter_changed = before.gate_chi2 != params_.gate_chi2 ||
-                              before.accel_noise != params_.accel_noise ||
-                              before.spin_noise != params_.spin_noise;
+  const bool filter_changed = before.ekf.gate_chi2 != params_.ekf.gate_chi2 ||
+                              before.ekf.accel_noise != params_.ekf.accel_noise ||
+                              before.ekf.spin_noise != params_.ekf.spin_noise;
   // The filter restarts with new noise or gate values (a flight in progress is re-acquired).
   if (filter_changed) rebuildFilter();
 }
 
 estimation::PredictionRequest TrajectoryPrediction::request() const {
-  estimation::PredictionRequest r;
-  r.plane.axis = params_.hit_plane_axis == "z" ? physics::HitPlane::Axis::kZ
-                                               : physics::HitPlane::Axis::kX;
-  r.plane.value = params_.hit_plane_value;
-  r.horizon = params_.horizon;
-  r.arc_dt = params_.arc_dt;
-  r.integration_dt = params_.integration_dt;
-  r.net_sigma_floor = params_.net_sigma_floor;
-  return r;
+  return bridge::predictionRequest(params_);
 }
 
 topspin::BallState TrajectoryPrediction::stateMessage() const {
@@ -221,7 +201,7 @@ topspin::BallState TrajectoryPrediction::stateMessage() const {
   info.bounces = ekf_->bounces();
   info.phase = info.bounces > 0 ? topspin::BallState::PHASE_AFTER_BOUNCE
                                 : topspin::BallState::PHASE_INCOMING;
-  info.spin_valid = params_.spin_as_state || have_spin_;
+  info.spin_valid = params_.ekf.spin_as_state || have_spin_;
   info.nis = ekf_->lastNis();
   return bridge::toMsg(ekf_->state(), ekf_->covariance(), info, params_.frame);
 }
@@ -307,9 +287,9 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
     spin_gate_.clear();
     last_t_ = -1.0;
   }
-  if (filter_dirty_ && (o.t - last_t_ > params_.max_gap || !ekf_->initialized())) rebuildFilter();
+  if (filter_dirty_ && (o.t - last_t_ > params_.ekf.max_gap || !ekf_->initialized())) rebuildFilter();
   last_t_ = o.t;
-  if (have_spin_ && !params_.spin_as_state && std::abs(o.t - spin_.t) > params_.spin_timeout)
+  if (have_spin_ && !params_.ekf.spin_as_state && std::abs(o.t - spin_.t) > params_.spin_timeout)
     have_spin_ = false;
   const estimation::UpdateResult r = ekf_->addObservation(o.t, o.p, o.R);
   if (r == estimation::UpdateResult::kInvalid) {
@@ -407,7 +387,7 @@ void TrajectoryPrediction::onSpin(const topspin::BallSpin::ConstPtr& msg) {
   }
   spin_ = s;
   have_spin_ = true;
-  if (ekf_->initialized() && !params_.spin_as_state) ekf_->setSpin(s.w, s.cov);
+  if (ekf_->initialized() && !params_.ekf.spin_as_state) ekf_->setSpin(s.w, s.cov);
 }
 
 void TrajectoryPrediction::onRebound(const topspin::ReboundParameters::ConstPtr& msg) {

@@ -18,12 +18,12 @@ std::vector<std::string> applyReconfigure(topspin::PredictionConfig* c, Predicti
   take("hit_plane_value", XmlRpc::XmlRpcValue(c->hit_plane_value));
   take("horizon", XmlRpc::XmlRpcValue(c->horizon));
   // What is in use, refused values replaced by the kept ones.
-  c->gate_chi2 = p->gate_chi2;
-  c->accel_noise = p->accel_noise;
-  c->spin_noise = p->spin_noise;
+  c->gate_chi2 = p->ekf.gate_chi2;
+  c->accel_noise = p->ekf.accel_noise;
+  c->spin_noise = p->ekf.spin_noise;
   c->hit_plane_axis = p->hit_plane_axis;
-  c->hit_plane_value = p->hit_plane_value;
-  c->horizon = p->horizon;
+  c->hit_plane_value = p->request.plane.value;
+  c->horizon = p->request.horizon;
   return refused;
 }
 

@@ -19,7 +19,7 @@ void declare(SpinEstimationParams* p, ParamSet* s) {
   s->add("max_rate", &p->max_rate, 10.0, 5000.0, "rad/s");
   s->add("prior_from_state", &p->prior_from_state);
   s->add("setup", &p->setup);
-  s->add("tf_wait", &p->tf_wait, 0.0, 1.0, "s");
+  s->add("tf_queue", &p->tf_queue, 1, 100);
   // io::StampGate (issue 20); checkStampGate() checks the three together after reading.
   s->add("max_future_s", &p->stamps.max_future_s, 0.001, 3600.0, "s");
   s->add("order_reset_s", &p->stamps.order_reset_s, 0.01, 1e6, "s");

@@ -74,12 +74,68 @@ TEST(ConfigDefaults, DemoScorerYamlMatchesCode) {
 TEST(ConfigDefaults, DynamicReconfigureDefaultsMatchCode) {
   const topspin::PredictionConfig d = topspin::PredictionConfig::__getDefault__();
   const bridge::PredictionParams p;
-  EXPECT_DOUBLE_EQ(d.gate_chi2, p.gate_chi2);
-  EXPECT_DOUBLE_EQ(d.accel_noise, p.accel_noise);
-  EXPECT_DOUBLE_EQ(d.spin_noise, p.spin_noise);
+  EXPECT_DOUBLE_EQ(d.gate_chi2, p.ekf.gate_chi2);
+  EXPECT_DOUBLE_EQ(d.accel_noise, p.ekf.accel_noise);
+  EXPECT_DOUBLE_EQ(d.spin_noise, p.ekf.spin_noise);
   EXPECT_EQ(d.hit_plane_axis, p.hit_plane_axis);
-  EXPECT_DOUBLE_EQ(d.hit_plane_value, p.hit_plane_value);
-  EXPECT_DOUBLE_EQ(d.horizon, p.horizon);
+  EXPECT_DOUBLE_EQ(d.hit_plane_value, p.request.plane.value);
+  EXPECT_DOUBLE_EQ(d.horizon, p.request.horizon);
+}
+
+TEST(ConfigDefaults, PredictionHoldsTheCoreConfigsWithTheirDefaults) {
+  // The nodelet reads its filter and prediction parameters straight into the core's
+  // estimation::EkfConfig and PredictionRequest; their defaults are the core's but for the two
+  // the nodelet runs differently (named in node_params.h), so no copy can disagree silently.
+  const bridge::PredictionParams p;
+  const estimation::EkfConfig core;
+  const estimation::EkfConfig& e = p.ekf;
+  EXPECT_TRUE(e.spin_as_state);
+  EXPECT_FALSE(core.spin_as_state);
+  EXPECT_EQ(e.accel_noise, core.accel_noise);
+  EXPECT_EQ(e.spin_noise, core.spin_noise);
+  EXPECT_EQ(e.gate_chi2, core.gate_chi2);
+  EXPECT_EQ(e.spin_input_prior, core.spin_input_prior);
+  EXPECT_EQ(e.init_velocity_sigma, core.init_velocity_sigma);
+  EXPECT_EQ(e.init_spin_sigma, core.init_spin_sigma);
+  EXPECT_EQ(e.max_gap, core.max_gap);
+  EXPECT_EQ(e.max_consecutive_rejections, core.max_consecutive_rejections);
+  EXPECT_EQ(e.bounce_velocity_sigma, core.bounce_velocity_sigma);
+  EXPECT_EQ(e.bounce_spin_sigma, core.bounce_spin_sigma);
+  EXPECT_EQ(e.bounce_hypotheses, core.bounce_hypotheses);
+  EXPECT_EQ(e.hypothesis_min_gated, core.hypothesis_min_gated);
+  EXPECT_EQ(e.hypothesis_window, core.hypothesis_window);
+  EXPECT_EQ(e.hypothesis_velocity_sigma, core.hypothesis_velocity_sigma);
+  EXPECT_EQ(e.hypothesis_spin_sigma, core.hypothesis_spin_sigma);
+  EXPECT_EQ(e.hypothesis_contact_sigma, core.hypothesis_contact_sigma);
+  EXPECT_EQ(e.hypothesis_step, core.hypothesis_step);
+  EXPECT_EQ(e.hypothesis_nis, core.hypothesis_nis);
+  EXPECT_EQ(e.hypothesis_margin, core.hypothesis_margin);
+  EXPECT_EQ(e.hypothesis_table_margin, core.hypothesis_table_margin);
+  const estimation::PredictionRequest rcore;
+  const estimation::PredictionRequest r = bridge::predictionRequest(p);
+  EXPECT_EQ(r.integration_dt, 0.005);
+  EXPECT_EQ(rcore.integration_dt, 0.01);
+  EXPECT_EQ(r.plane.axis, rcore.plane.axis);
+  EXPECT_EQ(r.plane.value, rcore.plane.value);
+  EXPECT_EQ(r.plane.enabled, rcore.plane.enabled);
+  EXPECT_EQ(r.horizon, rcore.horizon);
+  EXPECT_EQ(r.arc_dt, rcore.arc_dt);
+  EXPECT_EQ(r.with_covariance, rcore.with_covariance);
+  EXPECT_EQ(r.net_sigma_floor, rcore.net_sigma_floor);
+  EXPECT_EQ(r.net_stop_sigmas, rcore.net_stop_sigmas);
+  // A value read from the parameters lands in the core's configuration itself.
+  bridge::PredictionParams q;
+  bridge::ParamSet set;
+  bridge::declare(&q, &set);
+  ASSERT_EQ(set.readYaml(YAML::Load("{spin_as_state: false, max_gap: 0.25, hit_plane_axis: z, "
+                                    "hit_plane_value: 0.3, integration_dt: 0.002}")),
+            "");
+  EXPECT_FALSE(q.ekf.spin_as_state);
+  EXPECT_EQ(q.ekf.max_gap, 0.25);
+  const estimation::PredictionRequest rq = bridge::predictionRequest(q);
+  EXPECT_EQ(rq.plane.axis, physics::HitPlane::Axis::kZ);
+  EXPECT_EQ(rq.plane.value, 0.3);
+  EXPECT_EQ(rq.integration_dt, 0.002);
 }
 
 TEST(ConfigDefaults, BadValuesAreRefusedWithTheParameterName) {
@@ -87,14 +143,14 @@ TEST(ConfigDefaults, BadValuesAreRefusedWithTheParameterName) {
   bridge::ParamSet set;
   bridge::declare(&p, &set);
   EXPECT_NE(set.readYaml(YAML::Load("gate_chi2: -3")).find("gate_chi2"), std::string::npos);
-  EXPECT_DOUBLE_EQ(p.gate_chi2, 16.27);
+  EXPECT_DOUBLE_EQ(p.ekf.gate_chi2, 16.27);
   EXPECT_NE(set.readYaml(YAML::Load("hit_plane_axis: y")).find("one of x, z"), std::string::npos);
   EXPECT_NE(set.readYaml(YAML::Load("min_track_length: 2.5")).find("integer"), std::string::npos);
   EXPECT_NE(set.readYaml(YAML::Load("spin_as_state: maybe")).find("true or false"),
             std::string::npos);
   EXPECT_NE(set.readYaml(YAML::Load("gating: 3")).find("unknown"), std::string::npos);
   EXPECT_EQ(set.readYaml(YAML::Load("horizon: 2")), "");
-  EXPECT_DOUBLE_EQ(p.horizon, 2.0);
+  EXPECT_DOUBLE_EQ(p.request.horizon, 2.0);
 }
 
 TEST(CameraFrames, ShippedFileParsesAndBadOnesAreNamed) {

@@ -30,9 +30,9 @@ TEST(PredictionReconfigure, NanGateIsRefusedAndTheOldOneKept) {
   const auto refused = bridge::applyReconfigure(&c, &p);
   ASSERT_EQ(refused.size(), 1u);
   EXPECT_TRUE(names(refused, "gate_chi2")) << refused[0];
-  EXPECT_DOUBLE_EQ(p.gate_chi2, 16.27);
+  EXPECT_DOUBLE_EQ(p.ekf.gate_chi2, 16.27);
   EXPECT_DOUBLE_EQ(c.gate_chi2, 16.27);  // the server reports the value in use
-  EXPECT_DOUBLE_EQ(p.horizon, 2.0);
+  EXPECT_DOUBLE_EQ(p.request.horizon, 2.0);
 }
 
 TEST(PredictionReconfigure, EveryNumberRefusesNonFiniteAndOutOfRange) {
@@ -58,11 +58,11 @@ TEST(PredictionReconfigure, EveryNumberRefusesNonFiniteAndOutOfRange) {
       ASSERT_EQ(refused.size(), 1u) << f << " = " << v;
       EXPECT_TRUE(names(refused, f)) << refused[0];
       EXPECT_TRUE(std::isfinite(*slot));
-      EXPECT_DOUBLE_EQ(p.gate_chi2, before.gate_chi2);
-      EXPECT_DOUBLE_EQ(p.accel_noise, before.accel_noise);
-      EXPECT_DOUBLE_EQ(p.spin_noise, before.spin_noise);
-      EXPECT_DOUBLE_EQ(p.hit_plane_value, before.hit_plane_value);
-      EXPECT_DOUBLE_EQ(p.horizon, before.horizon);
+      EXPECT_DOUBLE_EQ(p.ekf.gate_chi2, before.ekf.gate_chi2);
+      EXPECT_DOUBLE_EQ(p.ekf.accel_noise, before.ekf.accel_noise);
+      EXPECT_DOUBLE_EQ(p.ekf.spin_noise, before.ekf.spin_noise);
+      EXPECT_DOUBLE_EQ(p.request.plane.value, before.request.plane.value);
+      EXPECT_DOUBLE_EQ(p.request.horizon, before.request.horizon);
       ++tried;
     }
   }
@@ -89,10 +89,10 @@ TEST(PredictionReconfigure, ValidValuesAreAllTaken) {
   c.hit_plane_value = 0.2;
   c.horizon = 1.0;
   EXPECT_TRUE(bridge::applyReconfigure(&c, &p).empty());
-  EXPECT_DOUBLE_EQ(p.gate_chi2, 25.0);
-  EXPECT_DOUBLE_EQ(p.accel_noise, 1.0);
-  EXPECT_DOUBLE_EQ(p.spin_noise, 10.0);
+  EXPECT_DOUBLE_EQ(p.ekf.gate_chi2, 25.0);
+  EXPECT_DOUBLE_EQ(p.ekf.accel_noise, 1.0);
+  EXPECT_DOUBLE_EQ(p.ekf.spin_noise, 10.0);
   EXPECT_EQ(p.hit_plane_axis, "z");
-  EXPECT_DOUBLE_EQ(p.hit_plane_value, 0.2);
-  EXPECT_DOUBLE_EQ(p.horizon, 1.0);
+  EXPECT_DOUBLE_EQ(p.request.plane.value, 0.2);
+  EXPECT_DOUBLE_EQ(p.request.horizon, 1.0);
 }

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "topspin/estimation/bounce_detector.h"
+#include "topspin/estimation/ekf.h"
+#include "topspin/estimation/predictor.h"
 #include "topspin/estimation/rebound_learner.h"
 #include "topspin/physics/model.h"
 #include "topspin/physics/setup.h"
@@ -50,36 +52,48 @@ struct SimulatorParams {
 };
 void declare(SimulatorParams* p, ParamSet* set);
 
+/// The core's EkfConfig with the one value the nodelet runs differently: spin_as_state true
+/// (the spin from the trajectory, as the demo and eval::FilterBounceConfig run it). The core
+/// keeps false, the spin as an input: the EKF's unit tests, `estimate --method ekf` and the
+/// accuracy benches (their figures in docs/results/) feed it the spin.
+inline estimation::EkfConfig predictionEkfDefaults() {
+  estimation::EkfConfig c;
+  c.spin_as_state = true;
+  return c;
+}
+/// The core's PredictionRequest with the nodelet's RK4 step 0.005 s (the core's 0.01 s is what
+/// the offline scorers, the benches and `predict` use, their figures in docs/results/).
+inline estimation::PredictionRequest predictionRequestDefaults() {
+  estimation::PredictionRequest r;
+  r.integration_dt = 0.005;
+  return r;
+}
+
 /// topspin/TrajectoryPrediction (config/prediction.yaml).
 struct PredictionParams {
   std::string model = "topspin";  ///< flight/rebound model: preset name or YAML file
   std::string setup = "ittf";     ///< the lab's table and net: ittf | no_net | YAML file
-  double net_sigma_floor = 0.005; ///< measurement σ floor at the net plane [m]
   std::string frame = "table";    ///< frame the filter runs in; observations must be in it
-  double accel_noise = 0.5;       ///< EKF acceleration noise density [m/s^2/sqrt(Hz)]
-  double spin_noise = 5.0;        ///< EKF spin random walk [rad/s/sqrt(s)]
-  double gate_chi2 = 16.27;       ///< innovation gate (chi-square, 3 dof) [-]
-  bool spin_as_state = true;      ///< estimate spin from the trajectory in the state
-  /// spin_as_state false: the `spin` input is the prior of ω in the state (estimation::EkfConfig)
-  bool spin_input_prior = false;
-  double init_velocity_sigma = 5.0;  ///< prior σ of v at initialisation [m/s]
-  double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
-  double max_gap = 0.1;           ///< restart the track after this long without data [s]
-  int max_consecutive_rejections = 5;  ///< restart after this many gated observations [-]
-  std::string hit_plane_axis = "x";    ///< x | z
-  double hit_plane_value = -1.37;      ///< hitting plane coordinate [m]
-  double horizon = 1.5;           ///< longest prediction [s]
-  double arc_dt = 0.01;           ///< arc sample spacing [s]
-  double integration_dt = 0.005;  ///< RK4 step of the prediction [s]
+  /// The filter: estimation::EkfConfig itself, read straight into (accel_noise, spin_noise,
+  /// gate_chi2, spin_as_state, spin_input_prior, init_velocity_sigma, init_spin_sigma, max_gap,
+  /// max_consecutive_rejections, bounce_hypotheses, hypothesis_velocity_sigma; the rest at the
+  /// core's values). Defaults the core's, but for spin_as_state: see predictionEkfDefaults().
+  estimation::EkfConfig ekf = predictionEkfDefaults();
+  /// The prediction: estimation::PredictionRequest itself (horizon, arc_dt, integration_dt,
+  /// net_sigma_floor, hit_plane_value; its plane's axis from hit_plane_axis by
+  /// predictionRequest()). Defaults the core's, but for integration_dt: see
+  /// predictionRequestDefaults().
+  estimation::PredictionRequest request = predictionRequestDefaults();
+  std::string hit_plane_axis = "x";    ///< x | z (request.plane.axis)
   int min_track_length = 5;       ///< observations in a flight before predicting [-]
   double spin_timeout = 0.3;      ///< a spin older than this is not used [s]
   double silent_timeout = 1.0;    ///< warn when no observation arrives for this long [s]
   bool use_rebound_parameters = true;  ///< apply /topspin/rebound/parameters to the model
-  bool bounce_hypotheses = true;  ///< test bounce hypotheses on gated observations near a bounce
-  double hypothesis_velocity_sigma = 1.0;  ///< rebound-model error under a hypothesis [m/s]
   io::StampGateConfig stamps;     ///< stamp gate of observation and spin (io::StampGate)
 };
 void declare(PredictionParams* p, ParamSet* set);
+/// The prediction request the parameters describe (request with the axis of hit_plane_axis).
+estimation::PredictionRequest predictionRequest(const PredictionParams& p);
 
 /// topspin/ReboundModel (config/rebound.yaml).
 struct ReboundNodeParams {

@@ -31,7 +31,9 @@ struct SpinEstimationParams {
   /// The lab's table (preset or YAML, contracts.md section 12): its surface height tells when
   /// the ball bounced between its state and an image (the brand track restarts there).
   std::string setup = "ittf";
-  double tf_wait = 0.02;              ///< longest wait for the camera's tf at an image's stamp [s]
+  /// Images per camera held for their camera's tf (tf2_ros::MessageFilter queue); the oldest is
+  /// dropped, seen without a brand, when more wait [-]
+  int tf_queue = 3;
   io::StampGateConfig stamps;         ///< stamp gate of the live inputs (io::StampGate)
 };
 void declare(SpinEstimationParams* p, ParamSet* set);
