@@ -113,6 +113,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/pantilt/sight_line_predictor.cpp
   src/core/pantilt/tracker.cpp
   src/core/pantilt/tracker_start.cpp
+  src/core/physics/event_locator.cpp
   src/core/physics/flight_law.cpp
   src/core/physics/flight_model.cpp
   src/core/physics/model.cpp
@@ -303,6 +304,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_cramer_rao.cpp
   test/core/test_ekf.cpp
   test/core/test_ekf_bounce_hypothesis.cpp
+  test/core/test_event_locator.cpp
   test/core/test_fit_second_start.cpp
   test/core/test_flawed_rows.cpp
   test/core/test_fuzz_readers.cpp

@@ -47,8 +47,17 @@ State9 stateDerivative(const DynamicsConstants& c, const State9& x);
 Matrix9 bounceSaltation(const physics::Model& model, const DynamicsConstants& c,
                         const State9& incident, State9* emergent);
 
+/// The table contact on the flow from x over `duration` [s] (xn = flow(c, x, duration,
+/// max_step), which ends below the contact height surface + r after x descended from at or
+/// above it): its time *tau after x [s], located by physics' event locator
+/// (physics/event_locator.h: Hermite bracket, bisection, Newton on the flow to
+/// FlyOptions::event_tol), the one physics::Propagator locates its events with. False when the
+/// ball meets the contact height outside the table's outline (no bounce).
+bool locateBounce(const physics::Model& model, const DynamicsConstants& c, const State9& x,
+                  const State9& xn, double duration, double max_step, double* tau);
+
 /// Flow over `duration` [s] with table bounces: when the ball reaches the contact height
-/// (surface + r) descending over the table, the contact time is located (Newton), the rebound is
+/// (surface + r) descending over the table, the contact time is located (locateBounce), the rebound is
 /// applied and the flow continues. F (optional) is the state transition matrix including the
 /// saltation at each bounce. Returns the number of bounces through *bounces (optional).
 State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, const State9& x,

@@ -5,6 +5,8 @@
 
 #include <ceres/jet.h>
 
+#include "topspin/physics/event_locator.h"
+#include "topspin/physics/propagator.h"
 #include "topspin/physics/rebound_law.h"
 
 namespace topspin {
@@ -101,6 +103,25 @@ Matrix9 bounceSaltation(const physics::Model& model, const DynamicsConstants& c,
   return S;
 }
 
+bool locateBounce(const physics::Model& model, const DynamicsConstants& c, const State9& x,
+                  const State9& xn, double duration, double max_step, double* tau) {
+  // The contact plane g = p_z - (surface + r), located by physics' event locator as the
+  // Propagator's events are: Hermite bracket over the stretch, bisection, Newton on the flow.
+  const physics::EventSurface g{Eigen::Vector3d::UnitZ(),
+                                model.table.surface_z + model.flight.ball.radius};
+  const physics::EventPoint e0{x.segment<3>(0), x.segment<3>(3)};
+  const physics::EventPoint e1{xn.segment<3>(0), xn.segment<3>(3)};
+  double lo = 0.0, hi = duration;
+  // Starting within 1e-9 m below the plane (g(x) <= 0) is no bracket: the whole stretch is.
+  if (!physics::hermiteBracket(g, e0, e1, duration, &lo, &hi)) lo = 0.0, hi = duration;
+  const physics::LocatedEvent<State9> ev = physics::newtonEvent<State9>(
+      g, physics::hermiteRoot(g, e0, e1, duration, lo, hi), duration,
+      physics::FlyOptions().event_tol, [&](double t) { return flow(c, x, t, max_step); },
+      [](const State9& y) { return physics::EventPoint{y.segment<3>(0), y.segment<3>(3)}; });
+  *tau = ev.tau;
+  return model.table.onSurface(ev.state[0], ev.state[1]);
+}
+
 State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, const State9& x0,
                        double duration, double max_step, Matrix9* F, int* bounces) {
   const double contact_z = model.table.surface_z + model.flight.ball.radius;
@@ -124,23 +145,15 @@ State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, 
     State9 xn = flow(c, x, left, max_step, F ? &Fs : nullptr);
     if (!(xn[2] < contact_z && x[2] >= contact_z - 1e-9 && x[5] < 0.0)) {
       if (F) chain(Fs);
-      return xn;
+      return xn;  // no descent through the contact height
     }
-    // Contact time by Newton on z(τ) - contact_z from the secant estimate.
-    double tau = left * (x[2] - contact_z) / std::max(x[2] - xn[2], 1e-12);
-    State9 xc = x;
-    for (int it = 0; it < 8; ++it) {
-      xc = flow(c, x, tau, max_step);
-      const double g = xc[2] - contact_z;
-      if (std::abs(g) < 1e-10 || std::abs(xc[5]) < 1e-9) break;
-      tau = std::min(std::max(tau - g / xc[5], 0.0), left);
-    }
-    if (!model.table.onSurface(xc[0], xc[1])) {
+    double tau = 0.0;
+    if (!locateBounce(model, c, x, xn, left, max_step, &tau)) {
       if (F) chain(Fs);
       return xn;  // passes the table's height outside the outline: no bounce
     }
     Matrix9 F1;
-    xc = flow(c, x, tau, max_step, F ? &F1 : nullptr);
+    const State9 xc = flow(c, x, tau, max_step, F ? &F1 : nullptr);
     State9 plus;
     const Matrix9 S = bounceSaltation(model, c, xc, &plus);
     plus[2] = contact_z;

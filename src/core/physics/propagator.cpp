@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "topspin/physics/event_locator.h"
+
 namespace topspin {
 namespace physics {
 
@@ -67,59 +69,11 @@ BallState Propagator::eulerStep(const BallState& s, double h) const {
 
 namespace {
 
-/// An event surface g(p) = a·p - b, crossed when g goes from > 0 to <= 0.
+/// An event surface g(p) = a·p - b (physics/event_locator.h) and the event it is.
 struct Surface {
   EventType type;
-  Eigen::Vector3d a;
-  double b;
-  double value(const BallState& s) const { return a.dot(s.p) - b; }
-  double rate(const BallState& s) const { return a.dot(s.v); }
+  EventSurface g;
 };
-
-/// First τ in (0, h] where the cubic Hermite interpolant of g between s0 and s1 becomes <= 0;
-/// returns a bracket [lo, hi] with g(lo) > 0 >= g(hi) of the interpolant, or false if none.
-bool hermiteBracket(const Surface& f, const BallState& s0, const BallState& s1, double h,
-                    double* lo, double* hi) {
-  const double g0 = f.value(s0), g1 = f.value(s1);
-  const double d0 = f.rate(s0) * h, d1 = f.rate(s1) * h;
-  if (g0 <= 0.0) return false;  // already past: only crossings into g <= 0 count
-  // Cheap bound: cubic(u) >= min(g0, g1) - 4/27 (|d0 - Δ| + |d1 - Δ|), Δ = g1 - g0, since the
-  // Hermite cubic is the chord plus two basis terms each bounded by 4/27 on [0, 1].
-  const double delta = g1 - g0;
-  if (std::min(g0, g1) - 4.0 / 27.0 * (std::abs(d0 - delta) + std::abs(d1 - delta)) > 0.0)
-    return false;
-  auto eval = [&](double u) {
-    const double u2 = u * u, u3 = u2 * u;
-    return (2 * u3 - 3 * u2 + 1) * g0 + (u3 - 2 * u2 + u) * d0 + (-2 * u3 + 3 * u2) * g1 +
-           (u3 - u2) * d1;
-  };
-  constexpr int kSamples = 8;  // a cubic has at most 2 interior extrema: 8 samples bracket any dip
-  double prev_u = 0.0;
-  for (int i = 1; i <= kSamples; ++i) {
-    const double u = static_cast<double>(i) / kSamples;
-    if (eval(u) <= 0.0) {
-      *lo = prev_u * h;
-      *hi = u * h;
-      return true;
-    }
-    prev_u = u;
-  }
-  // A dip between samples: check the cubic's interior minima exactly.
-  const double A = 3 * (2 * g0 + d0 - 2 * g1 + d1), B = 2 * (-3 * g0 - 2 * d0 + 3 * g1 - d1),
-               C = d0;
-  const double disc = B * B - 4 * A * C;
-  if (std::abs(A) > 1e-300 && disc >= 0.0) {
-    for (double sgn : {-1.0, 1.0}) {
-      const double u = (-B + sgn * std::sqrt(disc)) / (2 * A);
-      if (u > 0.0 && u < 1.0 && eval(u) <= 0.0) {
-        *lo = std::floor(u * kSamples) / kSamples * h;
-        *hi = u * h;
-        return true;
-      }
-    }
-  }
-  return false;
-}
 
 }  // namespace
 
@@ -131,30 +85,31 @@ bool Propagator::advance(BallState* s, double h, const FlyOptions& options, int 
 
   Surface surfaces[4];
   int count = 0;
-  surfaces[count++] = {EventType::kTableBounce, Eigen::Vector3d::UnitZ(), m.table.surface_z + r};
-  surfaces[count++] = {EventType::kFloor, Eigen::Vector3d::UnitZ(), m.table.floor_z + r};
+  surfaces[count++] = {EventType::kTableBounce, {Eigen::Vector3d::UnitZ(), m.table.surface_z + r}};
+  surfaces[count++] = {EventType::kFloor, {Eigen::Vector3d::UnitZ(), m.table.floor_z + r}};
   // The net plane x = 0, from whichever side the ball is on (no event on a netless setup).
   if (m.table.net) {
     const double sx = s->p.x() >= 0.0 ? 1.0 : -1.0;
-    surfaces[count++] = {EventType::kNet, Eigen::Vector3d(sx, 0, 0), 0.0};
+    surfaces[count++] = {EventType::kNet, {Eigen::Vector3d(sx, 0, 0), 0.0}};
   }
   const HitPlane& hp = options.hit_plane;
   if (hp.enabled) {
     if (hp.axis == HitPlane::Axis::kX) {
       const double side = s->p.x() >= hp.value ? 1.0 : -1.0;
-      surfaces[count++] = {EventType::kHitPlane, Eigen::Vector3d(side, 0, 0), side * hp.value};
+      surfaces[count++] = {EventType::kHitPlane, {Eigen::Vector3d(side, 0, 0), side * hp.value}};
     } else if (bounces > 0) {
-      surfaces[count++] = {EventType::kHitPlane, Eigen::Vector3d::UnitZ(), hp.value};
+      surfaces[count++] = {EventType::kHitPlane, {Eigen::Vector3d::UnitZ(), hp.value}};
     }
   }
 
   double best_tau = std::numeric_limits<double>::infinity();
   BallState best_state;
   EventType best_type = EventType::kHorizon;
+  const EventPoint e0{s->p, s->v}, e1{n.p, n.v};
   for (int k = 0; k < count; ++k) {
     const Surface& f = surfaces[k];
     double lo, hi;
-    if (!hermiteBracket(f, *s, n, h, &lo, &hi)) continue;
+    if (!hermiteBracket(f.g, e0, e1, h, &lo, &hi)) continue;
     if (lo >= best_tau) continue;
     // Cheap rejections before refining: a net-plane crossing well above the net, or a
     // table-plane crossing well outside the outline, is no event (margin covers one step).
@@ -170,44 +125,21 @@ bool Propagator::advance(BallState* s, double h, const FlyOptions& options, int 
         continue;
     }
     // Root of the Hermite interpolant by bisection (no model evaluations), then Newton on the
-    // true RK4 sub-step from s: g(τ) = a·p(τ), g'(τ) = a·v(τ). Quadratic convergence: two or
-    // three sub-steps reach the tolerance.
-    {
-      const double g0 = f.value(*s), g1 = f.value(n), d0 = f.rate(*s) * h, d1 = f.rate(n) * h;
-      auto cubic = [&](double u) {
-        const double u2 = u * u, u3 = u2 * u;
-        return (2 * u3 - 3 * u2 + 1) * g0 + (u3 - 2 * u2 + u) * d0 + (-2 * u3 + 3 * u2) * g1 +
-               (u3 - u2) * d1;
-      };
-      double ulo = lo / h, uhi = hi / h;
-      // 14 halvings leave < 1e-4 of the step; Newton on the true sub-step finishes the job.
-      for (int it = 0; it < 14; ++it) {
-        const double um = 0.5 * (ulo + uhi);
-        (cubic(um) > 0.0 ? ulo : uhi) = um;
-      }
-      lo = 0.5 * (ulo + uhi) * h;
+    // true RK4 sub-step from s (physics/event_locator.h).
+    const LocatedEvent<BallState> ev = newtonEvent<BallState>(
+        f.g, hermiteRoot(f.g, e0, e1, h, lo, hi), h, options.event_tol,
+        [&](double tau) { return rk4Step(*s, tau); },
+        [](const BallState& b) { return EventPoint{b.p, b.v}; });
+    BallState shi = ev.state;
+    if (ev.converged) {
+      // Apply the last (tiny) step to first order: the error left is O(step^2).
+      shi.t -= ev.step;
+      shi.p -= ev.step * shi.v;
+      shi.v -= ev.step * accel(shi.v, shi.w);
+    } else if (std::abs(ev.g) > 1e-9) {
+      continue;  // grazing: no clean crossing
     }
-    double tau = lo;
-    BallState shi = rk4Step(*s, tau);
-    bool converged = false;
-    for (int it = 0; it < 12; ++it) {
-      const double rate = f.rate(shi);
-      if (std::abs(rate) < 1e-12) break;
-      const double step = f.value(shi) / rate;  // Newton step [s]
-      if (std::abs(step) <= options.event_tol) {
-        // Apply the last (tiny) step to first order: the error left is O(step^2).
-        shi.t -= step;
-        shi.p -= step * shi.v;
-        shi.v -= step * accel(shi.v, shi.w);
-        tau -= step;
-        converged = true;
-        break;
-      }
-      tau = std::min(std::max(tau - step, 0.0), h);
-      shi = rk4Step(*s, tau);
-    }
-    if (!converged && std::abs(f.value(shi)) > 1e-9) continue;  // grazing: no clean crossing
-    hi = tau;
+    hi = ev.tau;
     // Conditions that make a crossing a real event.
     if (f.type == EventType::kTableBounce &&
         !(m.table.onSurface(shi.p.x(), shi.p.y()) && shi.v.z() < 0.0))
