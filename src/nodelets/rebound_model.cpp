@@ -138,12 +138,8 @@ bool ReboundModel::onCompute(topspin::ComputeRebound::Request& req,
   }
   const rebound::ReboundResult r = rebound::applyRebound(p, v, w);
   res.success = true;
-  res.velocity_out.x = r.v.x();
-  res.velocity_out.y = r.v.y();
-  res.velocity_out.z = r.v.z();
-  res.spin_out.x = r.w.x();
-  res.spin_out.y = r.w.y();
-  res.spin_out.z = r.w.z();
+  res.velocity_out = bridge::toVector3Msg(r.v);
+  res.spin_out = bridge::toVector3Msg(r.w);
   res.rolling = r.rolling;
   return true;
 }

@@ -308,13 +308,7 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
     track_length_ = 0;
     recent_.clear();
   }
-  if (recent_.size() < 2000) {
-    geometry_msgs::Point q;
-    q.x = o.p.x();
-    q.y = o.p.y();
-    q.z = o.p.z();
-    recent_.push_back(q);
-  }
+  if (recent_.size() < 2000) recent_.push_back(bridge::toPointMsg(o.p));
   if (r != estimation::UpdateResult::kGated) ++track_length_;
   if (!(ekf_->state().p.allFinite() && ekf_->state().v.allFinite() &&
         ekf_->state().w.allFinite() && ekf_->covariance().allFinite())) {

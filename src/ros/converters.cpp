@@ -7,20 +7,25 @@
 namespace topspin {
 namespace bridge {
 
-geometry_msgs::Point toPointMsg(const Eigen::Vector3d& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
+namespace {
+
+/// A message with x, y, z fields (geometry_msgs Point, Vector3) of an Eigen vector.
+template <typename Msg>
+Msg xyzMsg(const Eigen::Vector3d& v) {
+  Msg m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
 }
 
+}  // namespace
+
+geometry_msgs::Point toPointMsg(const Eigen::Vector3d& v) {
+  return xyzMsg<geometry_msgs::Point>(v);
+}
 geometry_msgs::Vector3 toVector3Msg(const Eigen::Vector3d& v) {
-  geometry_msgs::Vector3 p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
+  return xyzMsg<geometry_msgs::Vector3>(v);
 }
 
 namespace {
@@ -38,9 +43,6 @@ void matTo(const Eigen::Matrix<double, N, N>& m, Array* a) {
   for (int r = 0; r < N; ++r)
     for (int c = 0; c < N; ++c) (*a)[r * N + c] = m(r, c);
 }
-
-geometry_msgs::Point point(const Eigen::Vector3d& v) { return toPointMsg(v); }
-geometry_msgs::Vector3 vec(const Eigen::Vector3d& v) { return toVector3Msg(v); }
 
 Eigen::Vector3d eig(const geometry_msgs::Point& p) { return Eigen::Vector3d(p.x, p.y, p.z); }
 Eigen::Vector3d eig(const geometry_msgs::Vector3& p) { return Eigen::Vector3d(p.x, p.y, p.z); }
@@ -74,7 +76,7 @@ topspin::BallObservation toMsg(const Observation& o, const std::string& source) 
   topspin::BallObservation m;
   m.header.stamp = toRosTime(o.t);
   m.header.frame_id = o.frame;
-  m.position = point(o.p);
+  m.position = toPointMsg(o.p);
   matTo<3>(o.R, &m.position_covariance);
   m.source = source;
   return m;
@@ -103,9 +105,9 @@ topspin::BallState toMsg(const physics::BallState& s, const estimation::StateCov
   topspin::BallState m;
   m.header.stamp = toRosTime(s.t);
   m.header.frame_id = frame;
-  m.position = point(s.p);
-  m.velocity = vec(s.v);
-  m.spin = vec(s.w);
+  m.position = toPointMsg(s.p);
+  m.velocity = toVector3Msg(s.v);
+  m.spin = toVector3Msg(s.w);
   m.spin_valid = info.spin_valid;
   matTo<estimation::kStateSize>(cov, &m.covariance);
   m.phase = info.phase;
@@ -143,7 +145,7 @@ topspin::BrandObservation toMsg(const BrandReading& b) {
   topspin::BrandObservation m;
   m.header.stamp = toRosTime(b.t);
   m.header.frame_id = b.camera_frame;
-  m.direction = vec(b.direction);
+  m.direction = toVector3Msg(b.direction);
   m.direction_frame = b.direction_frame;
   m.pixel_u = b.pixel_u;
   m.pixel_v = b.pixel_v;
@@ -183,7 +185,7 @@ topspin::BallSpin toMsg(const Spin& s, const std::string& frame) {
   topspin::BallSpin m;
   m.header.stamp = toRosTime(s.t);
   m.header.frame_id = frame;
-  m.spin = vec(s.w);
+  m.spin = toVector3Msg(s.w);
   matTo<3>(s.cov, &m.spin_covariance);
   m.method = s.method;
   m.confidence = s.confidence;
@@ -221,7 +223,7 @@ topspin::PredictedTrajectory toMsg(const estimation::Prediction& p,
   m.positions.reserve(p.arc.size());
   m.times.reserve(p.arc.size());
   for (const auto& s : p.arc) {
-    m.positions.push_back(point(s.p));
+    m.positions.push_back(toPointMsg(s.p));
     m.times.push_back(toRosTime(s.t));
   }
   const estimation::StateCovariance zero = estimation::StateCovariance::Zero();

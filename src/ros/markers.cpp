@@ -6,6 +6,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "topspin/ros/converters.h"
+
 namespace topspin {
 namespace bridge {
 
@@ -95,11 +97,7 @@ visualization_msgs::MarkerArray predictionMarkers(const topspin::PredictedTrajec
         std::clamp(kSpinArrowPerRadS * rate, kSpinArrowMin, kSpinArrowMax);
     const Eigen::Vector3d tip = Eigen::Vector3d(p.start.position.x, p.start.position.y,
                                                 p.start.position.z) + length / rate * w;
-    geometry_msgs::Point end;
-    end.x = tip.x();
-    end.y = tip.y();
-    end.z = tip.z();
-    spin.points = {p.start.position, end};
+    spin.points = {p.start.position, toPointMsg(tip)};
     spin.scale.x = 0.012;  // shaft diameter [m]
     spin.scale.y = 0.03;   // head diameter [m]
     spin.scale.z = 0.04;   // head length [m]
@@ -168,14 +166,7 @@ visualization_msgs::Marker lineOfSightMarker(const std::string& head, const Eige
     m.action = visualization_msgs::Marker::DELETE;
     return m;
   }
-  geometry_msgs::Point a, b;
-  a.x = origin.x();
-  a.y = origin.y();
-  a.z = origin.z();
-  b.x = end.x();
-  b.y = end.y();
-  b.z = end.z();
-  m.points = {a, b};
+  m.points = {toPointMsg(origin), toPointMsg(end)};
   m.scale.x = 0.01;   // shaft diameter [m]
   m.scale.y = 0.025;  // head diameter [m]
   m.scale.z = 0.05;   // head length [m]
