@@ -264,7 +264,7 @@ void SpinEstimation::onImage(size_t cam, const sensor_msgs::Image::ConstPtr& msg
   try {
     T_table_cam = tf2::transformToEigen(
         tf_buffer_->lookupTransform(params_.frame, msg->header.frame_id, msg->header.stamp));
-  } catch (const std::exception& e) {  // cannot happen after the filter, unless the buffer was cleared
+  } catch (const std::exception& e) {  // not after the filter, unless the buffer was cleared
     NODELET_WARN_THROTTLE(2.0, "SpinEstimation: no tf %s -> %s: %s", params_.frame.c_str(),
                           msg->header.frame_id.c_str(), e.what());
     handleImage(cam, msg, nullptr);

@@ -287,7 +287,8 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
     spin_gate_.clear();
     last_t_ = -1.0;
   }
-  if (filter_dirty_ && (o.t - last_t_ > params_.ekf.max_gap || !ekf_->initialized())) rebuildFilter();
+  if (filter_dirty_ && (o.t - last_t_ > params_.ekf.max_gap || !ekf_->initialized()))
+    rebuildFilter();
   last_t_ = o.t;
   if (have_spin_ && !params_.ekf.spin_as_state && std::abs(o.t - spin_.t) > params_.spin_timeout)
     have_spin_ = false;

@@ -68,7 +68,8 @@ void declare(PredictionParams* p, ParamSet* s) {
 
 estimation::PredictionRequest predictionRequest(const PredictionParams& p) {
   estimation::PredictionRequest r = p.request;
-  r.plane.axis = p.hit_plane_axis == "z" ? physics::HitPlane::Axis::kZ : physics::HitPlane::Axis::kX;
+  r.plane.axis =
+      p.hit_plane_axis == "z" ? physics::HitPlane::Axis::kZ : physics::HitPlane::Axis::kX;
   return r;
 }
 

@@ -36,24 +36,39 @@ Step descending(std::mt19937* rng, double x, double y) {
   return st;
 }
 
+/// The demo's model, its Propagator and the estimators' constants of the same flight.
+struct Flight {
+  physics::Model model = physics::preset("topspin");
+  physics::Propagator prop{model};
+  estimation::DynamicsConstants c = estimation::dynamicsConstants(model.flight);
+  double contact_z = model.table.surface_z + model.flight.ball.radius;
+};
+
+/// A descending ball over the table (at most 1.25 m from the net, 0.56 m from the centre line
+/// at the step's end), drawn from rng.
+Step overTheTable(std::mt19937* rng) {
+  std::uniform_real_distribution<double> ux(-1.0, 1.0), uy(-0.5, 0.5);
+  const double x = ux(*rng), y = uy(*rng);
+  return descending(rng, x, y);
+}
+
 }  // namespace
 
 TEST(EventLocator, PropagatorAndEstimatorFlowGiveTheSameContactTime) {
-  const physics::Model model = physics::preset("topspin");
-  const physics::Propagator prop(model);
-  const estimation::DynamicsConstants c = estimation::dynamicsConstants(model.flight);
-  const double contact_z = model.table.surface_z + model.flight.ball.radius;
+  const Flight f;
+  const physics::Model& model = f.model;
+  const estimation::DynamicsConstants& c = f.c;
+  const double contact_z = f.contact_z;
   std::mt19937 rng(18);
-  std::uniform_real_distribution<double> ux(-1.0, 1.0), uy(-0.5, 0.5);
   for (int k = 0; k < 50; ++k) {
-    const Step st = descending(&rng, ux(rng), uy(rng));
+    const Step st = overTheTable(&rng);
     // The Propagator: one RK4 step of h, its table event.
     physics::FlyOptions o;
     o.dt = st.h;
     o.horizon = st.h;
     o.max_bounces = 1;
     o.hit_plane.enabled = false;
-    const physics::FlightResult r = prop.fly(st.s, o);
+    const physics::FlightResult r = f.prop.fly(st.s, o);
     ASSERT_NE(r.firstBounce(), nullptr) << "shot " << k;
     const double t_prop = r.firstBounce()->before.t;
     // The estimators' flow: the same single RK4 step (max_step = h).
@@ -80,28 +95,23 @@ TEST(EventLocator, PropagatorAndEstimatorFlowGiveTheSameContactTime) {
 TEST(EventLocator, EstimatorFlowOverSeveralStepsLandsOnTheContactHeight) {
   // A stretch of several RK4 steps (as the filters flow between observations): the Hermite
   // bracket spans the whole stretch and Newton runs on the multi-step flow.
-  const physics::Model model = physics::preset("topspin");
-  const estimation::DynamicsConstants c = estimation::dynamicsConstants(model.flight);
-  const double contact_z = model.table.surface_z + model.flight.ball.radius;
+  const Flight f;
   std::mt19937 rng(181);
-  std::uniform_real_distribution<double> ux(-1.0, 1.0), uy(-0.5, 0.5);
   for (int k = 0; k < 30; ++k) {
-    const Step st = descending(&rng, ux(rng), uy(rng));
+    const Step st = overTheTable(&rng);
     const double max_step = st.h / 4.0;
     const estimation::State9 x = estimation::toState9(st.s);
-    const estimation::State9 xn = estimation::flow(c, x, st.h, max_step);
+    const estimation::State9 xn = estimation::flow(f.c, x, st.h, max_step);
     double tau = -1.0;
-    ASSERT_TRUE(estimation::locateBounce(model, c, x, xn, st.h, max_step, &tau));
+    ASSERT_TRUE(estimation::locateBounce(f.model, f.c, x, xn, st.h, max_step, &tau));
     EXPECT_GT(tau, 0.0);
     EXPECT_LT(tau, st.h);
-    EXPECT_NEAR(estimation::flow(c, x, tau, max_step)[2], contact_z, 1e-9) << "shot " << k;
+    EXPECT_NEAR(estimation::flow(f.c, x, tau, max_step)[2], f.contact_z, 1e-9) << "shot " << k;
   }
 }
 
 TEST(EventLocator, OutsideTheOutlineNeitherBounces) {
-  const physics::Model model = physics::preset("topspin");
-  const physics::Propagator prop(model);
-  const estimation::DynamicsConstants c = estimation::dynamicsConstants(model.flight);
+  const Flight f;
   std::mt19937 rng(182);
   std::uniform_real_distribution<double> side(0.0, 1.0);
   for (int k = 0; k < 20; ++k) {
@@ -116,13 +126,14 @@ TEST(EventLocator, OutsideTheOutlineNeitherBounces) {
     o.dt = st.h;
     o.horizon = st.h;
     o.hit_plane.enabled = false;
-    EXPECT_EQ(prop.fly(st.s, o).firstBounce(), nullptr) << "shot " << k;
+    EXPECT_EQ(f.prop.fly(st.s, o).firstBounce(), nullptr) << "shot " << k;
     const estimation::State9 x9 = estimation::toState9(st.s);
-    const estimation::State9 xn = estimation::flow(c, x9, st.h, st.h);
+    const estimation::State9 xn = estimation::flow(f.c, x9, st.h, st.h);
     double tau = -1.0;
-    EXPECT_FALSE(estimation::locateBounce(model, c, x9, xn, st.h, st.h, &tau)) << "shot " << k;
+    EXPECT_FALSE(estimation::locateBounce(f.model, f.c, x9, xn, st.h, st.h, &tau))
+        << "shot " << k;
     int bounces = -1;
-    estimation::flowWithBounces(model, c, x9, st.h, st.h, nullptr, &bounces);
+    estimation::flowWithBounces(f.model, f.c, x9, st.h, st.h, nullptr, &bounces);
     EXPECT_EQ(bounces, 0);
   }
 }

@@ -57,8 +57,8 @@ bool locateBounce(const physics::Model& model, const DynamicsConstants& c, const
                   const State9& xn, double duration, double max_step, double* tau);
 
 /// Flow over `duration` [s] with table bounces: when the ball reaches the contact height
-/// (surface + r) descending over the table, the contact time is located (locateBounce), the rebound is
-/// applied and the flow continues. F (optional) is the state transition matrix including the
+/// (surface + r) descending over the table, the contact time is located (locateBounce), the
+/// rebound is applied and the flow continues. F (optional) is the state transition matrix including the
 /// saltation at each bounce. Returns the number of bounces through *bounces (optional).
 State9 flowWithBounces(const physics::Model& model, const DynamicsConstants& c, const State9& x,
                        double duration, double max_step, Matrix9* F = nullptr,
