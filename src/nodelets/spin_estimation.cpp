@@ -118,16 +118,8 @@ bool SpinEstimation::readParameters(std::string* error) {
     *error = "parameter ~cameras: no camera named";
     return false;
   }
-  pipe_cfg_.ball_radius = params_.ball_radius;
-  vision::BrandRecognitionConfig& recog = pipe_cfg_.recognition;
-  recog.threshold = params_.threshold;
-  recog.relative_threshold = params_.relative_threshold;
-  recog.alpha = params_.alpha;
-  recog.min_confidence = params_.min_confidence;
-  recog.brand_angular_radius = params_.brand_angular_radius;
-  spin_cfg_.min_frames = params_.min_frames;
-  spin_cfg_.max_rate = params_.max_rate;
-  spin_cfg_.min_confidence = std::min(spin_cfg_.min_confidence, params_.min_confidence);
+  pipe_cfg_ = params_.pipeline;
+  spin_cfg_ = bridge::brandSpinConfig(params_);
   try {
     surface_z_ = physics::loadSetup(params_.setup).surface_offset;
   } catch (const std::exception& e) {
@@ -238,7 +230,7 @@ void SpinEstimation::restartIfBounced(double t) {
   if (restarted_ahead_ || !have_state_) return;
   const double dt = t - state_.t;
   if (!(dt > 0.0) || dt > params_.state_timeout || !(state_.v.z() < 0.0)) return;
-  const double contact = surface_z_ + params_.ball_radius;
+  const double contact = surface_z_ + params_.pipeline.ball_radius;
   constexpr double kGravity = 9.81;  // [m/s^2]; over a frame, drag and lift are negligible here
   const double z = state_.p.z() + state_.v.z() * dt - 0.5 * kGravity * dt * dt;
   if (state_.p.z() >= contact && z < contact) {

@@ -24,19 +24,29 @@ TEST(SpinEstimationParams, YamlMatchesCode) {
   EXPECT_EQ(yaml_set.values(), code_set.values());
 }
 
-TEST(SpinEstimationParams, DefaultsAgreeWithTheCore) {
-  const bridge::SpinEstimationParams p;
-  const vision::BrandRecognitionConfig r;
-  const vision::BrandSpinConfig s;
-  EXPECT_DOUBLE_EQ(p.threshold, r.threshold);
-  EXPECT_DOUBLE_EQ(p.relative_threshold, r.relative_threshold);
-  EXPECT_DOUBLE_EQ(p.alpha, r.alpha);
-  EXPECT_DOUBLE_EQ(p.min_confidence, r.min_confidence);
-  EXPECT_DOUBLE_EQ(p.min_confidence, s.min_confidence);
-  EXPECT_DOUBLE_EQ(p.brand_angular_radius, r.brand_angular_radius);
-  EXPECT_DOUBLE_EQ(p.brand_angular_radius, sim::BrandRenderConfig().brand.angular_radius);
-  EXPECT_EQ(p.min_frames, s.min_frames);
-  EXPECT_DOUBLE_EQ(p.max_rate, s.max_rate);
+TEST(SpinEstimationParams, ReadStraightIntoTheCoreConfigs) {
+  // The defaults are the core's (the configurations themselves); the recognition's disc size
+  // is the rendered brand's; a value read lands in the core's configuration.
+  const bridge::SpinEstimationParams d;
+  EXPECT_DOUBLE_EQ(d.pipeline.recognition.brand_angular_radius,
+                   sim::BrandRenderConfig().brand.angular_radius);
+  const double fit_floor = vision::BrandSpinConfig().min_confidence;
+  EXPECT_DOUBLE_EQ(bridge::brandSpinConfig(d).min_confidence, fit_floor);
+  bridge::SpinEstimationParams p;
+  bridge::ParamSet set;
+  bridge::declare(&p, &set);
+  ASSERT_EQ(set.readYaml(YAML::Load("{ball_radius: 0.025, threshold: 20, min_confidence: 0.2, "
+                                    "min_frames: 5, max_rate: 900}")),
+            "");
+  EXPECT_DOUBLE_EQ(p.pipeline.ball_radius, 0.025);
+  EXPECT_DOUBLE_EQ(p.pipeline.recognition.threshold, 20.0);
+  EXPECT_DOUBLE_EQ(p.pipeline.recognition.min_confidence, 0.2);
+  const vision::BrandSpinConfig s = bridge::brandSpinConfig(p);
+  EXPECT_EQ(s.min_frames, 5);
+  EXPECT_DOUBLE_EQ(s.max_rate, 900.0);
+  EXPECT_DOUBLE_EQ(s.min_confidence, 0.2);  // the fit drops what the recognition drops
+  ASSERT_EQ(set.readYaml(YAML::Load("{min_confidence: 0.9}")), "");
+  EXPECT_DOUBLE_EQ(bridge::brandSpinConfig(p).min_confidence, fit_floor);
 }
 
 TEST(SpinEstimationParams, BadValuesAreRefusedByName) {

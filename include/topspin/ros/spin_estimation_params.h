@@ -5,6 +5,8 @@
 #include <string>
 
 #include "topspin/ros/param_set.h"
+#include "topspin/vision/brand_pipeline.h"
+#include "topspin/vision/brand_spin.h"
 
 namespace topspin {
 namespace bridge {
@@ -15,16 +17,13 @@ struct SpinEstimationParams {
   double frame_tolerance = 0.002;     ///< images this close in time are one frame [s]
   double state_timeout = 0.1;         ///< a ball state older than this is not used [s]
   double prior_timeout = 0.5;         ///< a trajectory spin older than this is not used [s]
-  double ball_radius = 0.02;          ///< r [m]
-  double threshold = 12.0;            ///< smallest T_r of 001 eq (5) [grey levels]
-  double relative_threshold = 0.3;    ///< T_r(x, y) share of the background [-]
-  double alpha = 0.5;                 ///< background update rate of 001 eq (6) [-]
-  double min_confidence = 0.4;        ///< brand readings below this are dropped [-]
-  int min_frames = 3;                 ///< brand frames before a spin [-]
-  /// Half-angle of the ball's printed brand disc seen from its centre [rad]: brands cut by
-  /// the limb are located by a fit of their rim to this size (0: not used).
-  double brand_angular_radius = 0.35;
-  double max_rate = 700.0;            ///< largest spin rate searched [rad/s]
+  /// The brand steps and the spin fit: vision::BrandPipelineConfig and BrandSpinConfig
+  /// themselves, read straight into, their defaults the core's: ball_radius, and of the
+  /// recognition threshold, relative_threshold, alpha, min_confidence, brand_angular_radius;
+  /// min_frames and max_rate of the fit (the rest at the core's values). The fit also drops
+  /// samples below the recognition's min_confidence (brandSpinConfig()).
+  vision::BrandPipelineConfig pipeline;
+  vision::BrandSpinConfig spin;
   /// Take the trajectory prior from the ball state's spin (a filter with spin as state) as
   /// well as from `spin_prior`.
   bool prior_from_state = false;
@@ -37,6 +36,8 @@ struct SpinEstimationParams {
   io::StampGateConfig stamps;         ///< stamp gate of the live inputs (io::StampGate)
 };
 void declare(SpinEstimationParams* p, ParamSet* set);
+/// The spin fit's configuration: p.spin with min_confidence at most the recognition's.
+vision::BrandSpinConfig brandSpinConfig(const SpinEstimationParams& p);
 
 }  // namespace bridge
 }  // namespace topspin
