@@ -106,6 +106,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/io/output_guard.cpp
   src/core/io/stamp_gate.cpp
   src/core/io/trajectory_csv.cpp
+  src/core/io/wake_probe.cpp
   src/core/pantilt/joint_preview.cpp
   src/core/pantilt/pan_tilt.cpp
   src/core/pantilt/pan_tilt_layout.cpp
@@ -348,6 +349,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_vision_bench_cli.cpp
   test/core/test_vision_camera.cpp
   test/core/test_vision_latency_path.cpp
+  test/core/test_wake_probe.cpp
   test/core/test_vision_rendered.cpp
   test/core/test_vision_triangulation.cpp
   test/core/test_window_flow.cpp)

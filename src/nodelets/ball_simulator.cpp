@@ -11,7 +11,8 @@
 /// publishes the wall time from images available (just before their publication) to
 /// prediction received (its subscriber callback) on
 /// sim/pipeline_latency [s] (and both wall times on frame_timing, FrameTiming, while someone
-/// subscribes).
+/// subscribes). Between frames it wakes an idle probe thread (io::WakeProbe) and publishes how
+/// long the bare wake-up took on sim/wake_latency [s]: the platform's share of each hand-over.
 #include <pthread.h>
 #include <sched.h>
 
@@ -42,6 +43,7 @@
 
 #include <topspin/ShotTruth.h>
 
+#include "topspin/io/wake_probe.h"
 #include "topspin/physics/model.h"
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/converters.h"
@@ -94,8 +96,12 @@ class BallSimulator : public nodelet::Nodelet {
   std::unique_ptr<image_transport::ImageTransport> it_;
   std::vector<image_transport::Publisher> image_pubs_;
   std::vector<ros::Publisher> info_pubs_;
-  ros::Publisher clock_pub_, latency_pub_, timing_pub_;
+  ros::Publisher clock_pub_, latency_pub_, timing_pub_, wake_pub_;
   ros::Subscriber prediction_sub_;
+  /// The thread wake-up probe, pinged once per answered frame (created with the loop's
+  /// scheduling, as the manager's worker threads are).
+  std::unique_ptr<io::WakeProbe> probe_;
+  std::vector<double> wake_latencies_;  ///< per ping [s] (logged with the slowest frames)
   std::thread loop_;
   std::atomic<bool> stop_{false};
   std::mutex wait_mutex_;
@@ -257,8 +263,10 @@ void BallSimulator::startImageMode() {
   clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   latency_pub_ = nh.advertise<std_msgs::Float64>("sim/pipeline_latency", 500);
   timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
+  wake_pub_ = nh.advertise<std_msgs::Float64>("sim/wake_latency", 500);
   prediction_sub_ = nh.subscribe("prediction", 50, &BallSimulator::onPrediction, this,
                                  ros::TransportHints().tcpNoDelay());
+  probe_ = std::make_unique<io::WakeProbe>();
   loop_ = std::thread(&BallSimulator::imageLoop, this);
   NODELET_INFO("BallSimulator: image mode, %zu cameras, %s shots at %.0f Hz of simulated time, "
                "model %s", rig.cameras.size(),
@@ -348,6 +356,17 @@ void BallSimulator::imageLoop() {
     }
     lock.unlock();
     if (heads_) heads_->waitForCommands(t);  // after the latency was measured
+    if (answered) {
+      // The bare wake-up of a sleeping thread, between frames (at the manager's scheduling,
+      // as the hand-overs are): what each publish -> callback hand-over costs the platform.
+      const double w = probe_->ping();
+      if (w >= 0.0) {
+        std_msgs::Float64 m;
+        m.data = w;
+        wake_pub_.publish(m);
+        wake_latencies_.push_back(w);
+      }
+    }
   }
 }
 
@@ -375,6 +394,14 @@ void BallSimulator::logSlowestFrames() {
   }
   NODELET_INFO("BallSimulator: slowest of %zu frames, images -> prediction:%s",
                frame_latencies_.size(), text.c_str());
+  if (!wake_latencies_.empty()) {
+    std::vector<double> w = wake_latencies_;
+    std::sort(w.begin(), w.end());
+    auto q = [&](double p) { return w[std::min(w.size() - 1, static_cast<size_t>(p * w.size()))]; };
+    NODELET_INFO("BallSimulator: thread wake-up probe (io::WakeProbe, %zu pings between frames): "
+                 "p50 %.3f ms, p99 %.3f ms, max %.3f ms", w.size(), 1e3 * q(0.5), 1e3 * q(0.99),
+                 1e3 * w.back());
+  }
 }
 
 ros::WallTime BallSimulator::publishImages(double t, const sim::LiveFrame& f) {

@@ -80,7 +80,7 @@ class DemoScorer : public nodelet::Nodelet {
   double latest_prediction_ = -std::numeric_limits<double>::infinity();
   ros::WallTime finish_at_;
   ros::Subscriber truth_sub_, pred_sub_, finished_sub_, rebound_sub_;
-  ros::Subscriber obs_sub_, true_state_sub_, latency_sub_, timing_sub_;
+  ros::Subscriber obs_sub_, true_state_sub_, latency_sub_, timing_sub_, wake_sub_;
   /// Brand mode: the spin's method and the pan-tilt trackers' errors.
   ros::Subscriber spin_sub_;
   std::vector<ros::Subscriber> tracking_subs_;
@@ -128,6 +128,11 @@ void DemoScorer::onInit() {
   obs_sub_ = nh.subscribe("observation", 500, &DemoScorer::onObservation, this);
   true_state_sub_ = nh.subscribe("sim/true_state", 500, &DemoScorer::onTrueState, this);
   latency_sub_ = nh.subscribe("sim/pipeline_latency", 500, &DemoScorer::onLatency, this);
+  wake_sub_ = nh.subscribe<std_msgs::Float64>("sim/wake_latency", 500,
+                                              [this](const std_msgs::Float64::ConstPtr& m) {
+                                                std::lock_guard<std::mutex> lock(mutex_);
+                                                scorer_->addWakeLatency(m->data);
+                                              });
   spin_sub_ = nh.subscribe<topspin::BallSpin>("spin", 100, [this](const topspin::BallSpin::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);

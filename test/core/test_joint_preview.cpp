@@ -1,7 +1,7 @@
 // pantilt::previewCommand: the acceleration-limited joint's command planned over the next
 // periods. A joint that follows a path with a kink (the line of sight at a bounce) trails it by
 // about Δω² / (2 a) when it turns at the kink; previewed, it starts the turn before and the
-// largest distance at the exposures falls. Reachable paths are left as they are; bad input
+// largest distance at the exposures falls (to well under half, once the plan has converged). Reachable paths are left as they are; bad input
 // returns the nominal command.
 #include <gtest/gtest.h>
 
@@ -66,7 +66,10 @@ TEST(JointPreview, StartsTheTurnBeforeAKinkAndHalvesTheLag) {
     std::printf("kink at phase %.2f: largest distance at the exposures %.2f mrad reactive, %.2f "
                 "mrad previewed\n", phase, 1e3 * reactive, 1e3 * previewed);
     EXPECT_GT(reactive, 4e-3) << "the reactive joint trails by about dw^2 / (2 a)";
-    EXPECT_LT(previewed, 0.7 * reactive) << "phase " << phase;
+    // Converged (JointPreviewConfig::sweeps): 0.15-0.35 of the reactive distance; the former
+    // three coordinate-descent sweeps left 0.40-0.44 at phases 0.1 and 0.95 (a kink just
+    // before an exposure: the demo's largest tracking error, issue 16).
+    EXPECT_LT(previewed, 0.4 * reactive) << "phase " << phase;
   }
 }
 

@@ -65,6 +65,14 @@ TEST(PredictionScore, UsesTheLastPredictionBeforeTheLead) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   EXPECT_NE(s.table().find("bounce point error"), std::string::npos);
   EXPECT_NE(json.find("\"rebound_restitution_learnt\": null"), std::string::npos);
+  // No wake-up probe (positions mode): null, and no table row.
+  EXPECT_NE(json.find("\"wake_latency_p99_s\": null"), std::string::npos);
+  EXPECT_EQ(s.table().find("wake-up"), std::string::npos);
+  for (double w : {0.0001, 0.0002, 0.0003, -1.0, std::nan("")}) scorer.addWakeLatency(w);
+  const eval::ScoreSummary wk = scorer.summary();
+  ASSERT_EQ(wk.wake_latencies.size(), 3u) << "a negative (timed-out) or non-finite ping is not a wake-up";
+  EXPECT_NE(wk.toJson().find("\"wake_latency_p50_s\": 0.0002"), std::string::npos) << wk.toJson();
+  EXPECT_NE(wk.table().find("bare thread wake-up (probe)"), std::string::npos);
   scorer.setRebound("sliding_rolling", 0.9, 0.2, 12);
   const eval::ScoreSummary r = scorer.summary();
   EXPECT_NE(r.toJson().find("\"rebound_restitution_learnt\": 0.9,"), std::string::npos);

@@ -61,6 +61,9 @@ struct ScoreSummary {
   int filter_restarts = 0;
   std::vector<double> latencies;                  ///< [s]
   bool latency_from_images = false;  ///< latencies are images published -> prediction (wall)
+  /// Image mode: the bare thread wake-ups the simulator's probe measured between frames
+  /// (io::WakeProbe) [s]: the platform's cost of one hand-over, beside the pipeline's.
+  std::vector<double> wake_latencies;
   std::vector<double> spin_rate_pct, spin_axis_deg;
   /// Brand mode: the pan-tilt trackers' measured ball-to-image-centre distance on the frames
   /// they servo on the ball once locked on [px]; spin messages received and how many came
@@ -105,6 +108,8 @@ class PredictionScorer {
   /// published -> prediction received) [s]. When any is given these are the summary's
   /// latencies (under simulated time, receive stamp - observation stamp means nothing).
   void addPipelineLatency(double seconds);
+  /// One thread wake-up measured by the simulator's probe [s] (wake_latencies).
+  void addWakeLatency(double seconds);
   /// The true ball centre at a frame and a triangulated observation [m], each keyed by its
   /// stamp as an integer (the caller's unit, e.g. [us]); each pair with equal keys gives one
   /// triangulation error, in either order.
@@ -138,7 +143,7 @@ class PredictionScorer {
   };
   ScoringConfig config_;
   std::vector<Shot> shots_;
-  std::vector<double> latencies_, pipeline_latencies_, triangulation_errors_, tracking_px_;
+  std::vector<double> latencies_, pipeline_latencies_, wake_latencies_, triangulation_errors_, tracking_px_;
   int spin_messages_ = 0, spin_brand_ = 0;
   int tracking_seen_ = 0, tracking_locked_ = 0;
   struct SpinSample {

@@ -27,7 +27,12 @@ struct JointPreviewConfig {
   /// The camera's exposures fall at frame_offset + k period after the first period starts,
   /// in (0, period] [s].
   double frame_offset = 1.0 / 120.0;
-  int sweeps = 3;                  ///< coordinate-descent sweeps over the free commands [-]
+  /// Most coordinate-descent sweeps over the free commands; they stop earlier once a sweep
+  /// moves no command by more than 1e-6 rad/s. The free commands are coupled (each one's
+  /// period shifts every later exposure), so three sweeps (the former default) left the plan
+  /// of a bounce's turn unconverged, its largest distance at the exposures 1.2-2.8x the
+  /// converged plan's (test_joint_preview) [-]
+  int sweeps = 20;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;
 };

@@ -76,6 +76,11 @@ void PredictionScorer::addPipelineLatency(double seconds) {
   pipeline_latencies_.push_back(seconds);
 }
 
+void PredictionScorer::addWakeLatency(double seconds) {
+  if (std::isfinite(seconds) && seconds >= 0 && wake_latencies_.size() < 1000000)
+    wake_latencies_.push_back(seconds);
+}
+
 namespace {
 constexpr std::size_t kMaxUnmatched = 2000;
 /// Pairs `p` at `stamp` with an entry of `other` (consumed), else keeps it in `mine`.
@@ -134,6 +139,7 @@ ScoreSummary PredictionScorer::summary() const {
   out.predictions = predictions_;
   out.latencies = pipeline_latencies_.empty() ? latencies_ : pipeline_latencies_;
   out.latency_from_images = !pipeline_latencies_.empty();
+  out.wake_latencies = wake_latencies_;
   out.triangulation_errors = triangulation_errors_;
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   for (const Shot& s : shots_) {
@@ -258,6 +264,8 @@ std::string ScoreSummary::toJson() const {
      << "  \"filter_restarts\": " << filter_restarts << ",\n"
      << "  \"latency_p50_s\": " << io::jsonNumber(quantile(latencies, 0.5)) << ",\n"
      << "  \"latency_p99_s\": " << io::jsonNumber(quantile(latencies, 0.99)) << ",\n"
+     << "  \"wake_latency_p50_s\": " << io::jsonNumber(quantile(wake_latencies, 0.5)) << ",\n"
+     << "  \"wake_latency_p99_s\": " << io::jsonNumber(quantile(wake_latencies, 0.99)) << ",\n"
      << "  \"spin_rate_error_median_pct\": " << io::jsonNumber(quantile(spin_rate_pct, 0.5)) << ",\n"
      << "  \"spin_axis_error_median_deg\": " << io::jsonNumber(quantile(spin_axis_deg, 0.5)) << ",\n"
      << "  \"spin_rate_error_p90_pct\": " << io::jsonNumber(quantile(spin_rate_pct, 0.9)) << ",\n"
@@ -376,6 +384,13 @@ std::string ScoreSummary::table() const {
                                     : "latency observation -> prediction [ms]",
                 latencies.empty() ? "n/a" : lat[0], latencies.empty() ? "n/a" : lat[1]);
   os << line;
+  if (!wake_latencies.empty()) {
+    std::snprintf(lat[0], sizeof(lat[0]), "%.3f", 1e3 * quantile(wake_latencies, 0.5));
+    std::snprintf(lat[1], sizeof(lat[1]), "%.3f", 1e3 * quantile(wake_latencies, 0.99));
+    std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "bare thread wake-up (probe), wall [ms]",
+                  lat[0], lat[1]);
+    os << line;
+  }
   if (has_rebound) {
     std::snprintf(line, sizeof(line), "  rebound learnt online (%s): e %.3f, mu %.3f from %d bounces\n",
                   rebound_model.c_str(), rebound_restitution, rebound_friction, rebound_samples);

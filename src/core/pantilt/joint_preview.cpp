@@ -88,6 +88,7 @@ double previewCommand(double v0, const std::vector<double>& nominal, const Joint
   const size_t free = nominal.size() - 1;
   constexpr double kGolden = 0.6180339887498949;
   for (int sweep = 0; sweep < cfg.sweeps; ++sweep) {
+    double moved = 0.0;  // the largest change of a command in this sweep [rad/s]
     for (size_t k = 0; k < free; ++k) {
       // The joint's velocity when period k starts: a command further than a T from it acts as
       // one at a T, so the search spans what the joint can reach in the period.
@@ -96,6 +97,7 @@ double previewCommand(double v0, const std::vector<double>& nominal, const Joint
         advance(&q, &v, std::clamp(c[j], -cfg.velocity_max, cfg.velocity_max), T, a);
       double lo = std::max(v - a * T, -cfg.velocity_max), hi = std::min(v + a * T, cfg.velocity_max);
       if (!(hi > lo)) continue;
+      const double before = c[k];
       auto f = [&](double x) {
         c[k] = x;
         return cost(c);
@@ -118,7 +120,9 @@ double previewCommand(double v0, const std::vector<double>& nominal, const Joint
         }
       }
       c[k] = 0.5 * (lo + hi);
+      moved = std::max(moved, std::abs(c[k] - before));
     }
+    if (moved < 1e-6) break;  // converged
   }
   if (!(cost(c) < nominal_cost)) return nominal[0];
   return c[0];
