@@ -9,7 +9,7 @@ accel_noise: 0.5              # EKF white acceleration noise density q [m/s^2/sq
 spin_noise: 5.0               # EKF spin random walk [rad/s/sqrt(s)] (live)
 gate_chi2: 16.27              # Mahalanobis gate on the innovation, chi-square 3 dof [-] (live)
 spin_as_state: true           # estimate spin in the state (spin from the trajectory); false = input
-spin_input_prior: false       # spin_as_state false: true = the spin input is the prior of the state's spin, updated by the observations (an uncertain spin moves the prediction by its covariance; off by default: a spin after a bounce re-filters the flight with it as the prior before the bounce); false = a fixed input
+spin_input_prior: true        # spin_as_state false: true = the spin input is the prior of the state's spin, updated by the observations (an uncertain spin moves the prediction by its covariance; after a bounce, a spin stamped after it is a measurement of the spin at the bounce and re-filters only the flight after it); false = a fixed input
 init_velocity_sigma: 5.0      # prior sigma of the velocity at initialisation [m/s]
 init_spin_sigma: 300.0        # prior sigma of the spin at initialisation [rad/s]
 max_gap: 0.1                  # restart the track after this long without data [s]

@@ -407,7 +407,7 @@ void TrajectoryPrediction::onSpin(const topspin::BallSpin::ConstPtr& msg) {
   }
   spin_ = s;
   have_spin_ = true;
-  if (ekf_->initialized() && !params_.spin_as_state) ekf_->setSpin(s.w, s.cov);
+  if (ekf_->initialized() && !params_.spin_as_state) ekf_->setSpin(s.w, s.cov, s.t);
 }
 
 void TrajectoryPrediction::onRebound(const topspin::ReboundParameters::ConstPtr& msg) {

@@ -243,3 +243,74 @@ TEST(EkfSpinWeighting, AnUncertainSpinMovesThePredictionLess) {
   std::printf("moved less in %d of %zu shots\n", less, moved_sure.size());
   EXPECT_GE(less, static_cast<int>(moved_sure.size()) * 2 / 3);
 }
+
+TEST(EkfSpinWeighting, ASpinAfterTheBounceEntersAtTheBounce) {
+  // spin_input_prior: a spin stamped after the bounce (the brand restarts there) enters as a
+  // measurement of ω at the bounce and re-filters only the flight after it. Re-filtering the
+  // whole flight with it (setSpin without a stamp) made it the prior of the spin before the
+  // bounce, and the rebound turned that into a wrong spin after it (the return's input).
+  const physics::Model model = physics::preset("topspin");
+  physics::Propagator prop(model);
+  std::mt19937_64 rng(47);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::normal_distribution<double> n(0.0, 0.002);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.002 * 0.002;
+  const Eigen::Matrix3d C = Eigen::Matrix3d::Identity() * 2.0 * 2.0;  // the brand's σ 2 rad/s
+  std::vector<double> err_stamped, err_whole, spin_stamped, spin_whole;
+  for (int shot = 0; shot < 12; ++shot) {
+    physics::BallState s0;
+    s0.p = Eigen::Vector3d(1.3 + 0.1 * U(rng), 0.3 * U(rng), 0.30 + 0.05 * U(rng));
+    s0.v = Eigen::Vector3d(-5.0 + 0.5 * U(rng), 0.3 * U(rng), 1.3 + 0.2 * U(rng));
+    s0.w = Eigen::Vector3d(30 * U(rng), -150 + 50 * U(rng), 30 * U(rng));
+    std::vector<double> times;
+    for (double t = 0; t < 1.2; t += 1.0 / 120) times.push_back(t);
+    const std::vector<physics::BallState> truth = prop.statesAt(s0, times, 0.001);
+    size_t bounce = truth.size();
+    for (size_t i = 1; i < truth.size(); ++i)
+      if (truth[i].v.z() > 0 && truth[i - 1].v.z() < 0) {
+        bounce = i;
+        break;
+      }
+    const size_t now = bounce + 12, ahead = now + 18;  // 0.1 s after the bounce, 0.15 s on
+    if (bounce < 30 || ahead >= truth.size() || truth[ahead].p.z() < 0.05) continue;
+    const Eigen::Vector3d w_after = truth[bounce + 1].w;
+    std::vector<Eigen::Vector3d> z;  // the same observations for both
+    for (const auto& st : truth) z.push_back(st.p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    auto run = [&](bool stamped, Eigen::Vector3d* w_state) {
+      estimation::EkfConfig cfg;
+      cfg.spin_input_prior = true;
+      estimation::BallEkf ekf(model, cfg);
+      ekf.setSpin(s0.w, C, truth[0].t);
+      for (size_t i = 0; i <= now; ++i) {
+        ekf.addObservation(truth[i].t, z[i], R);
+        // The brand's spin, every frame: before the bounce the spin before it, after it (from
+        // 4 frames on, the brand's min_frames) the spin after it.
+        if (i + 1 < bounce) ekf.setSpin(truth[i].w, C, truth[i].t);
+        if (i >= bounce + 4) {
+          if (stamped) ekf.setSpin(w_after, C, truth[i].t);
+          else ekf.setSpin(w_after, C);
+        }
+      }
+      EXPECT_EQ(ekf.bounces(), 1) << "shot " << shot;
+      *w_state = ekf.state().w;
+      const physics::BallState at = prop.statesAt(ekf.state(), {truth[ahead].t}, 0.001)[0];
+      return (at.p - truth[ahead].p).norm();
+    };
+    Eigen::Vector3d ws, ww;
+    err_stamped.push_back(run(true, &ws));
+    err_whole.push_back(run(false, &ww));
+    spin_stamped.push_back((ws - w_after).norm());
+    spin_whole.push_back((ww - w_after).norm());
+  }
+  ASSERT_GE(err_stamped.size(), 8u);
+  std::printf("after the bounce, 0.15 s ahead: position error median %.1f mm (spin at the bounce), "
+              "%.1f mm (whole flight re-filtered); spin error median %.1f / %.1f rad/s\n",
+              1e3 * quantileOf(err_stamped, 0.5), 1e3 * quantileOf(err_whole, 0.5),
+              quantileOf(spin_stamped, 0.5), quantileOf(spin_whole, 0.5));
+  // The state's spin after the bounce is the brand's (σ 2 rad/s), not the rebound of it.
+  EXPECT_LT(quantileOf(spin_stamped, 0.5), 5.0);
+  EXPECT_LT(quantileOf(spin_stamped, 0.5), 0.5 * quantileOf(spin_whole, 0.5));
+  // Over 0.15 s the position is set by the velocity after the bounce (12 observations), not by
+  // a 10 rad/s spin error: not worse.
+  EXPECT_LT(quantileOf(err_stamped, 0.5), 1.1 * quantileOf(err_whole, 0.5));
+}

@@ -31,6 +31,8 @@ struct EkfConfig {
   /// input: each flight starts from N(w, cov) of the latest spin (re-filtered when it
   /// changes), and the observations update ω by their gain, so an uncertain spin moves the
   /// state and the prediction only as much as its covariance allows (issue 16). No random walk.
+  /// After a bounce, a spin stamped after it enters at that bounce (setSpin with a stamp): the
+  /// flight before the bounce is not re-filtered with the spin after it.
   bool spin_input_prior = false;
   /// ω is in the filter's state (estimated, or an input taken as its prior).
   bool spinInState() const { return spin_as_state || spin_input_prior; }
@@ -98,6 +100,12 @@ class BallEkf {
   UpdateResult addObservation(double t, const Eigen::Vector3d& z, const Eigen::Matrix3d& R);
   /// Sets the spin input (measured spin) and re-filters the current flight with it.
   void setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov);
+  /// The same for a spin measured at t [s]. With spin_input_prior, once the flight bounced, a
+  /// spin stamped after the last bounce is a measurement of ω at that bounce (the filter when
+  /// it took it, before any spin of that part of the flight) and only the flight after it is
+  /// re-filtered; one stamped before it is too late for this flight (kept as the next one's
+  /// prior). Before any bounce (and without spin_input_prior) as setSpin(w, cov).
+  void setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov, double t);
 
   bool initialized() const;
   /// Filtered state and its 9x9 covariance at the last update time.

@@ -61,7 +61,7 @@ struct PredictionParams {
   double gate_chi2 = 16.27;       ///< innovation gate (chi-square, 3 dof) [-]
   bool spin_as_state = true;      ///< estimate spin from the trajectory in the state
   /// spin_as_state false: the `spin` input is the prior of ω in the state (estimation::EkfConfig)
-  bool spin_input_prior = false;
+  bool spin_input_prior = true;
   double init_velocity_sigma = 5.0;  ///< prior σ of v at initialisation [m/s]
   double init_spin_sigma = 300.0;    ///< prior σ of ω at initialisation [rad/s]
   double max_gap = 0.1;           ///< restart the track after this long without data [s]

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -54,6 +55,18 @@ struct BallEkf::Impl {
   double nis = 0.0;
   std::vector<EkfObservation> flight;  // observations of the current flight (re-filtering)
   std::deque<EkfSnapshot> history;     // accepted updates of the last hypothesis_window
+  /// spin_input_prior: the filter right after each bounce of the current flight was taken
+  /// (the first observation after it), before any spin of the flight after that bounce: a
+  /// spin stamped after the bounce enters there, once, as a measurement of ω (setSpin).
+  struct Segment {
+    double t_before = 0.0;  ///< the last accepted update before the bounce [s]
+    size_t first = 0;       ///< index in `flight` of the observation that took the bounce
+    EkfPoint point;
+    int bounces = 0, rejections = 0;
+    double nis = 0.0;
+    std::deque<EkfSnapshot> history;
+  };
+  std::vector<Segment> segments;
   EkfCounters counters;
 
   Impl(const physics::Model& model, const EkfConfig& cfg) : m(model, cfg), config(m.config) {}
@@ -135,11 +148,39 @@ struct BallEkf::Impl {
       if (record) {
         flight.clear();
         flight.push_back({t_obs, z, R});
+        segments.clear();
       }
       return result;
     };
     if (record) ++counters.observations;
     if (!initialized) return restart(UpdateResult::kInitialized);
+    const int bounces_before = bounces;
+    const double t_before = f.t;
+    const UpdateResult r = update(t_obs, z, R, record, restart);
+    if (record && config.spin_input_prior && r != UpdateResult::kRestarted) {
+      if (bounces > bounces_before) {
+        Segment seg;
+        seg.t_before = t_before;
+        segments.push_back(seg);
+      }
+      // The segment's start is (again) this filter point when it took the bounce now (a
+      // hypothesis may replace the one of the frame before: the later one holds).
+      if (bounces > bounces_before || (r == UpdateResult::kHypothesis && !segments.empty())) {
+        Segment& seg = segments.back();
+        seg.first = flight.size() - 1;
+        seg.point = f;
+        seg.bounces = bounces;
+        seg.rejections = rejections;
+        seg.nis = nis;
+        seg.history = history;
+      }
+    }
+    return r;
+  }
+
+  template <class Restart>
+  UpdateResult update(double t_obs, const Eigen::Vector3d& z, const Eigen::Matrix3d& R,
+                      bool record, Restart& restart) {
     if (t_obs - f.t > config.max_gap) {
       if (record) ++counters.restarts_gap;
       return restart(UpdateResult::kRestarted);
@@ -150,7 +191,15 @@ struct BallEkf::Impl {
     if (record) {
       // Every valid observation is kept, gated ones included: a re-filter with a new spin
       // judges them again.
-      if (flight.size() >= kMaxReplay) flight.erase(flight.begin());
+      if (flight.size() >= kMaxReplay) {
+        flight.erase(flight.begin());
+        // The segments' observation indices move with it; one whose bounce observation is
+        // gone cannot be re-filtered from any more.
+        for (Segment& seg : segments) seg.first = seg.first > 0 ? seg.first - 1 : 0;
+        segments.erase(std::remove_if(segments.begin(), segments.end(),
+                                      [](const Segment& g) { return g.first == 0; }),
+                       segments.end());
+      }
       flight.push_back({t_obs, z, R});
     }
     if (d2 < 0.0) {
@@ -175,6 +224,34 @@ struct BallEkf::Impl {
     if (!bounced && d2 > config.hypothesis_nis && tryHypothesis(t_obs, record, true))
       return UpdateResult::kHypothesis;
     return bounced ? UpdateResult::kBounce : UpdateResult::kAccepted;
+  }
+
+  /// spin_input_prior: re-filters the current flight after the bounce `seg` from the filter
+  /// when it took that bounce, with the spin (w, cov) as a measurement of ω there (H = [0 0 I]):
+  /// the flight before the bounce keeps what it was filtered with.
+  void refilterFrom(const Segment& seg, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov) {
+    const std::vector<EkfObservation> obs = flight;
+    const int id = trajectory_id;
+    f = seg.point;
+    bounces = seg.bounces;
+    rejections = seg.rejections;
+    nis = seg.nis;
+    history = seg.history;
+    StateVector& x = f.x;
+    StateCovariance& P = f.P;
+    const Eigen::Vector3d y = w - x.segment<3>(kWx);
+    const Eigen::LDLT<Eigen::Matrix3d> Sf(P.block<3, 3>(kWx, kWx) + cov);
+    const Eigen::Matrix<double, kStateSize, 3> K =
+        Sf.solve(P.block<kStateSize, 3>(0, kWx).transpose()).transpose();
+    x += K * y;
+    StateCovariance IKH = StateCovariance::Identity();
+    IKH.block<kStateSize, 3>(0, kWx) -= K;
+    P = IKH * P * IKH.transpose() + K * cov * K.transpose();  // Joseph form
+    P = 0.5 * (P + P.transpose());
+    if (!history.empty()) history.back().point = f;
+    for (size_t i = seg.first + 1; i < obs.size(); ++i) add(obs[i].t, obs[i].z, obs[i].R, false);
+    trajectory_id = id;
+    flight = obs;
   }
 
   /// Re-filters the current flight from its first observation (001 section V.A).
@@ -202,8 +279,23 @@ UpdateResult BallEkf::addObservation(double t, const Eigen::Vector3d& z,
 }
 
 void BallEkf::setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov) {
+  setSpin(w, cov, std::numeric_limits<double>::quiet_NaN());
+}
+
+void BallEkf::setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov, double t) {
   if (!w.allFinite() || !cov.allFinite()) return;
   Impl& m = *impl_;
+  if (m.config.spin_input_prior && !m.config.spin_as_state && std::isfinite(t) && m.initialized &&
+      !m.segments.empty()) {
+    // The flight bounced: a spin of the flight after the last bounce enters there; one of the
+    // flight before it (stamped before the bounce, arriving late) is past: the state has left
+    // it, so it is kept only as the prior of the next flight.
+    m.spin.w = w;
+    m.spin.cov = cov;
+    const Impl::Segment& seg = m.segments.back();
+    if (t > seg.t_before) m.refilterFrom(seg, w, cov);
+    return;
+  }
   if (m.config.spin_as_state) {
     // Spin as state: a measurement of ω (H = [0 0 I]).
     if (!m.initialized) {
