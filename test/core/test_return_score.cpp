@@ -3,6 +3,9 @@
 // used; the JSON keys of the demo contract are present (null without data).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include <random>
 
 #include "topspin/physics/model.h"
@@ -59,6 +62,12 @@ TEST(ReturnScore, ExecutedCommandLandsOnTheTarget) {
   EXPECT_EQ(s.feasible, 5);
   ASSERT_EQ(s.landed, 5);
   for (double e : s.landing_errors) EXPECT_LT(e, 0.005);  // the world is the planner's model
+  // The table lists every landed shot's error (mm), in the order of the hits.
+  const std::string table = s.table();
+  const size_t at = table.find("landing error per shot [mm]:");
+  ASSERT_NE(at, std::string::npos) << table;
+  const std::string line = table.substr(at, table.find('\n', at) - at);
+  EXPECT_EQ(std::count(line.begin(), line.end(), ' '), 4 + 5) << line;
 }
 
 TEST(ReturnScore, LateCommandsAreNotExecuted) {

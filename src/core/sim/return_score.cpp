@@ -108,7 +108,17 @@ std::string ReturnScoreSummary::table() const {
                 "landing error median %.1f mm, p90 %.1f mm; NEES mean %.2f; plan time p99 %.3f ms\n",
                 shots, commanded, feasible, landed, quantile(landing_errors, 0.5) * 1e3,
                 quantile(landing_errors, 0.9) * 1e3, nees_mean, quantile(plan_times, 0.99) * 1e3);
-  return buf;
+  std::string out = buf;
+  if (!landing_errors.empty()) {
+    // Per shot, in the order of the hits: with 10 shots the p90 is the second-worst one.
+    out += "  landing error per shot [mm]:";
+    for (double e : landing_errors) {
+      std::snprintf(buf, sizeof(buf), " %.0f", e * 1e3);
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace sim
