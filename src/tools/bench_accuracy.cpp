@@ -53,7 +53,9 @@ const char* kUsage =
     "  --seed S         random seed (default 1)\n"
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --no-spin-evidence    our estimator keeps its free spin (default: the spin only where a\n"
-    "                        chi-square test on the window supports it, else the prior mean)\n"
+    "                        window supports it, leaning to the prior mean elsewhere)\n"
+    "  --spin-rule R    soft (default: our free spin and the spin at the prior mean averaged\n"
+    "                   with their evidence weights) | hard (a chi-square test chooses one)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n"
     "  --rate000 HZ     000 camera rate (default 150; 000 does not state it)\n"
@@ -106,6 +108,7 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed,
     ++r.cases;
     const Observations obs = measureShot(truth, model, 150.0, sigma, rng, truth.hit.before.t);
     Online on(model, s0.w, sigma, settings);
+    on.events = truth.flight.events;
     std::vector<bool> ok_at[kMethods];
     std::vector<double> hit_err_at[kMethods];
     Case002 last_case[kMethods];
@@ -185,6 +188,7 @@ Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
     if (all.size() < 30) continue;
     ++r.shots;
     Online on(model, initials[s].w, std::max(sigma, 1e-4), settings);
+    on.events = truth.flight.events;
     for (size_t k = 0; k < 25; ++k) on.add(all.t[k], all.p[k]);
     const std::vector<double> later(all.t.begin() + 25, all.t.end());
     const auto truth_later = prop.statesAt(truth.initial, later, 0.001);
@@ -284,6 +288,20 @@ void sweep000(int shots, std::uint64_t seed, double rate, const accuracy::Settin
   }
 }
 
+/// Our spin estimate's NEES against the truth, with the 95 % bounds of a consistent one.
+void printNees(const char* protocol, const accuracy::SpinNees& n) {
+  if (!n.estimates) return;
+  double lo = 0.0, hi = 0.0, lo2 = 0.0, hi2 = 0.0;
+  accuracy::chiSquareMeanBounds(3, n.shots, &lo, &hi);
+  accuracy::chiSquareMeanBounds(2, n.shots, &lo2, &hi2);
+  std::printf("  %s ours spin NEES (rule %s): mean %.2f over %zu estimates of %zu shots (95 %% "
+              "bounds of the mean of %zu chi2(3): %.2f - %.2f); the 2 components ⊥ the "
+              "velocity: %.2f (chi2(2): %.2f - %.2f); median %.2f (chi2(3): 2.37), %.0f %% at "
+              "or below chi2(3, 0.95) = 7.81\n",
+              protocol, estimation::toString(n.rule), n.mean(), n.estimates, n.shots, n.shots,
+              lo, hi, n.meanSeen(), lo2, hi2, n.median(), 100.0 * n.fractionWithin95());
+}
+
 int run(const std::vector<std::string>& argv) {
   Args a(argv, kUsage);
   if (a.help()) return 0;
@@ -299,6 +317,10 @@ int run(const std::vector<std::string>& argv) {
   accuracy::Settings settings;
   settings.spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   settings.spin_evidence = !a.flag("no-spin-evidence");
+  if (!estimation::parseSpinRule(a.str("spin-rule", "soft"), &settings.spin_rule))
+    throw UsageError("--spin-rule must be soft or hard, not '" + a.str("spin-rule") + "'");
+  accuracy::SpinNees nees;
+  settings.nees = &nees;
   settings.ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);
   o1.noise = a.num("noise001", 0.009, 0.0, 0.1);
   const std::string reading = a.str("noise001-reading", "rms");
@@ -316,14 +338,25 @@ int run(const std::vector<std::string>& argv) {
   a.finish();
   std::printf("topspin bench accuracy (seed %llu): measured (paper)\n\n",
               static_cast<unsigned long long>(o1.seed));
-  if (only.empty() || only == "002")
+  if (only.empty() || only == "002") {
+    nees = accuracy::SpinNees();
+    nees.rule = settings.spin_evidence ? settings.spin_rule : estimation::SpinRule::kFree;
     print002(protocol002(cases, noise, o1.seed, settings), noise, o1.detail);
+    printNees("002", nees);
+  }
   if (only.empty() || only == "001") {
+    nees = accuracy::SpinNees();
+    nees.rule = settings.spin_evidence ? settings.spin_rule : estimation::SpinRule::kFree;
     accuracy::runProtocol001(o1, settings);
+    printNees("001", nees);
     std::printf("\n");
   }
   if (only.empty() || only == "000") {
+    nees = accuracy::SpinNees();
+    nees.rule = settings.spin_evidence ? settings.spin_rule : estimation::SpinRule::kFree;
     print000(protocol000(shots000, o1.seed, rate000, noise000, settings));
+    printNees("000", nees);
+    settings.nees = nullptr;
     if (sweep) sweep000(shots000, o1.seed, rate000, settings);
   }
   return 0;

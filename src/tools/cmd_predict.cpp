@@ -42,7 +42,12 @@ const char* kUsage =
     "                          (topspin tune --learn-spin-prior) as the prior on the spin\n"
     "  --no-spin-evidence      ours, spin estimated: keep the free fit's spin even where a\n"
     "                          chi-square test says the window does not support it against\n"
-    "                          the prior mean (default: fall back to the prior mean there)\n"
+    "                          the prior mean (default: lean to the prior mean there)\n"
+    "  --spin-rule R           ours, spin estimated: soft (default: the average of the free\n"
+    "                          fit and the fit at the prior mean, weighted by their evidence)\n"
+    "                          | hard (the free fit only where a chi-square test keeps it)\n"
+    "  --spin-covariance FILE.csv  the estimate's spin covariance per trajectory (input frame):\n"
+    "                          trajectory,spin_xx,spin_xy,spin_xz,spin_yy,spin_yz,spin_zz\n"
     "  --method M              ours (default, Ceres fit) | ekf | chen (000) | nakashima (002)\n"
     "  --noise M               position noise sigma of the input per axis [m] (default 0.002)\n"
     "  --frame-offset DX,DY,DZ[,YAW]  input -> table frame: p_table = Rz(YAW deg) p + d; the\n"
@@ -116,6 +121,9 @@ int run(const std::vector<std::string>& argv) {
     throw UsageError(e.what());
   }
   mo.spin_evidence = !a.flag("no-spin-evidence");
+  if (!estimation::parseSpinRule(a.str("spin-rule", "soft"), &mo.spin_rule))
+    throw UsageError("--spin-rule must be soft or hard, not '" + a.str("spin-rule") + "'");
+  const std::string spin_cov_path = a.str("spin-covariance");
   if (a.flag("spin-prior")) {
     if (mo.method != estimation::Method::kOurs || mo.spin != estimation::SpinSource::kEstimate)
       throw UsageError("--spin-prior needs --method ours and --spin-source estimate");
@@ -152,7 +160,8 @@ int run(const std::vector<std::string>& argv) {
   try {
     io::checkOutputs({{"--input", input}, {"--classes", classes_path},
                       {"--model", a.str("model")}},
-                     {{"--out", out}, {"--estimates", estimates_path}, {"--score", score_path}});
+                     {{"--out", out}, {"--estimates", estimates_path}, {"--score", score_path},
+                      {"--spin-covariance", spin_cov_path}});
   } catch (const io::OutputError& e) {
     throw UsageError(e.what());
   }
@@ -173,6 +182,9 @@ int run(const std::vector<std::string>& argv) {
   std::ostringstream est_csv;
   est_csv.precision(9);
   est_csv << "trajectory,t,x,y,z,vx,vy,vz,spin_x,spin_y,spin_z,net_contact_probability\n";
+  std::ostringstream cov_csv;
+  cov_csv.precision(9);
+  cov_csv << "trajectory,spin_xx,spin_xy,spin_xz,spin_yy,spin_yz,spin_zz\n";
   std::vector<TrajectoryScore> scores;
   int skipped = 0, net_stops = 0, net_crossings = 0;
   for (const io::Trajectory& tr : trajs) {
@@ -234,6 +246,12 @@ int run(const std::vector<std::string>& argv) {
     est_csv << io::csvField(tr.id) << ',' << e.state.t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ','
             << v.x() << ',' << v.y() << ',' << v.z() << ',' << w.x() << ',' << w.y() << ','
             << w.z() << ',' << net.contact_probability << '\n';
+    if (e.has_cov) {
+      const Eigen::Matrix3d C =
+          frame.R.transpose() * e.cov.bottomRightCorner<3, 3>() * frame.R;
+      cov_csv << io::csvField(tr.id) << ',' << C(0, 0) << ',' << C(0, 1) << ',' << C(0, 2) << ','
+              << C(1, 1) << ',' << C(1, 2) << ',' << C(2, 2) << '\n';
+    }
     if (!score_path.empty()) {
       estimation::PredictionRequest req;
       req.plane.enabled = false;
@@ -250,6 +268,7 @@ int run(const std::vector<std::string>& argv) {
   }
   io::writeTrajectoryCsv(out, predicted, input);
   if (!estimates_path.empty()) io::writeFileAtomic(estimates_path, est_csv.str());
+  if (!spin_cov_path.empty()) io::writeFileAtomic(spin_cov_path, cov_csv.str());
   std::printf("predicted %zu trajectories from %s observed frames (method %s, spin %s, model "
               "%s)%s; input: %s; wrote %s\n",
               predicted.size(),

@@ -1,8 +1,10 @@
 // Spin from the trajectory never worse than none (issue 14 part 4): short noisy windows of
 // no-spin balls flown in a world whose drag differs from the model's (seeded random factor),
 // where the free spin fit trades drag for spin and predicts the bounce worse than no spin;
-// the evidence rule (spin_evidence.h) falls back to the prior mean there and is not worse,
-// while for spinning balls it keeps the spin and stays far better than none.
+// the evidence rules (spin_evidence.h: soft, the model average with the Laplace evidence
+// weights; hard, the chi-square test) lean to the prior mean there and are not worse, while for
+// spinning balls they keep the spin and stay far better than none; and the soft rule's spin
+// NEES on simulated windows lies within its chi-square bounds.
 #include <cmath>
 #include <random>
 
@@ -22,7 +24,14 @@ struct Errors {
   double none = 0.0, free_fit = 0.0, evidence = 0.0;  ///< mean bounce-point error [m]
   double spin_free = 0.0, spin_evidence = 0.0;         ///< mean spin error |ω̂ - ω| [rad/s]
   int kept = 0, balls = 0;
+  double nees = 0.0;  ///< mean NEES of the rule's spin against the truth (3 dof) [-]
 };
+
+estimation::SpinEvidenceConfig rule(estimation::SpinRule r) {
+  estimation::SpinEvidenceConfig c;
+  c.rule = r;
+  return c;
+}
 
 /// Where the model puts the first bounce from the estimated state (NaN when none).
 Eigen::Vector2d bounceFrom(const physics::Propagator& prop, const physics::BallState& s) {
@@ -40,7 +49,8 @@ Eigen::Vector2d bounceFrom(const physics::Propagator& prop, const physics::BallS
 /// backspin, or none when w_hi = 0), flown in `world`, measured at 120 Hz with σ noise for
 /// `frames` frames, estimated with `model`.
 Errors run(const physics::Model& model, const physics::Model& world, int n, double w_lo,
-           double w_hi, int frames, double sigma, unsigned seed) {
+           double w_hi, int frames, double sigma, unsigned seed,
+           const estimation::SpinEvidenceConfig& evc) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> g(0.0, sigma);
@@ -68,7 +78,7 @@ Errors run(const physics::Model& model, const physics::Model& world, int n, doub
     const auto a = estimation::fitTrajectory(obs, model, none);
     const auto b = estimation::fitTrajectory(obs, model, cfg);
     estimation::SpinEvidence ev;
-    const auto c = estimation::fitTrajectoryWithSpinEvidence(obs, model, cfg, {}, &ev);
+    const auto c = estimation::fitTrajectoryWithSpinEvidence(obs, model, cfg, evc, &ev);
     if (!(a.ok && b.ok && c.ok) || !real.allFinite()) continue;  // counted by the callers
     EXPECT_TRUE(ev.tested) << "ball " << i;
     const Eigen::Vector2d pa = bounceFrom(pred, a.state), pb = bounceFrom(pred, b.state),
@@ -83,8 +93,10 @@ Errors run(const physics::Model& model, const physics::Model& world, int n, doub
     // The estimate's covariance stays a covariance: finite, the spin block positive.
     EXPECT_TRUE(c.cov.allFinite());
     if (c.has_cov) {
-      const double spin_trace = c.cov.bottomRightCorner<3, 3>().trace();
-      EXPECT_GT(spin_trace, 0.0);
+      const Eigen::Matrix3d P = c.cov.bottomRightCorner<3, 3>();
+      EXPECT_GT(P.trace(), 0.0);
+      const Eigen::Vector3d d = c.state.w - s.w;
+      e.nees += d.dot(P.ldlt().solve(d));
     }
     ++e.balls;
   }
@@ -94,6 +106,7 @@ Errors run(const physics::Model& model, const physics::Model& world, int n, doub
     e.evidence /= e.balls;
     e.spin_free /= e.balls;
     e.spin_evidence /= e.balls;
+    e.nees /= e.balls;
   }
   return e;
 }
@@ -115,22 +128,25 @@ TEST(SpinEvidence, NoSpinBallsWithWrongDragAreNotMadeWorseBySpin) {
   // The world's drag 10-20 % off the model's, either way.
   const double f = (u(rng) < 0.5 ? 1.0 : -1.0) * (0.10 + 0.10 * u(rng));
   const physics::Model world = withDrag(model, 1.0 + f);
-  const Errors e = run(model, world, 16, 0.0, 0.0, 15, 0.005, 14005);
-  ASSERT_GE(e.balls, 14);
   RecordProperty("drag_factor", std::to_string(1.0 + f));
-  std::printf("drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, evidence %.1f mm "
-              "(spin kept %d/%d); spin error free %.1f, evidence %.1f rad/s\n",
-              1.0 + f, 1e3 * e.none, 1e3 * e.free_fit, 1e3 * e.evidence, e.kept, e.balls,
-              e.spin_free, e.spin_evidence);
-  // The free fit reports a spin these balls do not have (it trades drag for spin); the rule
-  // keeps it on few balls and reports at most a third of that spurious spin ...
-  EXPECT_GT(e.spin_free, 10.0);
-  EXPECT_LT(e.spin_evidence, e.spin_free / 3.0);
-  EXPECT_LE(e.kept, 3);
-  // ... the free spin predicts the bounce worse than no spin here (the failure mode) ...
-  EXPECT_GT(e.free_fit, e.none * 1.1);
-  // ... and the rule's bounce point is not worse than no spin's (within 2 % or 1 mm).
-  EXPECT_LE(e.evidence, std::max(e.none * 1.02, e.none + 0.001));
+  for (const auto r : {estimation::SpinRule::kSoft, estimation::SpinRule::kHard}) {
+    SCOPED_TRACE(estimation::toString(r));
+    const Errors e = run(model, world, 16, 0.0, 0.0, 15, 0.005, 14005, rule(r));
+    ASSERT_GE(e.balls, 14);
+    std::printf("%s, drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, rule %.1f mm "
+                "(spin kept %d/%d); spin error free %.1f, rule %.1f rad/s\n",
+                estimation::toString(r), 1.0 + f, 1e3 * e.none, 1e3 * e.free_fit,
+                1e3 * e.evidence, e.kept, e.balls, e.spin_free, e.spin_evidence);
+    // The free fit reports a spin these balls do not have (it trades drag for spin); the rule
+    // keeps it on few balls and reports at most a third of that spurious spin ...
+    EXPECT_GT(e.spin_free, 10.0);
+    EXPECT_LT(e.spin_evidence, e.spin_free / 3.0);
+    EXPECT_LE(e.kept, 3);
+    // ... the free spin predicts the bounce worse than no spin here (the failure mode) ...
+    EXPECT_GT(e.free_fit, e.none * 1.1);
+    // ... and the rule's bounce point is not worse than no spin's (within 2 % or 1 mm).
+    EXPECT_LE(e.evidence, std::max(e.none * 1.02, e.none + 0.001));
+  }
 }
 
 TEST(SpinEvidence, SpinningBallsKeepTheirSpin) {
@@ -139,14 +155,100 @@ TEST(SpinEvidence, SpinningBallsKeepTheirSpin) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double f = (u(rng) < 0.5 ? 1.0 : -1.0) * (0.05 + 0.05 * u(rng));
   const physics::Model world = withDrag(model, 1.0 + f);
-  const Errors e = run(model, world, 12, 200.0, 450.0, 25, 0.003, 14007);
-  ASSERT_GE(e.balls, 10);
-  std::printf("drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, evidence %.1f mm "
-              "(spin kept %d/%d); spin error free %.1f, evidence %.1f rad/s\n",
-              1.0 + f, 1e3 * e.none, 1e3 * e.free_fit, 1e3 * e.evidence, e.kept, e.balls,
-              e.spin_free, e.spin_evidence);
-  EXPECT_LT(e.evidence, 0.5 * e.none);
-  EXPECT_GE(3 * e.kept, 2 * e.balls);  // at least two thirds keep their spin
+  for (const auto r : {estimation::SpinRule::kSoft, estimation::SpinRule::kHard}) {
+    SCOPED_TRACE(estimation::toString(r));
+    const Errors e = run(model, world, 12, 200.0, 450.0, 25, 0.003, 14007, rule(r));
+    ASSERT_GE(e.balls, 10);
+    std::printf("%s, drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, rule %.1f mm "
+                "(spin kept %d/%d); spin error free %.1f, rule %.1f rad/s\n",
+                estimation::toString(r), 1.0 + f, 1e3 * e.none, 1e3 * e.free_fit,
+                1e3 * e.evidence, e.kept, e.balls, e.spin_free, e.spin_evidence);
+    EXPECT_LT(e.evidence, 0.5 * e.none);
+    EXPECT_GE(3 * e.kept, 2 * e.balls);  // at least two thirds keep their spin
+  }
+}
+
+TEST(SpinEvidence, SoftRuleSpinNeesWithinChiSquareBounds) {
+  // The model is the world; spin about ±y (⊥ the flight, within the default prior) of a random
+  // size, 25 frames at 120 Hz: the soft rule's spin estimate and covariance are consistent,
+  // the mean NEES (3 dof) within the two-sided 95 % bounds of the mean of N χ²(3).
+  const physics::Model model = physics::preset("topspin");
+  std::mt19937 rng(14008);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double w_hi = 100.0 + 150.0 * u(rng);
+  const Errors e = run(model, model, 24, 0.0, w_hi, 25, 0.003, 14009,
+                       rule(estimation::SpinRule::kSoft));
+  ASSERT_GE(e.balls, 20);
+  const double k = 3.0 * e.balls, a = 2.0 / (9.0 * k);  // Wilson-Hilferty
+  const double lo = std::pow(1.0 - a - 1.96 * std::sqrt(a), 3) * k / e.balls;
+  const double hi = std::pow(1.0 - a + 1.96 * std::sqrt(a), 3) * k / e.balls;
+  std::printf("spin 0-%.0f rad/s: mean NEES %.2f over %d balls (bounds %.2f - %.2f), spin "
+              "kept %d\n", w_hi, e.nees, e.balls, lo, hi, e.kept);
+  EXPECT_GT(e.nees, lo);
+  EXPECT_LT(e.nees, hi);
+}
+
+TEST(SpinEvidence, SoftWeightsFollowTheEvidence) {
+  // Hand-made fits of a 20-sample window with a spin posterior: the weight of the free fit
+  // grows with Λ, and the estimate carries the moments of the two-model mixture.
+  estimation::TrajectoryEstimate free_fit, fixed_fit;
+  free_fit.ok = fixed_fit.ok = true;
+  free_fit.has_cov = fixed_fit.has_cov = true;
+  free_fit.state.p = Eigen::Vector3d(0.1, 0.0, 0.3);
+  fixed_fit.state.p = Eigen::Vector3d(0.1, 0.0, 0.3);
+  free_fit.state.v = Eigen::Vector3d(-4.0, 0.0, 1.0);
+  fixed_fit.state.v = Eigen::Vector3d(-4.1, 0.0, 1.0);
+  free_fit.state.w = Eigen::Vector3d(0, -150, 0);
+  fixed_fit.state.w = Eigen::Vector3d::Zero();
+  free_fit.cov = estimation::StateCovariance::Identity() * 4.0;
+  fixed_fit.cov = estimation::StateCovariance::Identity();
+  estimation::SpinPosterior post;
+  post.valid = true;
+  post.spin = free_fit.state.w;
+  post.covariance = Eigen::Matrix3d::Identity() * 400.0;  // σ 20 rad/s
+  post.prior_information = Eigen::Matrix3d::Identity() / (100.0 * 100.0);
+  post.noise_sigma = 0.003;
+  free_fit.rms = 0.003;
+  const estimation::SpinEvidenceConfig soft = rule(estimation::SpinRule::kSoftLaplace);
+  std::mt19937 rng(14010);
+  std::uniform_real_distribution<double> u(1.0, 1.5);
+  double last_weight = -1.0;
+  for (double ratio = 1.0; ratio < 2.0; ratio += 0.1 * u(rng)) {
+    fixed_fit.rms = 0.003 * ratio;
+    estimation::SpinEvidence ev;
+    const auto c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, soft, &ev, &post);
+    ASSERT_TRUE(ev.tested);
+    const double w1 = ev.weight_free;
+    ASSERT_GE(w1, 0.0);
+    ASSERT_LE(w1, 1.0);
+    EXPECT_GE(w1, last_weight);
+    last_weight = w1;
+    EXPECT_NEAR(w1, 1.0 / (1.0 + std::exp(-ev.log_bayes_factor)), 1e-12);
+    // The mixture mean and covariance (spin block: M₀ carries the free posterior's).
+    EXPECT_NEAR(c.state.w.y(), -150.0 * w1, 1e-9);
+    EXPECT_NEAR(c.state.v.x(), -4.0 * w1 - 4.1 * (1.0 - w1), 1e-12);
+    EXPECT_NEAR(c.cov(7, 7), 4.0 + w1 * (1.0 - w1) * 150.0 * 150.0, 1e-6);
+    EXPECT_NEAR(c.cov(0, 0), 4.0 * w1 + 1.0 * (1.0 - w1), 1e-12);
+  }
+  EXPECT_GT(last_weight, 0.99) << "a large Λ must give the free fit";
+  // Little evidence: the weight on the prior mean.
+  fixed_fit.rms = 0.003;
+  estimation::SpinEvidence ev;
+  estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, soft, &ev, &post);
+  EXPECT_LT(ev.weight_free, 0.05);
+  // The Laplace evidence: ½ Λ - ½ d² - ½ ln det(I + Σ₀ I_d) with the information rescaled to σ̂.
+  fixed_fit.rms = 0.0036;
+  estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, soft, &ev, &post);
+  const double s2 = std::pow(0.003 / ev.noise, 2), info = (1.0 / 400.0 - 1e-4) * s2;
+  EXPECT_NEAR(ev.log_bayes_factor,
+              0.5 * ev.statistic - 0.5 * 2.25 - 1.5 * std::log(1.0 + 1e4 * info), 1e-6);
+  // Without a posterior, and in the default soft rule, the BIC penalty: ln B = ½ Λ - ln(3n).
+  estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, soft, &ev, nullptr);
+  EXPECT_NEAR(ev.log_bayes_factor, 0.5 * ev.statistic - std::log(60.0), 1e-9);
+  const double lb_laplace = ev.log_bayes_factor;
+  estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, rule(estimation::SpinRule::kSoft),
+                                 &ev, &post);
+  EXPECT_DOUBLE_EQ(ev.log_bayes_factor, lb_laplace);
 }
 
 TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
@@ -162,7 +264,8 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   free_fit.rms = 0.003;
   estimation::SpinEvidence ev;
   fixed_fit.rms = 0.00303;
-  auto c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, {}, &ev);
+  const estimation::SpinEvidenceConfig hard = rule(estimation::SpinRule::kHard);
+  auto c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
   EXPECT_TRUE(ev.tested);
   EXPECT_FALSE(ev.spin_kept);
   EXPECT_LT(ev.statistic, 9.21);
@@ -170,16 +273,16 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   EXPECT_DOUBLE_EQ(c.cov(8, 8), 4.0);  // the free fit's spin covariance
   EXPECT_DOUBLE_EQ(c.cov(0, 0), 1.0);  // the fixed fit's position covariance
   fixed_fit.rms = 0.006;
-  c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, {}, &ev);
+  c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
   EXPECT_TRUE(ev.spin_kept);
   EXPECT_GT(ev.statistic, 9.21);
   EXPECT_EQ(c.state.w, free_fit.state.w);
   // A failed fixed fit leaves the free one; a failed free fit the fixed one.
   fixed_fit.ok = false;
-  EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, {}, &ev).state.w,
+  EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev).state.w,
             free_fit.state.w);
   fixed_fit.ok = true;
   free_fit.ok = false;
-  EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, {}, &ev).state.w,
+  EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev).state.w,
             fixed_fit.state.w);
 }

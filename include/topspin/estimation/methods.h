@@ -5,6 +5,7 @@
 #include <string>
 
 #include "topspin/estimation/estimate.h"
+#include "topspin/estimation/spin_evidence.h"
 #include "topspin/physics/model.h"
 
 namespace topspin {
@@ -33,6 +34,8 @@ struct MethodOptions {
   /// Ours with SpinSource kEstimate: keep the estimated spin only when the window supports it
   /// against the prior mean (spin_evidence.h); false: the free MAP fit alone.
   bool spin_evidence = true;
+  /// How (spin_evidence.h): soft (the model average, default) or hard (the chi-square test).
+  SpinRule spin_rule = SpinRule::kSoft;
 };
 
 /// Fewest samples the method needs.

@@ -1,25 +1,58 @@
-/// @file Spin only where the window supports it (issue 14 part 4): our fit run twice on the
-/// same window, once with ω free under its prior (MAP, trajectory_fit.h) and once with ω held
-/// at the prior mean, and a likelihood-ratio test with the residual noise estimated from the
-/// window itself,
-///   σ̂² = SS_free / (3n - 9),   Λ = (SS_fixed - SS_free) / σ̂²  ~  χ²(2) under "no spin beyond
-///   the prior mean" (two spin components are seen by a flight; the one along the velocity
-///   only through a bounce, and the prior holds it),
-/// keeps the free spin only when Λ exceeds the χ²(2) quantile (default 9.21, p = 0.01);
-/// otherwise the estimate is the fit with ω at the prior mean, whose spin covariance is the free
-/// fit's posterior covariance of ω (what the window says about the spin), cross terms zero.
-/// Where the window says little (short, noisy, a model whose drag differs from the world's) the
-/// free fit trades drag for spin and predicts worse than the prior; this rule falls back there.
+/// @file Spin only as far as the window supports it (issue 14 part 4): our fit run twice on the
+/// same window, once with ω free under its prior (MAP, trajectory_fit.h, model M₁) and once with
+/// ω held at the prior mean (M₀). With the residual noise estimated from the window itself,
+///   σ̂² = SS_free / (3n - 9),   Λ = (SS_fixed - SS_free) / σ̂²  (χ²(2) under M₀: a flight sees
+///   two spin components; the one along the velocity only through a bounce, and the prior holds
+///   it).
+/// The rules:
+///  - soft (default): the posterior model weights w₁ = 1 / (1 + exp(-ln B₁₀ - ln o)), o the
+///    prior odds of M₁ (default 1), from the BIC approximation of the evidence (Schwarz 1978;
+///    Kass & Raftery, "Bayes factors", JASA 90, 1995, section 4.1.3: the Laplace evidence under
+///    a unit-information prior),
+///      ln B₁₀ = ½ Λ - (2/2) ln(3n)   (two spin components, 3n coordinates);
+///    the estimate is the model average x = w₁ x₁ + w₀ x₀ with the mixture's covariance
+///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ.
+///  - soft-laplace: the same weights from the Laplace evidence under the fit's own prior,
+///      ln B₁₀ = ½ Λ - ½ (ω̂ - ω₀)ᵀ Λ₀ (ω̂ - ω₀) - ½ ln det(I + Σ₀ I_d)
+///    (MacKay, "Information Theory, Inference and Learning Algorithms" eq 28.10: best-fit
+///    likelihood times the Occam factor; ω̂ the MAP spin at t₀, Λ₀ = Σ₀⁻¹ the prior information,
+///    I_d the window's information on ω at σ̂; position and velocity have the same flat prior
+///    in both models and cancel). With the weak default prior its Occam factor is small: on
+///    windows whose drag differs from the model's it keeps spurious spin (docs/results/
+///    spin_prior.md), hence not the default.
+///  - hard (the earlier rule): the free spin kept only when Λ exceeds the χ²(2) quantile
+///    (default 9.21, p = 0.01), else the fixed fit.
+///  - free: the free fit alone.
+/// In the soft and hard rules M₀'s spin covariance is the free fit's posterior covariance of ω
+/// (what the window says about the spin), its cross terms zero. Where the window says little
+/// (short, noisy, a model whose drag differs from the world's) the free fit trades drag for spin
+/// and predicts worse than the prior; the rules lean to the prior there.
 #pragma once
+
+#include <string>
 
 #include "topspin/estimation/trajectory_fit.h"
 
 namespace topspin {
 namespace estimation {
 
+enum class SpinRule {
+  kSoft,         ///< the model average with the posterior weights of the BIC evidence
+  kSoftLaplace,  ///< the same with the Laplace evidence under the fit's own prior
+  kHard,  ///< the likelihood-ratio test at chi2_threshold
+  kFree,  ///< the free fit alone (no test)
+};
+
+/// "soft" | "soft-laplace" | "hard" | "free" -> the rule; false when unknown.
+bool parseSpinRule(const std::string& s, SpinRule* rule);
+const char* toString(SpinRule rule);
+
 struct SpinEvidenceConfig {
-  /// Λ above which the free spin is kept: χ²(2) quantile (9.21: p = 0.01) [-].
+  SpinRule rule = SpinRule::kSoft;
+  /// hard rule: Λ above which the free spin is kept: χ²(2) quantile (9.21: p = 0.01) [-].
   double chi2_threshold = 9.21;
+  /// soft rule: ln of the prior odds of "spin free" against "spin at the prior mean" [-].
+  double prior_log_odds = 0.0;
   /// Floor of the window's noise estimate σ̂ per axis [m] (noise-free windows).
   double min_noise = 1e-4;
 };
@@ -30,6 +63,8 @@ struct SpinEvidence {
   bool spin_kept = false;   ///< the free spin passed the test
   double statistic = 0.0;   ///< Λ [-]
   double noise = 0.0;       ///< σ̂ per axis from the free fit's residuals [m]
+  double log_bayes_factor = 0.0;  ///< soft rule: ln B₁₀ (free against fixed) [-]
+  double weight_free = 1.0;  ///< the weight of the free fit in the estimate (hard: 0 or 1) [-]
 };
 
 /// Frame-after-frame fitter with the test; `config.estimate_spin` must be true (with false it
@@ -53,9 +88,17 @@ class SpinEvidenceFitter {
 
 /// Decides between the two fits of one window (exposed for tests): the free estimate when the
 /// data support it, else the fixed one with the free fit's spin covariance.
+/// `posterior`: the free fit's spin posterior at t₀ (TrajectoryFitter::lastSpinPosterior) for
+/// the soft-laplace rule's Occam factor; without it (nullptr or invalid) that rule falls back
+/// to the BIC evidence of the soft rule.
 TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
                                       const TrajectoryEstimate& fixed_fit, size_t samples,
-                                      const SpinEvidenceConfig& evidence, SpinEvidence* out);
+                                      const SpinEvidenceConfig& evidence, SpinEvidence* out,
+                                      const SpinPosterior* posterior = nullptr);
+
+/// The soft-laplace rule's ln B₁₀ (header comment) from Λ, the free fit's spin posterior at t₀
+/// and the ratio info_scale = σ_cfg² / σ̂² that rescales the window's information to the noise it shows.
+double spinLogBayesFactor(double statistic, const SpinPosterior& posterior, double info_scale);
 
 /// One-shot convenience.
 TrajectoryEstimate fitTrajectoryWithSpinEvidence(const Observations& obs,

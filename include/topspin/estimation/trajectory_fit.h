@@ -49,6 +49,19 @@ struct TrajectoryFitConfig {
   bool warm_start = true;         ///< start from the previous fit when there is one
 };
 
+/// What the last successful fit with the spin free says about ω at the window's first sample
+/// t₀, where the prior acts (for the evidence of the spin, spin_evidence.h).
+struct SpinPosterior {
+  bool valid = false;                  ///< the last fit succeeded with the spin free
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();  ///< MAP ω at t₀ [rad/s]
+  /// Marginal posterior covariance of ω at t₀ (data at config.noise_sigma, plus the prior)
+  /// [(rad/s)^2].
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d prior_information = Eigen::Matrix3d::Zero();  ///< [1/(rad/s)^2]
+  Eigen::Vector3d prior_mean = Eigen::Vector3d::Zero();  ///< [rad/s]
+  double noise_sigma = 0.0;  ///< the σ the covariance was formed with (config) [m]
+};
+
 class TrajectoryFitter {
  public:
   TrajectoryFitter(const physics::Model& model, const TrajectoryFitConfig& config = {});
@@ -62,6 +75,8 @@ class TrajectoryFitter {
   }
   const TrajectoryFitConfig& config() const { return config_; }
   TrajectoryFitConfig& config() { return config_; }
+  /// The spin posterior of the last fit (valid only when it succeeded with the spin free).
+  const SpinPosterior& lastSpinPosterior() const { return posterior_; }
 
  private:
   physics::Model model_;
@@ -71,6 +86,7 @@ class TrajectoryFitter {
   Eigen::Matrix<double, 9, 1> prev_x0_ = Eigen::Matrix<double, 9, 1>::Zero();
   WindowFlow flow_;             ///< the last window's flow, reused by the next frame
   double flow_max_step_ = 0.0;  ///< the RK4 step flow_ was made with [s]
+  SpinPosterior posterior_;
 };
 
 /// One-shot convenience: a fresh fitter on the observations.

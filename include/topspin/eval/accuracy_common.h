@@ -3,6 +3,7 @@
 #pragma once
 
 #include <random>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -12,6 +13,7 @@
 #include "topspin/estimation/predictor.h"
 #include "topspin/estimation/spin_evidence.h"
 #include "topspin/estimation/trajectory_fit.h"
+#include "topspin/physics/propagator.h"
 #include "topspin/sim/scene.h"
 
 namespace topspin {
@@ -21,11 +23,36 @@ namespace accuracy {
 enum MethodId { kNoSpin, kChen, kNakashima, kOurs, kOursTrueSpin, kEkfTrueSpin, kMethods };
 extern const char* const kMethodNames[kMethods];
 
+/// The NEES of our spin estimate against the true spin, (ω̂ - ω)ᵀ P_ω⁻¹ (ω̂ - ω), summed over
+/// every estimate of a protocol (χ²(3) per estimate when the estimate is consistent).
+struct SpinNees {
+  double sum = 0.0;
+  /// The same on the two components ⊥ the estimated velocity (those a flight sees; χ²(2)).
+  double sum_seen = 0.0;
+  size_t estimates = 0;
+  std::vector<double> values;  ///< every estimate's NEES (3 components)
+  size_t shots = 0;  ///< trajectories that gave at least one estimate
+  estimation::SpinRule rule = estimation::SpinRule::kSoft;  ///< set by the bench for its line
+  double mean() const { return estimates ? sum / static_cast<double>(estimates) : 0.0; }
+  /// The median, and the fraction of estimates at or below χ²(3, 0.95) = 7.81.
+  double median() const;
+  double fractionWithin95() const;
+  double meanSeen() const {
+    return estimates ? sum_seen / static_cast<double>(estimates) : 0.0;
+  }
+};
+
+/// The two-sided 95 % bounds of the mean of `samples` independent χ²(dof) values
+/// (Wilson-Hilferty: χ²ₖ(p) ≈ k (1 - 2/(9k) + z_p √(2/(9k)))³), each divided by samples.
+void chiSquareMeanBounds(int dof, size_t samples, double* lo, double* hi);
+
 /// Settings shared by the protocols (command-line options).
 struct Settings {
   double spin_prior_sigma = 0.0;  ///< our estimator's prior σ of ω [rad/s] (0: its default)
   double ekf_accel_noise = 0.05;  ///< EKF acceleration noise [m/s²/√Hz] (no process noise here)
   bool spin_evidence = true;      ///< ours: the spin only where the window supports it
+  estimation::SpinRule spin_rule = estimation::SpinRule::kSoft;  ///< ours: how (spin_evidence.h)
+  SpinNees* nees = nullptr;       ///< when set, our spin estimates' NEES are added to it
 };
 
 /// Measures a flown shot at `rate` [Hz] with Gaussian noise `sigma` [m] per axis up to `t_end`
@@ -49,6 +76,11 @@ struct Online {
   estimation::NakashimaEstimator nakashima;
   estimation::BallEkf ekf;
   estimation::Observations obs;
+  SpinNees* nees = nullptr;
+  bool counted = false;  ///< this trajectory is counted in nees->shots
+  /// The shot's events (bounces change the true spin); when empty the spin is true_spin
+  /// throughout (the simulated flights have no spin decay).
+  std::vector<physics::Event> events;
 
   Online(const physics::Model& m, const Eigen::Vector3d& w, double s, const Settings& settings);
   void add(double t, const Eigen::Vector3d& p);

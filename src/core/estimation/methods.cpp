@@ -94,7 +94,11 @@ TrajectoryEstimate estimateWith(const Observations& obs, const physics::Model& m
         cfg.spin_prior_full = true;
         cfg.spin_prior_covariance = o.spin_prior_covariance;
       }
-      if (cfg.estimate_spin && o.spin_evidence) return fitTrajectoryWithSpinEvidence(obs, model, cfg);
+      if (cfg.estimate_spin && o.spin_evidence) {
+        SpinEvidenceConfig ev;
+        ev.rule = o.spin_rule;
+        return fitTrajectoryWithSpinEvidence(obs, model, cfg, ev);
+      }
       return fitTrajectory(obs, model, cfg);
     }
     case Method::kEkf: {

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
+#include "topspin/estimation/flight_dynamics.h"
+
 namespace topspin {
 namespace estimation {
 
@@ -15,15 +19,53 @@ TrajectoryFitConfig fixedConfig(TrajectoryFitConfig c) {
 
 }  // namespace
 
+bool parseSpinRule(const std::string& s, SpinRule* rule) {
+  if (s == "soft") *rule = SpinRule::kSoft;
+  else if (s == "soft-laplace") *rule = SpinRule::kSoftLaplace;
+  else if (s == "hard") *rule = SpinRule::kHard;
+  else if (s == "free") *rule = SpinRule::kFree;
+  else return false;
+  return true;
+}
+
+const char* toString(SpinRule rule) {
+  switch (rule) {
+    case SpinRule::kSoft: return "soft";
+    case SpinRule::kSoftLaplace: return "soft-laplace";
+    case SpinRule::kHard: return "hard";
+    case SpinRule::kFree: return "free";
+  }
+  return "soft";
+}
+
+double spinLogBayesFactor(double statistic, const SpinPosterior& posterior, double info_scale) {
+  const Eigen::Matrix3d& L0 = posterior.prior_information;
+  // The window's information on ω at the configured σ (posterior minus prior), rescaled to σ̂.
+  const Eigen::Matrix3d post_info = posterior.covariance.inverse();
+  Eigen::Matrix3d data_info = post_info - L0;
+  data_info = 0.5 * (data_info + data_info.transpose());
+  // Numerically the difference may be slightly indefinite: clip its eigenvalues at zero.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(data_info);
+  const Eigen::Vector3d lam = es.eigenvalues().cwiseMax(0.0);
+  data_info = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+  data_info *= info_scale;
+  // ln det(I + Σ₀ I_d) = ln det(Λ₀ + I_d) - ln det(Λ₀).
+  const double occam = std::log((L0 + data_info).determinant()) - std::log(L0.determinant());
+  const Eigen::Vector3d d = posterior.spin - posterior.prior_mean;
+  return 0.5 * statistic - 0.5 * d.dot(L0 * d) - 0.5 * occam;  // MacKay eq 28.10
+}
+
 TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
                                       const TrajectoryEstimate& fixed_fit, size_t samples,
-                                      const SpinEvidenceConfig& evidence, SpinEvidence* out) {
+                                      const SpinEvidenceConfig& evidence, SpinEvidence* out,
+                                      const SpinPosterior* posterior) {
   SpinEvidence ev;
-  if (!fixed_fit.ok || samples <= 3) {
+  if (!fixed_fit.ok || samples <= 3 || evidence.rule == SpinRule::kFree) {
     if (out) *out = ev;
     return free_fit;
   }
   if (!free_fit.ok) {
+    ev.weight_free = 0.0;
     if (out) *out = ev;
     return fixed_fit;
   }
@@ -34,17 +76,49 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
   ev.noise = std::max(evidence.min_noise, std::sqrt(ss_free / dof));
   ev.statistic = (ss_fixed - ss_free) / (ev.noise * ev.noise);
   ev.tested = std::isfinite(ev.statistic);
-  ev.spin_kept = ev.tested && ev.statistic > evidence.chi2_threshold;
-  if (out) *out = ev;
-  if (!ev.tested || ev.spin_kept) return free_fit;
-  TrajectoryEstimate e = fixed_fit;
-  // The spin stays at the prior mean; its uncertainty is what the free fit's posterior says.
-  if (free_fit.has_cov && e.has_cov) {
-    e.cov.block<6, 3>(0, 6).setZero();
-    e.cov.block<3, 6>(6, 0).setZero();
-    e.cov.bottomRightCorner<3, 3>() = free_fit.cov.bottomRightCorner<3, 3>();
+  if (!ev.tested) {
+    if (out) *out = ev;
+    return free_fit;
   }
-  e.iterations += free_fit.iterations;
+  // M₀'s spin: at the prior mean; its uncertainty is what the free fit's posterior says.
+  TrajectoryEstimate e0 = fixed_fit;
+  if (free_fit.has_cov && e0.has_cov) {
+    e0.cov.block<6, 3>(0, 6).setZero();
+    e0.cov.block<3, 6>(6, 0).setZero();
+    e0.cov.bottomRightCorner<3, 3>() = free_fit.cov.bottomRightCorner<3, 3>();
+  }
+  e0.iterations += free_fit.iterations;
+  if (evidence.rule == SpinRule::kHard) {
+    ev.spin_kept = ev.statistic > evidence.chi2_threshold;
+    ev.weight_free = ev.spin_kept ? 1.0 : 0.0;
+    if (out) *out = ev;
+    return ev.spin_kept ? free_fit : e0;
+  }
+  // Soft: the posterior weights of the two models.
+  double log_b = 0.5 * ev.statistic - std::log(3.0 * n);  // BIC (Schwarz), two parameters
+  if (evidence.rule == SpinRule::kSoftLaplace && posterior && posterior->valid && posterior->covariance.determinant() > 0.0 &&
+      posterior->prior_information.determinant() > 0.0) {
+    const double s = posterior->noise_sigma / ev.noise;
+    const double lb = spinLogBayesFactor(ev.statistic, *posterior, s * s);
+    if (std::isfinite(lb)) log_b = lb;
+  }
+  ev.log_bayes_factor = log_b;
+  const double z = log_b + evidence.prior_log_odds;
+  const double w1 = z > 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
+  ev.weight_free = w1;
+  ev.spin_kept = w1 >= 0.5;
+  if (out) *out = ev;
+  const double w0 = 1.0 - w1;
+  TrajectoryEstimate e = free_fit;
+  const State9 x1 = toState9(free_fit.state), x0 = toState9(e0.state);
+  const State9 dx = x1 - x0;
+  e.state = fromState9(w1 * x1 + w0 * x0, free_fit.state.t);
+  if (free_fit.has_cov && e0.has_cov) {
+    e.cov = w1 * free_fit.cov + w0 * e0.cov + w1 * w0 * dx * dx.transpose();
+    e.has_cov = e.cov.allFinite();
+  }
+  e.rms = std::sqrt(w1 * free_fit.rms * free_fit.rms + w0 * fixed_fit.rms * fixed_fit.rms);
+  e.iterations = e0.iterations;
   return e;
 }
 
@@ -62,7 +136,7 @@ TrajectoryEstimate SpinEvidenceFitter::fit(const Observations& obs) {
   const TrajectoryEstimate z = fixed_.fit(obs);
   size_t n = obs.size();
   if (free_.config().max_window > 0) n = std::min(n, free_.config().max_window);
-  return chooseSpinEstimate(f, z, n, evidence_, &last_);
+  return chooseSpinEstimate(f, z, n, evidence_, &last_, &free_.lastSpinPosterior());
 }
 
 TrajectoryEstimate fitTrajectoryWithSpinEvidence(const Observations& obs,

@@ -231,6 +231,7 @@ TrajectoryFitter::TrajectoryFitter(const physics::Model& model, const Trajectory
 
 TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
   TrajectoryEstimate est;
+  posterior_ = SpinPosterior();
   const std::string bad = all.validate();
   if (!bad.empty()) {
     est.message = bad;
@@ -344,6 +345,14 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     P0.topLeftCorner<6, 6>() =
         H.topLeftCorner<6, 6>().ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
   }
+  posterior_ = SpinPosterior();
+  if (config_.estimate_spin) {
+    posterior_.spin = sol.tail<3>();
+    posterior_.covariance = P0.bottomRightCorner<3, 3>();
+    posterior_.prior_information = prior_info;
+    posterior_.prior_mean = config_.spin_prior;
+    posterior_.noise_sigma = config_.noise_sigma;
+  }
   const Matrix9& Phi = cache.lastPhi();
   est.cov = Phi * P0 * Phi.transpose();
   est.has_cov = est.cov.allFinite();
@@ -355,6 +364,7 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     est.message = "the fit diverged";
     return est;
   }
+  posterior_.valid = config_.estimate_spin && posterior_.covariance.allFinite();
   has_prev_ = true;
   prev_t0_ = t0;
   prev_x0_ = sol;

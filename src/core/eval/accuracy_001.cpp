@@ -136,6 +136,7 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
       while (n < all.size() && all.p[n].x() > model.table.halfLength() - quarter) ++n;
     }
     Online on(model, initials[s].w, sigma, settings);
+    on.events = truth.flight.events;
     for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
     Shot001 shot;
     shot.frames = static_cast<int>(n);

@@ -1,6 +1,9 @@
 #include "topspin/eval/accuracy_common.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
 
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/polynomial_fit.h"
@@ -11,6 +14,28 @@ namespace accuracy {
 
 const char* const kMethodNames[kMethods] = {"no spin", "Chen 000",       "Nakashima 002",
                                             "ours",    "ours true spin", "EKF true spin"};
+
+double SpinNees::median() const {
+  if (values.empty()) return 0.0;
+  std::vector<double> v = values;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+double SpinNees::fractionWithin95() const {
+  if (values.empty()) return 0.0;
+  const double q95 = 7.815;  // χ²(3) 95 % quantile
+  return static_cast<double>(std::count_if(values.begin(), values.end(),
+                                           [&](double q) { return q <= q95; })) /
+         static_cast<double>(values.size());
+}
+
+void chiSquareMeanBounds(int dof, size_t samples, double* lo, double* hi) {
+  const double k = static_cast<double>(dof) * static_cast<double>(std::max<size_t>(samples, 1));
+  const double a = 2.0 / (9.0 * k), z = 1.959964;
+  *lo = k * std::pow(1.0 - a - z * std::sqrt(a), 3) / static_cast<double>(std::max<size_t>(samples, 1));
+  *hi = k * std::pow(1.0 - a + z * std::sqrt(a), 3) / static_cast<double>(std::max<size_t>(samples, 1));
+}
 
 estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
                                      double rate, double sigma, std::mt19937_64& rng,
@@ -52,7 +77,7 @@ estimation::TrajectoryFitConfig fitConfig(double sigma, bool spin, const Eigen::
 
 estimation::SpinEvidenceConfig evidenceConfig(const Settings& settings) {
   estimation::SpinEvidenceConfig c;
-  if (!settings.spin_evidence) c.chi2_threshold = -1e300;  // every free spin kept
+  c.rule = settings.spin_evidence ? settings.spin_rule : estimation::SpinRule::kFree;
   return c;
 }
 
@@ -70,7 +95,7 @@ Online::Online(const physics::Model& m, const Eigen::Vector3d& w, double s,
       ours(m, fitConfig(s, true, Eigen::Vector3d::Zero(), settings), evidenceConfig(settings)),
       ours_true_spin(m, fitConfig(s, false, w, settings)),
       nospin(m, fitConfig(s, false, Eigen::Vector3d::Zero(), settings)), nakashima(m),
-      ekf(m, ekfConfig(settings)) {
+      ekf(m, ekfConfig(settings)), nees(settings.nees) {
   ekf.setSpin(w, Eigen::Matrix3d::Zero());
 }
 
@@ -86,8 +111,38 @@ estimation::TrajectoryEstimate Online::estimate(int m) {
   switch (m) {
     case kNoSpin:
       return obs.size() >= 3 ? nospin.fit(obs) : e;
-    case kOurs:
-      return obs.size() >= 5 ? ours.fit(obs) : e;
+    case kOurs: {
+      if (obs.size() < 5) return e;
+      e = ours.fit(obs);
+      if (nees && e.ok && e.has_cov) {
+        const Eigen::Matrix3d P = e.cov.bottomRightCorner<3, 3>();
+        Eigen::Vector3d w = true_spin;  // the true spin at the estimate's time
+        for (const physics::Event& ev : events)
+          if (ev.type == physics::EventType::kTableBounce && ev.after.t <= e.state.t) w = ev.after.w;
+        const Eigen::Vector3d d = e.state.w - w;
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(P);
+        const double q = d.dot(ldlt.solve(d));
+        // The plane ⊥ the velocity: an orthonormal basis B (3x2).
+        const Eigen::Vector3d u = e.state.v.normalized();
+        Eigen::Vector3d a = u.cross(Eigen::Vector3d::UnitZ());
+        if (a.norm() < 1e-6) a = u.cross(Eigen::Vector3d::UnitX());
+        a.normalize();
+        Eigen::Matrix<double, 3, 2> B;
+        B << a, u.cross(a);
+        const Eigen::Matrix2d P2 = B.transpose() * P * B;
+        const Eigen::Vector2d d2 = B.transpose() * d;
+        const double q2 = d2.dot(P2.ldlt().solve(d2));
+        if (ldlt.info() == Eigen::Success && std::isfinite(q) && std::isfinite(q2)) {
+          nees->sum += q;
+          nees->sum_seen += q2;
+          nees->values.push_back(q);
+          ++nees->estimates;
+          if (!counted) ++nees->shots;
+          counted = true;
+        }
+      }
+      return e;
+    }
     case kOursTrueSpin:
       return obs.size() >= 3 ? ours_true_spin.fit(obs) : e;
     case kChen: {
