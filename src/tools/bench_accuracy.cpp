@@ -54,8 +54,9 @@ const char* kUsage =
     "  --spin-prior-sigma S  prior sigma of our estimator's spin [rad/s] (default: its own)\n"
     "  --no-spin-evidence    our estimator keeps its free spin (default: the spin only where a\n"
     "                        window supports it, leaning to the prior mean elsewhere)\n"
-    "  --spin-rule R    soft (default: our free spin and the spin at the prior mean averaged\n"
-    "                   with their evidence weights) | hard (a chi-square test chooses one)\n"
+    "  --spin-rule R    hard (default: a chi-square test chooses our free spin or the spin at\n"
+    "                   the prior mean) | soft | soft-laplace (the two averaged with their BIC /\n"
+    "                   Laplace evidence weights)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n"
     "  --rate000 HZ     000 camera rate (default 150; 000 does not state it)\n"
@@ -317,8 +318,8 @@ int run(const std::vector<std::string>& argv) {
   accuracy::Settings settings;
   settings.spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   settings.spin_evidence = !a.flag("no-spin-evidence");
-  if (!estimation::parseSpinRule(a.str("spin-rule", "soft"), &settings.spin_rule))
-    throw UsageError("--spin-rule must be soft or hard, not '" + a.str("spin-rule") + "'");
+  if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &settings.spin_rule))
+    throw UsageError("--spin-rule must be hard, soft or soft-laplace, not '" + a.str("spin-rule") + "'");
   accuracy::SpinNees nees;
   settings.nees = &nees;
   settings.ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);

@@ -42,10 +42,11 @@ const char* kUsage =
     "                          (topspin tune --learn-spin-prior) as the prior on the spin\n"
     "  --no-spin-evidence      ours, spin estimated: keep the free fit's spin even where a\n"
     "                          chi-square test says the window does not support it against\n"
-    "                          the prior mean (default: lean to the prior mean there)\n"
-    "  --spin-rule R           ours, spin estimated: soft (default: the average of the free\n"
-    "                          fit and the fit at the prior mean, weighted by their evidence)\n"
-    "                          | hard (the free fit only where a chi-square test keeps it)\n"
+    "                          the prior mean (default: the prior mean there)\n"
+    "  --spin-rule R           ours, spin estimated: hard (default: the free fit only where a\n"
+    "                          chi-square test keeps it, else the fit at the prior mean) | soft\n"
+    "                          | soft-laplace (their average weighted by the BIC / Laplace\n"
+    "                          evidence; docs/results/spin_prior.md)\n"
     "  --spin-covariance FILE.csv  the estimate's spin covariance per trajectory (input frame):\n"
     "                          trajectory,spin_xx,spin_xy,spin_xz,spin_yy,spin_yz,spin_zz\n"
     "  --method M              ours (default, Ceres fit) | ekf | chen (000) | nakashima (002)\n"
@@ -121,8 +122,8 @@ int run(const std::vector<std::string>& argv) {
     throw UsageError(e.what());
   }
   mo.spin_evidence = !a.flag("no-spin-evidence");
-  if (!estimation::parseSpinRule(a.str("spin-rule", "soft"), &mo.spin_rule))
-    throw UsageError("--spin-rule must be soft or hard, not '" + a.str("spin-rule") + "'");
+  if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &mo.spin_rule))
+    throw UsageError("--spin-rule must be hard, soft or soft-laplace, not '" + a.str("spin-rule") + "'");
   const std::string spin_cov_path = a.str("spin-covariance");
   if (a.flag("spin-prior")) {
     if (mo.method != estimation::Method::kOurs || mo.spin != estimation::SpinSource::kEstimate)

@@ -168,24 +168,26 @@ TEST(SpinEvidence, SpinningBallsKeepTheirSpin) {
   }
 }
 
-TEST(SpinEvidence, SoftRuleSpinNeesWithinChiSquareBounds) {
+TEST(SpinEvidence, SpinNeesWithinChiSquareBounds) {
   // The model is the world; spin about ±y (⊥ the flight, within the default prior) of a random
-  // size, 25 frames at 120 Hz: the soft rule's spin estimate and covariance are consistent,
-  // the mean NEES (3 dof) within the two-sided 95 % bounds of the mean of N χ²(3).
+  // size, 25 frames at 120 Hz: each rule's spin estimate and covariance are consistent, the
+  // mean NEES (3 dof) within the two-sided 95 % bounds of the mean of N χ²(3).
   const physics::Model model = physics::preset("topspin");
   std::mt19937 rng(14008);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double w_hi = 100.0 + 150.0 * u(rng);
-  const Errors e = run(model, model, 24, 0.0, w_hi, 25, 0.003, 14009,
-                       rule(estimation::SpinRule::kSoft));
-  ASSERT_GE(e.balls, 20);
-  const double k = 3.0 * e.balls, a = 2.0 / (9.0 * k);  // Wilson-Hilferty
-  const double lo = std::pow(1.0 - a - 1.96 * std::sqrt(a), 3) * k / e.balls;
-  const double hi = std::pow(1.0 - a + 1.96 * std::sqrt(a), 3) * k / e.balls;
-  std::printf("spin 0-%.0f rad/s: mean NEES %.2f over %d balls (bounds %.2f - %.2f), spin "
-              "kept %d\n", w_hi, e.nees, e.balls, lo, hi, e.kept);
-  EXPECT_GT(e.nees, lo);
-  EXPECT_LT(e.nees, hi);
+  for (const auto r : {estimation::SpinRule::kHard, estimation::SpinRule::kSoft}) {
+    SCOPED_TRACE(estimation::toString(r));
+    const Errors e = run(model, model, 24, 0.0, w_hi, 25, 0.003, 14009, rule(r));
+    ASSERT_GE(e.balls, 20);
+    const double k = 3.0 * e.balls, a = 2.0 / (9.0 * k);  // Wilson-Hilferty
+    const double lo = std::pow(1.0 - a - 1.96 * std::sqrt(a), 3) * k / e.balls;
+    const double hi = std::pow(1.0 - a + 1.96 * std::sqrt(a), 3) * k / e.balls;
+    std::printf("%s, spin 0-%.0f rad/s: mean NEES %.2f over %d balls (bounds %.2f - %.2f), "
+                "spin kept %d\n", estimation::toString(r), w_hi, e.nees, e.balls, lo, hi, e.kept);
+    EXPECT_GT(e.nees, lo);
+    EXPECT_LT(e.nees, hi);
+  }
 }
 
 TEST(SpinEvidence, SoftWeightsFollowTheEvidence) {
@@ -264,7 +266,8 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   free_fit.rms = 0.003;
   estimation::SpinEvidence ev;
   fixed_fit.rms = 0.00303;
-  const estimation::SpinEvidenceConfig hard = rule(estimation::SpinRule::kHard);
+  estimation::SpinEvidenceConfig hard = rule(estimation::SpinRule::kHard);
+  hard.mixture_covariance = false;
   auto c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
   EXPECT_TRUE(ev.tested);
   EXPECT_FALSE(ev.spin_kept);
@@ -277,6 +280,16 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   EXPECT_TRUE(ev.spin_kept);
   EXPECT_GT(ev.statistic, 9.21);
   EXPECT_EQ(c.state.w, free_fit.state.w);
+  // With the mixture covariance: the chosen fit's error covariance under the BIC weights.
+  hard.mixture_covariance = true;
+  fixed_fit.rms = 0.0033;  // Λ ≈ 10.8: kept, the fixed model keeps some weight
+  c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
+  ASSERT_TRUE(ev.spin_kept);
+  const double w0 = 1.0 - ev.weight_free;
+  EXPECT_GT(w0, 0.05);
+  EXPECT_EQ(c.state.w, free_fit.state.w);
+  EXPECT_NEAR(c.cov(7, 7), 4.0 + w0 * 150.0 * 150.0, 1e-6);
+  EXPECT_NEAR(c.cov(0, 0), 4.0 * (1.0 - w0) + 1.0 * w0, 1e-12);
   // A failed fixed fit leaves the free one; a failed free fit the fixed one.
   fixed_fit.ok = false;
   EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev).state.w,

@@ -34,8 +34,9 @@ struct MethodOptions {
   /// Ours with SpinSource kEstimate: keep the estimated spin only when the window supports it
   /// against the prior mean (spin_evidence.h); false: the free MAP fit alone.
   bool spin_evidence = true;
-  /// How (spin_evidence.h): soft (the model average, default) or hard (the chi-square test).
-  SpinRule spin_rule = SpinRule::kSoft;
+  /// How (spin_evidence.h): hard (the chi-square test, default), soft or soft-laplace (the
+  /// model average with evidence weights).
+  SpinRule spin_rule = SpinRule::kHard;
 };
 
 /// Fewest samples the method needs.

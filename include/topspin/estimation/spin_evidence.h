@@ -5,7 +5,7 @@
 ///   two spin components; the one along the velocity only through a bounce, and the prior holds
 ///   it).
 /// The rules:
-///  - soft (default): the posterior model weights w₁ = 1 / (1 + exp(-ln B₁₀ - ln o)), o the
+///  - soft: the posterior model weights w₁ = 1 / (1 + exp(-ln B₁₀ - ln o)), o the
 ///    prior odds of M₁ (default 1), from the BIC approximation of the evidence (Schwarz 1978;
 ///    Kass & Raftery, "Bayes factors", JASA 90, 1995, section 4.1.3: the Laplace evidence under
 ///    a unit-information prior),
@@ -20,8 +20,13 @@
 ///    in both models and cancel). With the weak default prior its Occam factor is small: on
 ///    windows whose drag differs from the model's it keeps spurious spin (docs/results/
 ///    spin_prior.md), hence not the default.
-///  - hard (the earlier rule): the free spin kept only when Λ exceeds the χ²(2) quantile
-///    (default 9.21, p = 0.01), else the fixed fit.
+///  - hard (default; the earlier rule): the free spin kept only when Λ exceeds the χ²(2)
+///    quantile (default 9.21, p = 0.01), else the fixed fit; its covariance the chosen
+///    estimate's error covariance under the soft rule's two-model posterior (mixture_covariance).
+///    The default by measurement (docs/results/spin_prior.md): the model average of states is
+///    not the average of the predictions where the drag depends on the spin axis (002 eq 3-5:
+///    C_D = a_D + b_D cos φ, cos φ set by the axis of even a tiny spin), so on real windows
+///    that say little the soft rule's small spin keeps the free fit's drag.
 ///  - free: the free fit alone.
 /// In the soft and hard rules M₀'s spin covariance is the free fit's posterior covariance of ω
 /// (what the window says about the spin), its cross terms zero. Where the window says little
@@ -48,11 +53,16 @@ bool parseSpinRule(const std::string& s, SpinRule* rule);
 const char* toString(SpinRule rule);
 
 struct SpinEvidenceConfig {
-  SpinRule rule = SpinRule::kSoft;
+  SpinRule rule = SpinRule::kHard;
   /// hard rule: Λ above which the free spin is kept: χ²(2) quantile (9.21: p = 0.01) [-].
   double chi2_threshold = 9.21;
-  /// soft rule: ln of the prior odds of "spin free" against "spin at the prior mean" [-].
+  /// ln of the prior odds of "spin free" against "spin at the prior mean" in the posterior
+  /// model weights [-].
   double prior_log_odds = 0.0;
+  /// hard rule: the chosen estimate's covariance is its error covariance under the two-model
+  /// posterior (BIC weights), w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ; false: the
+  /// chosen fit's own (the spin block of M₀ the free fit's).
+  bool mixture_covariance = true;
   /// Floor of the window's noise estimate σ̂ per axis [m] (noise-free windows).
   double min_noise = 1e-4;
 };
@@ -63,8 +73,8 @@ struct SpinEvidence {
   bool spin_kept = false;   ///< the free spin passed the test
   double statistic = 0.0;   ///< Λ [-]
   double noise = 0.0;       ///< σ̂ per axis from the free fit's residuals [m]
-  double log_bayes_factor = 0.0;  ///< soft rule: ln B₁₀ (free against fixed) [-]
-  double weight_free = 1.0;  ///< the weight of the free fit in the estimate (hard: 0 or 1) [-]
+  double log_bayes_factor = 0.0;  ///< ln B₁₀ (free against fixed; BIC or Laplace) [-]
+  double weight_free = 1.0;  ///< the posterior weight of the free fit (its weight in soft) [-]
 };
 
 /// Frame-after-frame fitter with the test; `config.estimate_spin` must be true (with false it

@@ -32,7 +32,7 @@ struct SpinNees {
   size_t estimates = 0;
   std::vector<double> values;  ///< every estimate's NEES (3 components)
   size_t shots = 0;  ///< trajectories that gave at least one estimate
-  estimation::SpinRule rule = estimation::SpinRule::kSoft;  ///< set by the bench for its line
+  estimation::SpinRule rule = estimation::SpinRule::kHard;  ///< set by the bench for its line
   double mean() const { return estimates ? sum / static_cast<double>(estimates) : 0.0; }
   /// The median, and the fraction of estimates at or below χ²(3, 0.95) = 7.81.
   double median() const;
@@ -51,7 +51,7 @@ struct Settings {
   double spin_prior_sigma = 0.0;  ///< our estimator's prior σ of ω [rad/s] (0: its default)
   double ekf_accel_noise = 0.05;  ///< EKF acceleration noise [m/s²/√Hz] (no process noise here)
   bool spin_evidence = true;      ///< ours: the spin only where the window supports it
-  estimation::SpinRule spin_rule = estimation::SpinRule::kSoft;  ///< ours: how (spin_evidence.h)
+  estimation::SpinRule spin_rule = estimation::SpinRule::kHard;  ///< ours: how (spin_evidence.h)
   SpinNees* nees = nullptr;       ///< when set, our spin estimates' NEES are added to it
 };
 

@@ -88,15 +88,10 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
     e0.cov.bottomRightCorner<3, 3>() = free_fit.cov.bottomRightCorner<3, 3>();
   }
   e0.iterations += free_fit.iterations;
-  if (evidence.rule == SpinRule::kHard) {
-    ev.spin_kept = ev.statistic > evidence.chi2_threshold;
-    ev.weight_free = ev.spin_kept ? 1.0 : 0.0;
-    if (out) *out = ev;
-    return ev.spin_kept ? free_fit : e0;
-  }
-  // Soft: the posterior weights of the two models.
+  // The posterior weights of the two models (BIC, or Laplace for soft-laplace).
   double log_b = 0.5 * ev.statistic - std::log(3.0 * n);  // BIC (Schwarz), two parameters
-  if (evidence.rule == SpinRule::kSoftLaplace && posterior && posterior->valid && posterior->covariance.determinant() > 0.0 &&
+  if (evidence.rule == SpinRule::kSoftLaplace && posterior && posterior->valid &&
+      posterior->covariance.determinant() > 0.0 &&
       posterior->prior_information.determinant() > 0.0) {
     const double s = posterior->noise_sigma / ev.noise;
     const double lb = spinLogBayesFactor(ev.statistic, *posterior, s * s);
@@ -106,14 +101,31 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
   const double z = log_b + evidence.prior_log_odds;
   const double w1 = z > 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
   ev.weight_free = w1;
+  const State9 x1 = toState9(free_fit.state), x0 = toState9(e0.state);
+  const bool covs = free_fit.has_cov && e0.has_cov;
+  if (evidence.rule == SpinRule::kHard) {
+    ev.spin_kept = ev.statistic > evidence.chi2_threshold;
+    if (out) *out = ev;
+    TrajectoryEstimate e = ev.spin_kept ? free_fit : e0;
+    if (evidence.mixture_covariance && covs) {
+      // The chosen estimate's error covariance under the two-model posterior:
+      // w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ.
+      const double wc = ev.spin_kept ? w1 : 1.0 - w1, wo = 1.0 - wc;
+      const State9 d = ev.spin_kept ? State9(x0 - x1) : State9(x1 - x0);
+      e.cov = wc * (ev.spin_kept ? free_fit.cov : e0.cov) +
+              wo * (ev.spin_kept ? e0.cov : free_fit.cov) + wo * d * d.transpose();
+      e.has_cov = e.cov.allFinite();
+    }
+    return e;
+  }
+  // Soft: the model average.
   ev.spin_kept = w1 >= 0.5;
   if (out) *out = ev;
   const double w0 = 1.0 - w1;
   TrajectoryEstimate e = free_fit;
-  const State9 x1 = toState9(free_fit.state), x0 = toState9(e0.state);
   const State9 dx = x1 - x0;
   e.state = fromState9(w1 * x1 + w0 * x0, free_fit.state.t);
-  if (free_fit.has_cov && e0.has_cov) {
+  if (covs) {
     e.cov = w1 * free_fit.cov + w0 * e0.cov + w1 * w0 * dx * dx.transpose();
     e.has_cov = e.cov.allFinite();
   }
