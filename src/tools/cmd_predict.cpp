@@ -47,6 +47,8 @@ const char* kUsage =
     "                          chi-square test keeps it, else the fit at the prior mean) | soft\n"
     "                          | soft-laplace (their average weighted by the BIC / Laplace\n"
     "                          evidence; docs/results/spin_prior.md)\n"
+    "  --spin-null N           ours, spin estimated: the rule's no-spin model holds the spin at\n"
+    "                          zero (default) | prior-mean (they differ with --spin-prior)\n"
     "  --spin-covariance FILE.csv  the estimate's spin covariance per trajectory (input frame):\n"
     "                          trajectory,spin_xx,spin_xy,spin_xz,spin_yy,spin_yz,spin_zz\n"
     "  --method M              ours (default, Ceres fit) | ekf | chen (000) | nakashima (002)\n"
@@ -125,6 +127,10 @@ int run(const std::vector<std::string>& argv) {
   if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &mo.spin_rule))
     throw UsageError("--spin-rule must be hard, soft or soft-laplace, not '" + a.str("spin-rule") + "'");
   const std::string spin_cov_path = a.str("spin-covariance");
+  const std::string null_spin = a.str("spin-null", "zero");
+  if (null_spin != "prior-mean" && null_spin != "zero")
+    throw UsageError("--spin-null must be prior-mean or zero, not '" + null_spin + "'");
+  mo.spin_null_at_zero = null_spin == "zero";
   if (a.flag("spin-prior")) {
     if (mo.method != estimation::Method::kOurs || mo.spin != estimation::SpinSource::kEstimate)
       throw UsageError("--spin-prior needs --method ours and --spin-source estimate");

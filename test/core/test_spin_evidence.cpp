@@ -190,6 +190,63 @@ TEST(SpinEvidence, SpinNeesWithinChiSquareBounds) {
   }
 }
 
+TEST(SpinEvidence, LearntPriorFallsBackToNoSpin) {
+  // A learnt prior whose mean is the spin of no ball (a population mixing classes: a random
+  // backspin of 10-30 rad/s, σ as learnt from the launcher recording): on no-spin balls in a
+  // world with the model's drag 10-20 % off, the hard rule's M₀ is zero spin, so where it
+  // falls back the estimate is exactly the no-spin fit and never worse than it.
+  const physics::Model model = physics::preset("topspin");
+  std::mt19937 rng(14011);
+  std::uniform_real_distribution<double> u(0.0, 1.0), s(-1.0, 1.0);
+  const double f = (u(rng) < 0.5 ? 1.0 : -1.0) * (0.10 + 0.10 * u(rng));
+  const physics::Model world = withDrag(model, 1.0 + f);
+  const physics::Propagator truth(world), pred(model);
+  std::normal_distribution<double> g(0.0, 0.003);
+  estimation::TrajectoryFitConfig cfg;
+  cfg.noise_sigma = 0.003;
+  cfg.spin_prior = Eigen::Vector3d(0.0, 10.0 + 20.0 * u(rng), 0.0);  // +y: backspin for -x
+  cfg.spin_prior_full = true;
+  cfg.spin_prior_covariance = Eigen::Vector3d(15.5, 177.7, 39.1).cwiseAbs2().asDiagonal();
+  estimation::TrajectoryFitConfig none = cfg;
+  none.estimate_spin = false;
+  none.spin_prior.setZero();
+  int fell_back = 0, balls = 0;
+  double err_none = 0.0, err_rule = 0.0;
+  for (int i = 0; i < 12; ++i) {
+    physics::BallState b;
+    b.p = Eigen::Vector3d(1.2, 0.3 * s(rng), 0.30 + 0.03 * s(rng));
+    b.v = Eigen::Vector3d(-4.5 + 0.4 * s(rng), 0.3 * s(rng), 1.4 + 0.2 * s(rng));
+    std::vector<double> t;
+    for (int k = 0; k < 12; ++k) t.push_back(k / 120.0);
+    const auto st = truth.statesAt(b, t, 0.002);
+    estimation::Observations obs;
+    for (int k = 0; k < 12; ++k) {
+      obs.t.push_back(t[k]);
+      obs.p.push_back(st[k].p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    }
+    const auto a = estimation::fitTrajectory(obs, model, none);
+    estimation::SpinEvidence ev;
+    const auto c = estimation::fitTrajectoryWithSpinEvidence(
+        obs, model, cfg, rule(estimation::SpinRule::kHard), &ev);
+    const Eigen::Vector2d real = bounceFrom(truth, b);
+    ASSERT_TRUE(a.ok && c.ok && real.allFinite());
+    ++balls;
+    if (!ev.spin_kept) {
+      ++fell_back;
+      EXPECT_EQ(c.state.w, Eigen::Vector3d::Zero());
+      EXPECT_NEAR((c.state.p - a.state.p).norm(), 0.0, 1e-9);
+      EXPECT_NEAR((c.state.v - a.state.v).norm(), 0.0, 1e-9);
+    }
+    err_none += (bounceFrom(pred, a.state) - real).norm();
+    err_rule += (bounceFrom(pred, c.state) - real).norm();
+  }
+  std::printf("drag x%.3f, prior mean %.1f rad/s: fell back %d/%d, bounce error none %.1f mm, "
+              "rule %.1f mm\n", 1.0 + f, cfg.spin_prior.y(), fell_back, balls,
+              1e3 * err_none / balls, 1e3 * err_rule / balls);
+  EXPECT_GE(fell_back, balls - 2);
+  EXPECT_LE(err_rule, std::max(err_none * 1.02, err_none + 0.001 * balls));
+}
+
 TEST(SpinEvidence, SoftWeightsFollowTheEvidence) {
   // Hand-made fits of a 20-sample window with a spin posterior: the weight of the free fit
   // grows with Λ, and the estimate carries the moments of the two-model mixture.

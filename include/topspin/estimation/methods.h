@@ -37,6 +37,8 @@ struct MethodOptions {
   /// How (spin_evidence.h): hard (the chi-square test, default), soft or soft-laplace (the
   /// model average with evidence weights).
   SpinRule spin_rule = SpinRule::kHard;
+  /// The rule's "no spin" model at ω = 0 (default) or at the prior mean (SpinEvidenceConfig).
+  bool spin_null_at_zero = true;
 };
 
 /// Fewest samples the method needs.

@@ -1,6 +1,6 @@
 /// @file Spin only as far as the window supports it (issue 14 part 4): our fit run twice on the
 /// same window, once with ω free under its prior (MAP, trajectory_fit.h, model M₁) and once with
-/// ω held at the prior mean (M₀). With the residual noise estimated from the window itself,
+/// ω held at zero (M₀; or at the prior mean, null_at_zero). With the residual noise estimated from the window itself,
 ///   σ̂² = SS_free / (3n - 9),   Λ = (SS_fixed - SS_free) / σ̂²  (χ²(2) under M₀: a flight sees
 ///   two spin components; the one along the velocity only through a bounce, and the prior holds
 ///   it).
@@ -56,13 +56,18 @@ struct SpinEvidenceConfig {
   SpinRule rule = SpinRule::kHard;
   /// hard rule: Λ above which the free spin is kept: χ²(2) quantile (9.21: p = 0.01) [-].
   double chi2_threshold = 9.21;
-  /// ln of the prior odds of "spin free" against "spin at the prior mean" in the posterior
+  /// ln of the prior odds of "spin free" against M₀ in the posterior
   /// model weights [-].
   double prior_log_odds = 0.0;
   /// hard rule: the chosen estimate's covariance is its error covariance under the two-model
   /// posterior (BIC weights), w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ; false: the
   /// chosen fit's own (the spin block of M₀ the free fit's).
   bool mixture_covariance = true;
+  /// M₀ holds ω at zero (default) instead of at the prior mean (the same for the default
+  /// prior, whose mean is zero). For a learnt prior whose population mixes classes (no spin,
+  /// topspin, backspin) the mean is the spin of none of them: falling back to it was worse than
+  /// assuming no spin (docs/results/spin_prior.md). The free fit keeps the prior either way.
+  bool null_at_zero = true;
   /// Floor of the window's noise estimate σ̂ per axis [m] (noise-free windows).
   double min_noise = 1e-4;
 };

@@ -97,6 +97,7 @@ TrajectoryEstimate estimateWith(const Observations& obs, const physics::Model& m
       if (cfg.estimate_spin && o.spin_evidence) {
         SpinEvidenceConfig ev;
         ev.rule = o.spin_rule;
+        ev.null_at_zero = o.spin_null_at_zero;
         return fitTrajectoryWithSpinEvidence(obs, model, cfg, ev);
       }
       return fitTrajectory(obs, model, cfg);

@@ -12,8 +12,9 @@ namespace estimation {
 
 namespace {
 
-TrajectoryFitConfig fixedConfig(TrajectoryFitConfig c) {
+TrajectoryFitConfig fixedConfig(TrajectoryFitConfig c, bool at_zero) {
   c.estimate_spin = false;  // ω held at c.spin_prior, the prior mean (full prior or not)
+  if (at_zero) c.spin_prior.setZero();
   return c;
 }
 
@@ -137,7 +138,9 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
 SpinEvidenceFitter::SpinEvidenceFitter(const physics::Model& model,
                                        const TrajectoryFitConfig& config,
                                        const SpinEvidenceConfig& evidence)
-    : free_(model, config), fixed_(model, fixedConfig(config)), evidence_(evidence) {}
+    : free_(model, config),
+      fixed_(model, fixedConfig(config, evidence.null_at_zero && config.estimate_spin)),
+      evidence_(evidence) {}
 
 TrajectoryEstimate SpinEvidenceFitter::fit(const Observations& obs) {
   if (!free_.config().estimate_spin) {
