@@ -67,7 +67,11 @@ struct SpinEvidenceConfig {
   /// prior, whose mean is zero). For a learnt prior whose population mixes classes (no spin,
   /// topspin, backspin) the mean is the spin of none of them: falling back to it was worse than
   /// assuming no spin (docs/results/spin_prior.md). The free fit keeps the prior either way.
+  /// Only where the prior makes zero spin plausible: its Mahalanobis distance² from the prior
+  /// mean at most null_zero_max_d2 (χ²(3), p = 0.01); else (a confident prior away from
+  /// zero) M₀ stays at the prior mean.
   bool null_at_zero = true;
+  double null_zero_max_d2 = 11.34;
   /// Floor of the window's noise estimate σ̂ per axis [m] (noise-free windows).
   double min_noise = 1e-4;
 };

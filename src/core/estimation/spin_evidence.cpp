@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "topspin/estimation/flight_dynamics.h"
@@ -11,6 +12,18 @@ namespace topspin {
 namespace estimation {
 
 namespace {
+
+/// M₀ at zero: asked for, the spin estimated, and zero plausible under the prior.
+bool nullAtZero(const TrajectoryFitConfig& c, const SpinEvidenceConfig& e) {
+  if (!e.null_at_zero || !c.estimate_spin) return false;
+  const Eigen::Matrix3d cov = c.spin_prior_full
+                                  ? c.spin_prior_covariance
+                                  : Eigen::Matrix3d(Eigen::Matrix3d::Identity() *
+                                                    c.spin_prior_sigma * c.spin_prior_sigma);
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(cov);
+  const double d2 = c.spin_prior.dot(ldlt.solve(c.spin_prior));
+  return ldlt.info() == Eigen::Success && std::isfinite(d2) && d2 <= e.null_zero_max_d2;
+}
 
 TrajectoryFitConfig fixedConfig(TrajectoryFitConfig c, bool at_zero) {
   c.estimate_spin = false;  // ω held at c.spin_prior, the prior mean (full prior or not)
@@ -139,7 +152,7 @@ SpinEvidenceFitter::SpinEvidenceFitter(const physics::Model& model,
                                        const TrajectoryFitConfig& config,
                                        const SpinEvidenceConfig& evidence)
     : free_(model, config),
-      fixed_(model, fixedConfig(config, evidence.null_at_zero && config.estimate_spin)),
+      fixed_(model, fixedConfig(config, nullAtZero(config, evidence))),
       evidence_(evidence) {}
 
 TrajectoryEstimate SpinEvidenceFitter::fit(const Observations& obs) {
