@@ -319,7 +319,8 @@ int run(const std::vector<std::string>& argv) {
   settings.spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   settings.spin_evidence = !a.flag("no-spin-evidence");
   if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &settings.spin_rule))
-    throw UsageError("--spin-rule must be hard, soft or soft-laplace, not '" + a.str("spin-rule") + "'");
+    throw UsageError("--spin-rule must be hard, soft, soft-laplace or free, not '" +
+                     a.str("spin-rule") + "'");
   accuracy::SpinNees nees;
   settings.nees = &nees;
   settings.ekf_accel_noise = a.num("ekf-accel-noise", 0.05, 1e-6, 100.0);

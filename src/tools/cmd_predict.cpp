@@ -125,7 +125,8 @@ int run(const std::vector<std::string>& argv) {
   }
   mo.spin_evidence = !a.flag("no-spin-evidence");
   if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &mo.spin_rule))
-    throw UsageError("--spin-rule must be hard, soft or soft-laplace, not '" + a.str("spin-rule") + "'");
+    throw UsageError("--spin-rule must be hard, soft, soft-laplace or free, not '" +
+                     a.str("spin-rule") + "'");
   const std::string spin_cov_path = a.str("spin-covariance");
   const std::string null_spin = a.str("spin-null", "zero");
   if (null_spin != "prior-mean" && null_spin != "zero")

@@ -1,6 +1,7 @@
 /// @file Spin only as far as the window supports it (issue 14 part 4): our fit run twice on the
 /// same window, once with ω free under its prior (MAP, trajectory_fit.h, model M₁) and once with
-/// ω held at zero (M₀; or at the prior mean, null_at_zero). With the residual noise estimated from the window itself,
+/// ω held at zero (M₀; or at the prior mean, null_at_zero). With the residual noise estimated
+/// from the window itself,
 ///   σ̂² = SS_free / (3n - 9),   Λ = (SS_fixed - SS_free) / σ̂²  (χ²(2) under M₀: a flight sees
 ///   two spin components; the one along the velocity only through a bounce, and the prior holds
 ///   it).
@@ -14,7 +15,7 @@
 ///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ.
 ///  - soft-laplace: the same weights from the Laplace evidence under the fit's own prior,
 ///      ln B₁₀ = ½ Λ - ½ (ω̂ - ω₀)ᵀ Λ₀ (ω̂ - ω₀) - ½ ln det(I + Σ₀ I_d)
-///    (MacKay, "Information Theory, Inference and Learning Algorithms" eq 28.10: best-fit
+///    (MacKay, "Information Theory, Inference and Learning Algorithms", ch. 28: best-fit
 ///    likelihood times the Occam factor; ω̂ the MAP spin at t₀, Λ₀ = Σ₀⁻¹ the prior information,
 ///    I_d the window's information on ω at σ̂; position and velocity have the same flat prior
 ///    in both models and cancel). With the weak default prior its Occam factor is small: on
@@ -116,7 +117,8 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
                                       const SpinPosterior* posterior = nullptr);
 
 /// The soft-laplace rule's ln B₁₀ (header comment) from Λ, the free fit's spin posterior at t₀
-/// and the ratio info_scale = σ_cfg² / σ̂² that rescales the window's information to the noise it shows.
+/// and the ratio info_scale = σ_cfg² / σ̂² that rescales the window's information to the noise
+/// it shows.
 double spinLogBayesFactor(double statistic, const SpinPosterior& posterior, double info_scale);
 
 /// One-shot convenience.

@@ -66,7 +66,7 @@ double spinLogBayesFactor(double statistic, const SpinPosterior& posterior, doub
   // ln det(I + Σ₀ I_d) = ln det(Λ₀ + I_d) - ln det(Λ₀).
   const double occam = std::log((L0 + data_info).determinant()) - std::log(L0.determinant());
   const Eigen::Vector3d d = posterior.spin - posterior.prior_mean;
-  return 0.5 * statistic - 0.5 * d.dot(L0 * d) - 0.5 * occam;  // MacKay eq 28.10
+  return 0.5 * statistic - 0.5 * d.dot(L0 * d) - 0.5 * occam;  // MacKay ch. 28, Laplace
 }
 
 TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
@@ -94,7 +94,7 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
     if (out) *out = ev;
     return free_fit;
   }
-  // M₀'s spin: at the prior mean; its uncertainty is what the free fit's posterior says.
+  // M₀'s spin: held (zero or the prior mean); its uncertainty what the free fit's posterior says.
   TrajectoryEstimate e0 = fixed_fit;
   if (free_fit.has_cov && e0.has_cov) {
     e0.cov.block<6, 3>(0, 6).setZero();

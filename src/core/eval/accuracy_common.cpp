@@ -31,10 +31,11 @@ double SpinNees::fractionWithin95() const {
 }
 
 void chiSquareMeanBounds(int dof, size_t samples, double* lo, double* hi) {
-  const double k = static_cast<double>(dof) * static_cast<double>(std::max<size_t>(samples, 1));
-  const double a = 2.0 / (9.0 * k), z = 1.959964;
-  *lo = k * std::pow(1.0 - a - z * std::sqrt(a), 3) / static_cast<double>(std::max<size_t>(samples, 1));
-  *hi = k * std::pow(1.0 - a + z * std::sqrt(a), 3) / static_cast<double>(std::max<size_t>(samples, 1));
+  const double n = static_cast<double>(std::max<size_t>(samples, 1));
+  const double k = static_cast<double>(dof) * n;
+  const double a = 2.0 / (9.0 * k), z = 1.959964;  // z: the two-sided 95 % normal quantile
+  *lo = k * std::pow(1.0 - a - z * std::sqrt(a), 3) / n;
+  *hi = k * std::pow(1.0 - a + z * std::sqrt(a), 3) / n;
 }
 
 estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
@@ -118,7 +119,8 @@ estimation::TrajectoryEstimate Online::estimate(int m) {
         const Eigen::Matrix3d P = e.cov.bottomRightCorner<3, 3>();
         Eigen::Vector3d w = true_spin;  // the true spin at the estimate's time
         for (const physics::Event& ev : events)
-          if (ev.type == physics::EventType::kTableBounce && ev.after.t <= e.state.t) w = ev.after.w;
+          if (ev.type == physics::EventType::kTableBounce && ev.after.t <= e.state.t)
+            w = ev.after.w;
         const Eigen::Vector3d d = e.state.w - w;
         const Eigen::LDLT<Eigen::Matrix3d> ldlt(P);
         const double q = d.dot(ldlt.solve(d));
