@@ -248,3 +248,61 @@ TEST(ReturnPlanner, SaysWhyWhenNoReturnExists) {
   nan_config.limits.max_tilt = NAN;
   EXPECT_THROW(planning::ReturnPlanner(model, nan_config), std::invalid_argument);
 }
+
+TEST(ReturnPlanner, PlanCostsFewReturnFlights) {
+  // The plan's work is its return flights (~5 us each): the square (α, β, s_n) solve keeps the
+  // tail short (issue 21: <= 1 ms per plan at p99; the 5-unknown solve it replaced needed
+  // ~270 flights at p99 on these shots).
+  const physics::Model model = physics::preset("topspin");
+  const planning::ReturnPlanner planner(model);
+  std::mt19937 rng(2105);
+  std::vector<int> flights;
+  int feasible = 0;
+  for (int i = 0; i < 100; ++i) {
+    const Shot s = randomShot(rng);
+    const planning::ReturnPlan plan = planner.plan(s.ball, ballCovariance(), s.target);
+    feasible += plan.feasible;
+    flights.push_back(plan.flights);
+  }
+  std::sort(flights.begin(), flights.end());
+  RecordProperty("flights_p50", flights[50]);
+  RecordProperty("flights_p99", flights[99 * flights.size() / 100]);
+  EXPECT_GE(feasible, 97);
+  EXPECT_LE(flights[50], 50);
+  EXPECT_LE(flights[99 * flights.size() / 100], 130);
+}
+
+TEST(ReturnPlanner, MeetsASpinRequest) {
+  // A spin request is a least-squares problem in all 5 unknowns: ask for the outgoing spin of
+  // a command with a tangential face speed (drawn, seeded) and the plan's spin comes closer to it
+  // than the plan without the request, still landing on the target.
+  const physics::Model model = physics::preset("topspin");
+  const planning::ReturnPlanner planner(model);
+  std::mt19937 rng(2106);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int tried = 0;
+  for (int i = 0; i < 6; ++i) {
+    Shot s = randomShot(rng);
+    const planning::ReturnPlan plain = planner.plan(s.ball, ballCovariance(), s.target);
+    if (!plain.feasible) continue;
+    // The same normal with a tangential push of up to 2 m/s: another outgoing spin.
+    Eigen::Vector3d t = Eigen::Vector3d(U(rng), U(rng), U(rng)).cross(plain.racket.normal);
+    t = t.normalized() * (1.0 + U(rng));
+    const rebound::ReboundResult pushed = rebound::racketRebound(
+        planner.config().racket, s.ball.v, s.ball.w,
+        rebound::RacketPose{plain.racket.normal, plain.racket.velocity + t});
+    s.target.has_spin = true;
+    s.target.spin = pushed.w;
+    const planning::ReturnPlan spun = planner.plan(s.ball, ballCovariance(), s.target);
+    ASSERT_TRUE(spun.feasible) << "shot " << i << ": " << spun.reason;
+    ++tried;
+    EXPECT_LT((spun.outgoing.w - s.target.spin).norm(), 0.5 * (plain.outgoing.w - s.target.spin).norm())
+        << "shot " << i;
+    bool on_table = false;
+    const Eigen::Vector2d landing = flyCommand(model, planner.config().racket, s.ball,
+                                               spun.racket, &on_table);
+    ASSERT_TRUE(on_table) << "shot " << i;
+    EXPECT_LT((landing - s.target.landing).norm(), 0.005) << "shot " << i;
+  }
+  EXPECT_GE(tried, 5);
+}

@@ -11,11 +11,14 @@
 /// landing point's error (2), the height at which the return crosses the net plane against a
 /// chosen crossing height (1: it fixes the arc, fast and flat or slow and high), and either the
 /// outgoing spin against a requested spin (3) or, without one, the tangential face speed
-/// (a weak preference for a push along the normal). Solved by Levenberg-Marquardt with
-/// Broyden's rank-1 Jacobian updates (one flight per iteration; the forward-difference
-/// Jacobian through the racket law and the RK4 flight only at the start and after a failed
-/// step) from one start per candidate crossing height; among the feasible solutions the one
-/// with the smallest landing spread under the ball's own uncertainty (J Σ Jᵀ) wins.
+/// (a weak preference for a push along the normal). Without a spin request the minimum of
+/// that cost is the root of the square sub-problem in (α, β, s_n) with s_1 = s_2 = 0 (landing
+/// and crossing, 3 equations, cost 0), solved directly; with one, the full 5-unknown
+/// least-squares problem is solved from that root. Both by Levenberg-Marquardt with Broyden's
+/// rank-1 Jacobian updates (one flight per iteration; the forward-difference Jacobian through
+/// the racket law and the RK4 flight only at the start and after a failed step) from one start
+/// per candidate crossing height; among the feasible solutions the one with the smallest
+/// landing spread under the ball's own uncertainty (J Σ Jᵀ) wins.
 #pragma once
 
 #include <string>
@@ -53,8 +56,8 @@ struct PlannerConfig {
   /// Candidate heights of the return above the net top where it crosses x = 0 [m]; each is
   /// one start, the feasible one with the smallest landing spread wins.
   std::vector<double> crossing_heights = {0.12, 0.35};
-  /// Solver budget per candidate, in Levenberg-Marquardt iterations with a fresh Jacobian
-  /// (each buys three of the Broyden steps actually taken).
+  /// Solver budget per candidate: the first candidate may take 3 x max_iterations Broyden
+  /// steps (one flight each), the others, once one is feasible, max_iterations.
   int max_iterations = 25;
   double landing_tolerance = 1e-3;  ///< accepted landing miss of the solved plan [m]
   double dt = 0.02;                 ///< RK4 step of the return's flight [s]

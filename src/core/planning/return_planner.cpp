@@ -25,18 +25,22 @@ void tangents(const Eigen::Vector3d& n, Eigen::Vector3d* t1, Eigen::Vector3d* t2
 
 using Vec5 = Eigen::Matrix<double, 5, 1>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat65 = Eigen::Matrix<double, 6, 5>;
 
 /// The 5 unknowns x = (α, β, s_n, s_1, s_2) of one candidate and its 6 residuals.
 struct ReturnResidual {
-
-  const ReturnPlanner* planner;
+  static constexpr int kUnknowns = 5, kResiduals = 6;
+  const ReturnPlanner* planner = nullptr;
   physics::BallState ball;
   ReturnTarget target;
-  double crossing_z;  ///< requested centre height at x = 0 above the surface [m]
-  double surface_z;
-  double tangential_weight;
-  int* flights;  ///< counts every return flown
+  double crossing_z = 0.0;  ///< requested centre height at x = 0 above the surface [m]
+  double surface_z = 0.0;
+  double tangential_weight = 0.0;
+  int* flights = nullptr;  ///< counts every return flown
+  /// The return of the lowest-cost command flown so far (plan() reuses it for the solved
+  /// command instead of flying it again).
+  mutable ReturnFlight best_flight;
+  mutable Vec5 best_x = Vec5::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable double best_cost = std::numeric_limits<double>::infinity();
 
   rebound::RacketPose pose(const double* x) const {
     rebound::RacketPose r;
@@ -70,56 +74,93 @@ struct ReturnResidual {
       f[4] = tangential_weight * x[4];
       f[5] = 0.0;
     }
-    for (int k = 0; k < 6; ++k)
+    double cost = 0.0;
+    for (int k = 0; k < 6; ++k) {
       if (!std::isfinite(f[k])) {
         for (int j = 0; j < 6; ++j) f[j] = kPenalty;
         return false;
       }
-    return true;
-  }
-
-  /// Forward-difference Jacobian (backward where the forward point is not a return) at x with
-  /// residuals f: steps of 0.1 mrad and 1 mm/s.
-  bool jacobian(const Vec5& x, const Vec6& f, Mat65* J) const {
-    const double steps[5] = {1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
-    for (int j = 0; j < 5; ++j) {
-      Vec5 xp = x;
-      double h = steps[j];
-      xp[j] += h;
-      Vec6 fp;
-      if (!residuals(xp.data(), fp.data())) {
-        h = -h;
-        xp[j] = x[j] + h;
-        if (!residuals(xp.data(), fp.data())) return false;
-      }
-      J->col(j) = (fp - f) / h;
+      cost += 0.5 * f[k] * f[k];
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_flight = fl;
+      best_x = Eigen::Map<const Vec5>(x);
     }
     return true;
   }
+
+  /// The flight of command x when it is the best one flown (no new flight), else nullptr.
+  const ReturnFlight* flown(const Vec5& x) const { return best_x == x ? &best_flight : nullptr; }
 };
+
+/// The square sub-problem of a return without a spin request: x = (α, β, s_n) with the face's
+/// tangential speed zero, residuals landing (2) and net-plane crossing (1). Its root is the
+/// minimum of the full problem (cost 0: the tangential residuals vanish with s_1 = s_2 = 0),
+/// reached by Newton-like steps on a square, well-conditioned system instead of
+/// Levenberg-Marquardt crawling along the weakly weighted tangential directions.
+struct NormalResidual {
+  static constexpr int kUnknowns = 3, kResiduals = 3;
+  const ReturnResidual* full;
+  bool residuals(const double* x, double* f) const {
+    const double x5[5] = {x[0], x[1], x[2], 0.0, 0.0};
+    double f6[6];
+    const bool ok = full->residuals(x5, f6);
+    for (int k = 0; k < 3; ++k) f[k] = f6[k];
+    return ok;
+  }
+};
+
+/// Forward-difference Jacobian of fn (backward where the forward point is not a return) at x
+/// with residuals f: steps of 0.1 mrad for the angles and 1 mm/s for the face speeds.
+template <class Fn>
+bool jacobian(const Fn& fn, const Eigen::Matrix<double, Fn::kUnknowns, 1>& x,
+              const Eigen::Matrix<double, Fn::kResiduals, 1>& f,
+              Eigen::Matrix<double, Fn::kResiduals, Fn::kUnknowns>* J) {
+  const double steps[5] = {1e-4, 1e-4, 1e-3, 1e-3, 1e-3};
+  for (int j = 0; j < Fn::kUnknowns; ++j) {
+    Eigen::Matrix<double, Fn::kUnknowns, 1> xp = x;
+    double h = steps[j];
+    xp[j] += h;
+    Eigen::Matrix<double, Fn::kResiduals, 1> fp;
+    if (!fn.residuals(xp.data(), fp.data())) {
+      h = -h;
+      xp[j] = x[j] + h;
+      if (!fn.residuals(xp.data(), fp.data())) return false;
+    }
+    J->col(j) = (fp - f) / h;
+  }
+  return true;
+}
 
 /// Levenberg-Marquardt with Broyden's rank-1 ("good") Jacobian update
 /// J <- J + (Δf - J Δx) Δxᵀ / (Δxᵀ Δx) after each accepted step (Broyden 1965; Dennis & Schnabel
-/// 1996, ch. 8): one return flown per step instead of six. The forward-difference Jacobian is
-/// taken at the start and again whenever a step fails with an updated one. Stops when the
-/// step no longer lowers the cost by 1e-6 of itself, the step is below 1e-9 of x, the cost is
-/// below `cost_threshold`, or after `max_steps` steps. False when x is not a return.
-bool solveBroyden(const ReturnResidual& fn, int max_steps, double cost_threshold, Vec5* x) {
-  Vec6 f;
-  Mat65 J;
-  if (!fn.residuals(x->data(), f.data()) || !fn.jacobian(*x, f, &J)) return false;
+/// 1996, ch. 8): one return flown per step instead of one per unknown and one. The
+/// forward-difference Jacobian is taken at the start and again whenever a step fails with an
+/// updated one. Stops when the step no longer lowers the cost by 1e-6 of itself, the step is
+/// below 1e-9 of x, the cost is below `cost_threshold`, or after `max_steps` steps. False when
+/// x is not a return.
+template <class Fn>
+bool solveBroyden(const Fn& fn, int max_steps, double cost_threshold,
+                  Eigen::Matrix<double, Fn::kUnknowns, 1>* x) {
+  constexpr int N = Fn::kUnknowns, M = Fn::kResiduals;
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using VecM = Eigen::Matrix<double, M, 1>;
+  VecM f;
+  Eigen::Matrix<double, M, N> J;
+  if (!fn.residuals(x->data(), f.data()) || !jacobian(fn, *x, f, &J)) return false;
   bool fresh = true;  // J is a finite-difference Jacobian at *x
   double cost = 0.5 * f.squaredNorm();
   double lambda = 1e-4;
   for (int step = 0; step < max_steps && cost > cost_threshold; ++step) {
-    const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
-    Eigen::Matrix<double, 5, 5> A = JtJ;
-    for (int k = 0; k < 5; ++k) A(k, k) += lambda * std::max(JtJ(k, k), 1e-9);
-    const Vec5 dx = -A.ldlt().solve(J.transpose() * f);
+    const Eigen::Matrix<double, N, N> JtJ = J.transpose() * J;
+    Eigen::Matrix<double, N, N> A = JtJ;
+    for (int k = 0; k < N; ++k) A(k, k) += lambda * std::max(JtJ(k, k), 1e-9);
+    const VecN dx = -A.ldlt().solve(J.transpose() * f);
     if (!dx.allFinite()) return false;
     const bool tiny = dx.norm() < 1e-9 * (x->norm() + 1e-9);
-    const Vec5 x_new = *x + dx;
-    Vec6 f_new;
+    const VecN x_new = *x + dx;
+    VecM f_new = VecM::Constant(kPenalty);
     const bool ok = !tiny && fn.residuals(x_new.data(), f_new.data());
     const double cost_new = ok ? 0.5 * f_new.squaredNorm() : std::numeric_limits<double>::infinity();
     // A stall is trusted only on a true Jacobian: with an updated one it may be the update's.
@@ -145,7 +186,7 @@ bool solveBroyden(const ReturnResidual& fn, int max_steps, double cost_threshold
         cost = cost_new;
       }
       // The updated Jacobian misled the step: take a true one here and try again.
-      if (!fn.jacobian(*x, f, &J)) return false;
+      if (!jacobian(fn, *x, f, &J)) return false;
       fresh = true;
     } else {
       lambda *= 8;
@@ -296,8 +337,14 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
   for (double h_cfg : config_.crossing_heights) {
     const double h = std::max(h_cfg, target.net_clearance);
     ++best.candidates;
-    ReturnResidual fn{this, ball, target, net_top + h, model_.table.surface_z,
-                      config_.tangential_weight, &best.flights};
+    ReturnResidual fn;
+    fn.planner = this;
+    fn.ball = ball;
+    fn.target = target;
+    fn.crossing_z = net_top + h;
+    fn.surface_z = model_.table.surface_z;
+    fn.tangential_weight = config_.tangential_weight;
+    fn.flights = &best.flights;
     // Start: a drag-free parabola from the contact through (x = 0, net top + h) to the
     // landing, and the face normal along the impulse it needs (restitution law guess).
     const Eigen::Vector2d p0 = ball.p.head<2>();
@@ -330,11 +377,17 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     x << std::atan2(n.dot(nominal_frame_.col(1)), n.dot(nominal_frame_.col(0))),
         std::asin(std::max(-1.0, std::min(1.0, n.dot(nominal_frame_.col(2))))), s, 0.0, 0.0;
     // Residuals are in cm: stop when every one is below ~0.1 mm (cost ½ Σ r² < 1e-4).
-    // A Broyden step costs one flight, a Levenberg-Marquardt iteration with a fresh
-    // Jacobian six: max_iterations of the latter buy three times as many of the former. Once
+    // A Broyden step costs one flight: the first candidate may take 3 x max_iterations. Once
     // one candidate is feasible, the others only compete on spread: they get a third of it.
     const int budget = (best.feasible ? 1 : 3) * config_.max_iterations;
-    if (!solveBroyden(fn, budget, 1e-4, &x)) {
+    // The square problem in (α, β, s_n): its root is the full problem's minimum without a
+    // spin request. With one, the 6 residuals are a least-squares problem in all 5 unknowns,
+    // solved from that root.
+    Eigen::Vector3d x3 = x.head<3>();
+    bool solved = solveBroyden(NormalResidual{&fn}, budget, 1e-4, &x3);
+    if (solved) x << x3, 0.0, 0.0;
+    if (solved && target.has_spin) solved = solveBroyden(fn, budget, 1e-4, &x);
+    if (!solved) {
       last_reason = "the start command does not return the ball (it misses the face or never lands)";
       continue;
     }
@@ -342,12 +395,16 @@ ReturnPlan ReturnPlanner::plan(const physics::BallState& ball,
     cand.incoming = ball;
     cand.racket = fn.pose(x.data());
     ReturnFlight fl;
-    try {
-      ++best.flights;
-      fl = flyReturn(ball, cand.racket);
-    } catch (const std::invalid_argument& err) {
-      last_reason = std::string("the solved command does not hit the ball: ") + err.what();
-      continue;
+    if (const ReturnFlight* cached = fn.flown(x)) {
+      fl = *cached;
+    } else {
+      try {
+        ++best.flights;
+        fl = flyReturn(ball, cand.racket);
+      } catch (const std::invalid_argument& err) {
+        last_reason = std::string("the solved command does not hit the ball: ") + err.what();
+        continue;
+      }
     }
     if (!fl.lands) {
       last_reason = "the solved return never comes down";
