@@ -34,6 +34,7 @@ set(TOPSPIN_MSG_FILES
   PredictedTrajectory.msg
   RacketCommand.msg
   ReboundParameters.msg
+  ReturnLanding.msg
   ShotTruth.msg
   TrackingStatus.msg)
 set(TOPSPIN_SRV_FILES

@@ -5,6 +5,3 @@ hit_lead: 0.1        # hit-point error of the last prediction made this long bef
 settle: 5.0          # after the simulator finished: write once a prediction past the last shot's scored instants (bounce/hit - lead) arrived, at most this long [s]
 summary_json: ""     # where to write the summary JSON (contract keys); "" = do not write
 summary_table: ""    # where to write the summary table; "" = do not write
-return_lead: 0.05        # return planning: execute the last racket command planned this long before the contact [s]
-return_angle_sigma: 0.0  # execution noise on the racket face angles (0: exact) [rad]
-return_speed_sigma: 0.0  # execution noise on the racket face velocity per axis (0: exact) [m/s]

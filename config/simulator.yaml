@@ -24,3 +24,6 @@ publish_spin: false     # also publish the true spin on `spin` (METHOD_GIVEN); f
 cameras_file: ""        # YAML of static camera frames (config/cameras.yaml) broadcast on tf2; "" = none
 render_images: false    # image mode: render and publish the stereo pair (Image + CameraInfo) instead of the observation; drives /clock (needs /use_sim_time)
 render_pantilt: false   # also simulate the pan-tilt heads: joint states, commands, tf, long-lens views (the heads: the shared pantilt/ namespace, config/pan_tilt_heads.yaml)
+return_lead: 0.05        # return planning: execute the last racket command planned this long before the contact [s]
+return_angle_sigma: 0.0  # execution noise on the racket face angles (0: exact) [rad]
+return_speed_sigma: 0.0  # execution noise on the racket face velocity per axis (0: exact) [m/s]

@@ -12,6 +12,11 @@
 /// prediction received (its subscriber callback) on
 /// sim/pipeline_latency [s] (and both wall times on frame_timing, FrameTiming, while someone
 /// subscribes).
+/// Return planning (issue 21): it keeps the racket commands (racket_command) and, once a shot
+/// is over, executes on the shot's TRUE ball at the hitting plane the last command planned at
+/// least ~return_lead before the contact (sim::ReturnExecutor: the racket law, execution noise
+/// ~return_angle_sigma / ~return_speed_sigma, the return flown through the world model over
+/// the real table) and publishes the landing on sim/return_landing (ReturnLanding).
 #include <pthread.h>
 #include <sched.h>
 
@@ -40,6 +45,8 @@
 #include <std_msgs/Int32.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
+#include <topspin/RacketCommand.h>
+#include <topspin/ReturnLanding.h>
 #include <topspin/ShotTruth.h>
 
 #include "topspin/physics/model.h"
@@ -50,6 +57,7 @@
 #include "topspin/ros/stereo_params.h"
 #include "topspin/sim/live_scene.h"
 #include "topspin/sim/render.h"
+#include "topspin/sim/return_score.h"
 #include "topspin/sim/start_gate.h"
 #include "topspin/vision/camera.h"
 
@@ -76,6 +84,10 @@ class BallSimulator : public nodelet::Nodelet {
   bool readParameters(std::string* error);
   void tick(const ros::TimerEvent&);
   void publishTruth();
+  /// Executes the racket command of the last shot that reached the hitting plane and
+  /// publishes its landing (once per shot).
+  void executeReturn();
+  void onRacketCommand(const topspin::RacketCommand::ConstPtr& m);
 
   bridge::SimulatorParams params_;
   physics::Model model_;
@@ -87,6 +99,15 @@ class BallSimulator : public nodelet::Nodelet {
   /// The first shot after ~start_delay, or (~wait_for_start) after a message on sim/start.
   std::unique_ptr<sim::StartGate> gate_;
   ros::Subscriber start_sub_;
+  /// Return planning: the simulator's racket (commands arrive on the subscriber's thread).
+  std::unique_ptr<sim::ReturnExecutor> returns_;
+  std::mutex returns_mutex_;
+  ros::Subscriber command_sub_;
+  ros::Publisher landing_pub_;
+  bool hit_pending_ = false;  ///< the current shot's hit is not executed yet
+  physics::BallState pending_hit_;
+  std::string pending_id_;
+  int pending_index_ = -1;
 
   // Image mode.
   std::unique_ptr<sim::SceneRenderer> renderer_;
@@ -164,6 +185,15 @@ void BallSimulator::onInit() {
   true_state_pub_ = nh.advertise<topspin::BallState>("sim/true_state", 100);
   spin_pub_ = nh.advertise<topspin::BallSpin>("spin", 20);
   finished_pub_ = nh.advertise<std_msgs::Int32>("sim/finished", 1, true);
+  sim::ReturnExecutionConfig exec;
+  exec.lead = params_.return_lead;
+  exec.angle_sigma = params_.return_angle_sigma;
+  exec.speed_sigma = params_.return_speed_sigma;
+  exec.seed = static_cast<std::uint64_t>(params_.seed) * 7919ULL + 11;
+  // The simulated racket is the default racket law (that of config/return_planner.yaml).
+  returns_ = std::make_unique<sim::ReturnExecutor>(model_, rebound::RacketParams{}, exec);
+  landing_pub_ = nh.advertise<topspin::ReturnLanding>("sim/return_landing", 100);
+  command_sub_ = nh.subscribe("racket_command", 200, &BallSimulator::onRacketCommand, this);
   gate_ = std::make_unique<sim::StartGate>(params_.start_delay, params_.wait_for_start);
   if (params_.wait_for_start)
     start_sub_ = nh.subscribe<std_msgs::Empty>("sim/start", 1,
@@ -435,8 +465,43 @@ void BallSimulator::publishTruth() {
   truth_pub_.publish(m);
 }
 
+void BallSimulator::onRacketCommand(const topspin::RacketCommand::ConstPtr& m) {
+  sim::ReturnCommandRecord c;
+  const std::string bad = bridge::fromMsg(*m, &c);
+  if (!bad.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "BallSimulator: ignoring a racket command: %s", bad.c_str());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(returns_mutex_);
+  returns_->addCommand(c);
+}
+
+void BallSimulator::executeReturn() {
+  hit_pending_ = false;
+  sim::ReturnExecution e;
+  {
+    std::lock_guard<std::mutex> lock(returns_mutex_);
+    e = returns_->executeAtHit(pending_hit_);
+  }
+  topspin::ReturnLanding m;
+  m.header.stamp = bridge::toRosTime(pending_hit_.t);
+  m.header.frame_id = params_.frame;
+  m.shot_id = pending_id_;
+  m.shot_index = pending_index_;
+  m.commanded = e.commanded;
+  if (e.commanded) m.command_stamp = bridge::toRosTime(e.command_stamp);
+  m.feasible = e.feasible;
+  m.landed = e.landed;
+  m.landing = bridge::toPointMsg(
+      Eigen::Vector3d(e.landing.x(), e.landing.y(), e.landed ? model_.table.surface_z : 0.0));
+  landing_pub_.publish(m);
+}
+
 sim::LiveFrame BallSimulator::step(double t) {
   const sim::LiveFrame f = scene_->frameAt(t);
+  // A shot's racket command is executed once the shot is over (every command planned in time
+  // for it has arrived by then, whatever the machine's load), on its true state at contact.
+  if (hit_pending_ && (!f.in_shot || f.new_shot) && t >= pending_hit_.t) executeReturn();
   if (f.finished && !finished_) {
     finished_ = true;
     std_msgs::Int32 n;
@@ -445,7 +510,16 @@ sim::LiveFrame BallSimulator::step(double t) {
     NODELET_INFO("BallSimulator: all %d shots flown", n.data);
   }
   if (!f.in_shot) return f;
-  if (f.new_shot) publishTruth();
+  if (f.new_shot) {
+    publishTruth();
+    const sim::ShotTruth& truth = scene_->truth();
+    hit_pending_ = truth.has_hit;
+    if (truth.has_hit) {
+      pending_hit_ = truth.hit.before;
+      pending_id_ = truth.id;
+      pending_index_ = f.shot_index;
+    }
+  }
   bridge::StateInfo info;
   info.trajectory_id = f.shot_index;
   info.spin_valid = true;

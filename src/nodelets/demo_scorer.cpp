@@ -6,6 +6,8 @@
 /// it), it writes ~summary_json and ~summary_table (the demo's output) and logs the table. It also
 /// collects the nodelets' FrameTiming messages (frame_timing) into the per-stage latency
 /// breakdown (eval::StageProfile), added to the table and as "pipeline_stages" to the JSON.
+/// Return planning: the BallSimulator executes the racket commands and reports each shot's
+/// landing on sim/return_landing; this scores it against the commands (sim::ReturnScorer).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -29,9 +31,11 @@
 #include <topspin/PredictedTrajectory.h>
 #include <topspin/RacketCommand.h>
 #include <topspin/ReboundParameters.h>
+#include <topspin/ReturnLanding.h>
 #include <topspin/ShotTruth.h>
 
 #include "topspin/io/trajectory_csv.h"
+#include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
 #include "topspin/eval/prediction_score.h"
 #include "topspin/sim/return_score.h"
@@ -58,16 +62,19 @@ class DemoScorer : public nodelet::Nodelet {
   void onLatency(const std_msgs::Float64::ConstPtr& msg);
   void onTiming(const topspin::FrameTiming::ConstPtr& msg);
   void onRacketCommand(const topspin::RacketCommand::ConstPtr& msg);
+  void onReturnLanding(const topspin::ReturnLanding::ConstPtr& msg);
   void onTimer(const ros::WallTimerEvent&);
   void write();
 
   std::unique_ptr<eval::PredictionScorer> scorer_;
-  /// Return planning: racket commands executed on the true ball at the hitting plane (scored
-  /// when the run ends, once every command has arrived).
-  std::unique_ptr<sim::ReturnScorer> returns_;
-  std::vector<physics::BallState> true_hits_;
+  /// Return planning: the BallSimulator executes each shot's racket command on its true ball
+  /// and reports the landing (sim/return_landing); scored against the commands when the run
+  /// ends, once every command and every shot's landing has arrived.
+  sim::ReturnScorer returns_;
+  std::vector<sim::ReturnExecution> executions_;
+  int true_hits_ = 0;  ///< shots whose truth has a hitting-plane crossing
   bool any_command_ = false;
-  ros::Subscriber command_sub_;
+  ros::Subscriber command_sub_, landing_sub_;
   eval::StageProfile stages_{eval::StageProfile::imagePipelineStages()};
   std::mutex mutex_;
   std::string json_path_, table_path_;
@@ -109,12 +116,6 @@ void DemoScorer::onInit() {
   json_path_ = params.summary_json;
   table_path_ = params.summary_table;
   scorer_ = std::make_unique<eval::PredictionScorer>(c);
-  sim::ReturnScoreConfig rc;
-  rc.lead = params.return_lead;
-  rc.angle_sigma = params.return_angle_sigma;
-  rc.speed_sigma = params.return_speed_sigma;
-  // The simulated racket is the default racket law (that of config/return_planner.yaml).
-  returns_ = std::make_unique<sim::ReturnScorer>(physics::preset("topspin"), rebound::RacketParams{}, rc);
   // A summary left by an earlier run must not be mistaken for this one's.
   if (!json_path_.empty()) std::remove(json_path_.c_str());
   if (!table_path_.empty()) std::remove(table_path_.c_str());
@@ -156,6 +157,7 @@ void DemoScorer::onInit() {
         }));
   timing_sub_ = nh.subscribe("frame_timing", 1000, &DemoScorer::onTiming, this);
   command_sub_ = nh.subscribe("racket_command", 200, &DemoScorer::onRacketCommand, this);
+  landing_sub_ = nh.subscribe("sim/return_landing", 200, &DemoScorer::onReturnLanding, this);
   timer_ = nh.createWallTimer(ros::WallDuration(0.1), &DemoScorer::onTimer, this);
 }
 
@@ -179,14 +181,7 @@ void DemoScorer::onTruth(const topspin::ShotTruth::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addTruth(t);
   last_scored_ = last;
-  if (m->has_hit) {
-    physics::BallState h;
-    h.t = t.t_hit;
-    h.p = t.hit_p;
-    h.v = Eigen::Vector3d(m->hit.velocity.x, m->hit.velocity.y, m->hit.velocity.z);
-    h.w = Eigen::Vector3d(m->hit.spin.x, m->hit.spin.y, m->hit.spin.z);
-    if (h.v.allFinite() && h.w.allFinite()) true_hits_.push_back(h);
-  }
+  if (m->has_hit) ++true_hits_;
 }
 
 void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
@@ -239,25 +234,26 @@ void DemoScorer::onTiming(const topspin::FrameTiming::ConstPtr& m) {
 
 void DemoScorer::onRacketCommand(const topspin::RacketCommand::ConstPtr& m) {
   sim::ReturnCommandRecord c;
-  c.planned_at = m->header.stamp.toSec();
-  c.hit_time = m->hit_time.toSec();
-  c.feasible = m->feasible;
-  c.racket.normal = Eigen::Vector3d(m->racket_normal.x, m->racket_normal.y, m->racket_normal.z);
-  c.racket.velocity =
-      Eigen::Vector3d(m->racket_velocity.x, m->racket_velocity.y, m->racket_velocity.z);
-  c.expected = Eigen::Vector2d(m->landing.x, m->landing.y);
-  c.covariance << m->landing_covariance[0], m->landing_covariance[1], m->landing_covariance[2],
-      m->landing_covariance[3];
-  c.plan_time = m->plan_time;
-  c.target = Eigen::Vector2d(m->target.x, m->target.y);
-  if (c.feasible && (!c.racket.normal.allFinite() || !c.racket.velocity.allFinite() ||
-                     std::abs(c.racket.normal.norm() - 1.0) > 1e-3)) {
-    NODELET_WARN_THROTTLE(2.0, "DemoScorer: dropping a racket command with a bad normal or velocity");
+  const std::string bad = bridge::fromMsg(*m, &c);
+  if (!bad.empty()) {
+    NODELET_WARN_THROTTLE(2.0, "DemoScorer: dropping a racket command: %s", bad.c_str());
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
   any_command_ = true;
-  returns_->addCommand(c);
+  returns_.addCommand(c);
+}
+
+void DemoScorer::onReturnLanding(const topspin::ReturnLanding::ConstPtr& m) {
+  sim::ReturnExecution e;
+  e.hit_time = m->header.stamp.toSec();
+  e.commanded = m->commanded;
+  e.command_stamp = m->command_stamp.toSec();
+  e.feasible = m->feasible;
+  e.landed = m->landed;
+  e.landing = Eigen::Vector2d(m->landing.x, m->landing.y);
+  std::lock_guard<std::mutex> lock(mutex_);
+  executions_.push_back(e);
 }
 
 void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {
@@ -270,11 +266,15 @@ void DemoScorer::onFinished(const std_msgs::Int32::ConstPtr&) {
 void DemoScorer::onTimer(const ros::WallTimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!finishing_ || written_) return;
-  const bool answered = latest_prediction_ > last_scored_;
+  // Answered: a prediction past the last shot's scored instants, and the simulator's landing
+  // of every shot that reached the hitting plane (with return planning).
+  const bool answered = latest_prediction_ > last_scored_ &&
+                        (!any_command_ || static_cast<int>(executions_.size()) >= true_hits_);
   if (!answered && ros::WallTime::now() < finish_at_) return;
   if (!answered)
-    NODELET_WARN("DemoScorer: no prediction after the last shot's scored instants within "
-                 "~settle = %.1f s of the end; writing the summary without it", settle_);
+    NODELET_WARN("DemoScorer: no prediction after the last shot's scored instants (or not every "
+                 "shot's return landing: %zu of %d) within ~settle = %.1f s of the end; writing "
+                 "the summary without it", executions_.size(), true_hits_, settle_);
   write();
 }
 
@@ -282,9 +282,13 @@ void DemoScorer::write() {
   written_ = true;
   const eval::ScoreSummary s = scorer_->summary();
   std::string table = s.table(), json = s.toJson();
-  for (const physics::BallState& h : true_hits_) returns_->addTrueHit(h);
+  int unknown = 0;
+  for (const sim::ReturnExecution& e : executions_) unknown += !returns_.addExecution(e);
+  if (unknown > 0)
+    NODELET_WARN("DemoScorer: %d executed returns name a racket command never received here "
+                 "(counted, not scored)", unknown);
   if (any_command_) {
-    const sim::ReturnScoreSummary& r = returns_->summary();
+    const sim::ReturnScoreSummary& r = returns_.summary();
     table += r.table();
     const std::size_t close = json.rfind('}');
     if (close != std::string::npos)

@@ -289,5 +289,24 @@ std::string fromMsg(const topspin::ReboundParameters& m, rebound::ReboundParams*
   return "";
 }
 
+std::string fromMsg(const topspin::RacketCommand& m, sim::ReturnCommandRecord* out) {
+  sim::ReturnCommandRecord c;
+  c.planned_at = m.header.stamp.toSec();
+  c.hit_time = m.hit_time.toSec();
+  c.feasible = m.feasible;
+  c.racket.normal = Eigen::Vector3d(m.racket_normal.x, m.racket_normal.y, m.racket_normal.z);
+  c.racket.velocity = Eigen::Vector3d(m.racket_velocity.x, m.racket_velocity.y, m.racket_velocity.z);
+  c.expected = Eigen::Vector2d(m.landing.x, m.landing.y);
+  c.covariance << m.landing_covariance[0], m.landing_covariance[1], m.landing_covariance[2],
+      m.landing_covariance[3];
+  c.plan_time = m.plan_time;
+  c.target = Eigen::Vector2d(m.target.x, m.target.y);
+  if (c.feasible && (!c.racket.normal.allFinite() || !c.racket.velocity.allFinite() ||
+                     std::abs(c.racket.normal.norm() - 1.0) > 1e-3))
+    return "a feasible racket command needs a finite unit normal and a finite velocity";
+  *out = c;
+  return "";
+}
+
 }  // namespace bridge
 }  // namespace topspin

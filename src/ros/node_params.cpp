@@ -31,6 +31,9 @@ void declare(SimulatorParams* p, ParamSet* s) {
   s->add("cameras_file", &p->cameras_file, {}, true);
   s->add("render_images", &p->render_images);
   s->add("render_pantilt", &p->render_pantilt);
+  s->add("return_lead", &p->return_lead, 0.0, 2.0, "s");
+  s->add("return_angle_sigma", &p->return_angle_sigma, 0.0, 0.5, "rad");
+  s->add("return_speed_sigma", &p->return_speed_sigma, 0.0, 5.0, "m/s");
 }
 
 void declare(PredictionParams* p, ParamSet* s) {
@@ -84,9 +87,6 @@ void declare(ScorerParams* p, ParamSet* s) {
   s->add("settle", &p->settle, 0.0, 60.0, "s");
   s->add("summary_json", &p->summary_json, {}, true);
   s->add("summary_table", &p->summary_table, {}, true);
-  s->add("return_lead", &p->return_lead, 0.0, 2.0, "s");
-  s->add("return_angle_sigma", &p->return_angle_sigma, 0.0, 0.5, "rad");
-  s->add("return_speed_sigma", &p->return_speed_sigma, 0.0, 5.0, "m/s");
 }
 
 bool loadModelParam(const std::string& name_or_path, physics::Model* model, std::string* error) {

@@ -14,12 +14,14 @@
 #include <topspin/BallState.h>
 #include <topspin/BrandObservation.h>
 #include <topspin/PredictedTrajectory.h>
+#include <topspin/RacketCommand.h>
 #include <topspin/ReboundParameters.h>
 
 #include "topspin/estimation/ekf.h"
 #include "topspin/estimation/predictor.h"
 #include "topspin/physics/types.h"
 #include "topspin/physics/rebound_law.h"
+#include "topspin/sim/return_score.h"
 
 namespace topspin {
 namespace bridge {
@@ -98,6 +100,9 @@ topspin::ReboundParameters toMsg(const rebound::ReboundParams& p, int samples, d
                                  bool learnt, double stamp);
 /// Applies the message onto *p (its radius and inertia factor are kept); validates.
 std::string fromMsg(const topspin::ReboundParameters& m, rebound::ReboundParams* p);
+/// A racket command as the simulator executes and the scorer scores it; "" or why it is refused
+/// (a feasible command with a non-finite or non-unit normal, a non-finite velocity).
+std::string fromMsg(const topspin::RacketCommand& m, sim::ReturnCommandRecord* c);
 
 }  // namespace bridge
 }  // namespace topspin

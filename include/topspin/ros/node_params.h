@@ -47,6 +47,12 @@ struct SimulatorParams {
   /// Also simulate the two pan-tilt heads (joint states, commands, tf, long-lens views when
   /// the ball is in view; the heads from the shared pantilt/ namespace, config/pan_tilt_heads.yaml).
   bool render_pantilt = false;
+  /// Return planning (topspin/ReturnPlanner, sim::ReturnExecutor): the racket command executed
+  /// on the true ball at the hitting plane is the last one planned at least this long before
+  /// the contact [s]; execution noise on the face angles [rad] and velocity [m/s] (0: exact).
+  double return_lead = 0.05;
+  double return_angle_sigma = 0.0;
+  double return_speed_sigma = 0.0;
 };
 void declare(SimulatorParams* p, ParamSet* set);
 
@@ -103,12 +109,6 @@ struct ScorerParams {
   double settle = 5.0;
   std::string summary_json = "";   ///< summary JSON path ("" = none)
   std::string summary_table = "";  ///< summary table path ("" = none)
-  /// Return planning (topspin/ReturnPlanner): the command executed on the true ball is the last
-  /// one planned at least this long before the contact [s]; execution noise on the face
-  /// angles [rad] and velocity [m/s] (0: exact).
-  double return_lead = 0.05;
-  double return_angle_sigma = 0.0;
-  double return_speed_sigma = 0.0;
 };
 void declare(ScorerParams* p, ParamSet* set);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 
@@ -21,22 +22,39 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
 }
 
+std::int64_t stampKey(double t) { return std::llround(t * 1e6); }
+
+constexpr std::size_t kMaxCommands = 5000;  ///< commands kept (the oldest 1000 go beyond)
+
 }  // namespace
 
-ReturnScorer::ReturnScorer(const physics::Model& world, const rebound::RacketParams& racket,
-                           const ReturnScoreConfig& config)
+std::string validate(const ReturnExecutionConfig& c) {
+  if (!std::isfinite(c.lead) || c.lead < 0) return "lead must be finite and >= 0 [s]";
+  if (!(c.match_window > 0) || !std::isfinite(c.match_window))
+    return "match_window must be finite and > 0 [s]";
+  if (!std::isfinite(c.angle_sigma) || c.angle_sigma < 0)
+    return "angle_sigma must be finite and >= 0 [rad]";
+  if (!std::isfinite(c.speed_sigma) || c.speed_sigma < 0)
+    return "speed_sigma must be finite and >= 0 [m/s]";
+  return "";
+}
+
+ReturnExecutor::ReturnExecutor(const physics::Model& world, const rebound::RacketParams& racket,
+                               const ReturnExecutionConfig& config)
     : world_(world), racket_(racket), config_(config), rng_(config.seed) {
+  std::string bad = validate(config);
+  if (bad.empty()) bad = rebound::validate(racket);
+  if (!bad.empty()) throw std::invalid_argument("return execution: " + bad);
   racket_.radius = world.flight.ball.radius;
 }
 
-void ReturnScorer::addCommand(const ReturnCommandRecord& c) {
-  if (std::isfinite(c.plan_time)) summary_.plan_times.push_back(c.plan_time);
+void ReturnExecutor::addCommand(const ReturnCommandRecord& c) {
   commands_.push_back(c);
-  if (commands_.size() > 5000) commands_.erase(commands_.begin(), commands_.begin() + 1000);
+  if (commands_.size() > kMaxCommands) commands_.erase(commands_.begin(), commands_.begin() + 1000);
 }
 
-bool ReturnScorer::execute(const physics::BallState& ball, rebound::RacketPose racket,
-                           Eigen::Vector2d* landing) {
+bool ReturnExecutor::execute(const physics::BallState& ball, rebound::RacketPose racket,
+                             Eigen::Vector2d* landing) {
   std::normal_distribution<double> N(0.0, 1.0);
   if (config_.angle_sigma > 0 || config_.speed_sigma > 0) {
     const double a1 = config_.angle_sigma * N(rng_), a2 = config_.angle_sigma * N(rng_);
@@ -64,29 +82,49 @@ bool ReturnScorer::execute(const physics::BallState& ball, rebound::RacketPose r
   return landing->x() > 0.0;
 }
 
-void ReturnScorer::addTrueHit(const physics::BallState& hit) {
-  ++summary_.shots;
+ReturnExecution ReturnExecutor::executeAtHit(const physics::BallState& hit) {
+  ReturnExecution e;
+  e.hit_time = hit.t;
   const ReturnCommandRecord* best = nullptr;
   for (const ReturnCommandRecord& c : commands_) {
     if (std::abs(c.hit_time - hit.t) > config_.match_window) continue;
     if (c.planned_at > hit.t - config_.lead) continue;
     if (!best || c.planned_at >= best->planned_at) best = &c;
   }
-  if (!best) return;
+  if (!best) return e;
+  e.commanded = true;
+  e.command_stamp = best->planned_at;
+  e.feasible = best->feasible;
+  if (e.feasible) e.landed = execute(hit, best->racket, &e.landing);
+  return e;
+}
+
+void ReturnScorer::addCommand(const ReturnCommandRecord& c) {
+  if (std::isfinite(c.plan_time)) summary_.plan_times.push_back(c.plan_time);
+  commands_[stampKey(c.planned_at)] = c;
+  if (commands_.size() > kMaxCommands) commands_.erase(commands_.begin());
+}
+
+bool ReturnScorer::addExecution(const ReturnExecution& e) {
+  ++summary_.shots;
+  if (!e.commanded) return true;
   ++summary_.commanded;
-  if (!best->feasible) return;
+  if (!e.feasible) return true;
   ++summary_.feasible;
-  Eigen::Vector2d landing;
-  if (!execute(hit, best->racket, &landing)) return;
+  if (!e.landed) return true;
   ++summary_.landed;
-  summary_.landing_errors.push_back((landing - best->target).norm());
-  const Eigen::Vector2d e = landing - best->expected;
-  const double det = best->covariance.determinant();
+  const auto it = commands_.find(stampKey(e.command_stamp));
+  if (it == commands_.end()) return false;
+  const ReturnCommandRecord& c = it->second;
+  summary_.landing_errors.push_back((e.landing - c.target).norm());
+  const Eigen::Vector2d d = e.landing - c.expected;
+  const double det = c.covariance.determinant();
   if (det > 0 && std::isfinite(det)) {
-    nees_sum_ += e.dot(best->covariance.inverse() * e);
+    nees_sum_ += d.dot(c.covariance.inverse() * d);
     ++nees_count_;
     summary_.nees_mean = nees_sum_ / nees_count_;
   }
+  return true;
 }
 
 std::string ReturnScoreSummary::jsonFields() const {
