@@ -419,6 +419,7 @@ if(CATKIN_ENABLE_TESTING)
   test/rostest/services.test
   test/rostest/setup_param.test
   test/rostest/sim_render_bad_params.test
+  test/rostest/sim_return.test
   test/rostest/sim_time.test
   test/rostest/spin_estimation.test
   test/rostest/stereo_triangulation.test
