@@ -47,6 +47,16 @@ class PipelineEndToEnd(unittest.TestCase):
         self.assertLessEqual(s["bounce_error_median_m"], rospy.get_param("~max_bounce_median"))
         self.assertLessEqual(s["hit_error_median_m"], rospy.get_param("~max_hit_median"))
         self.assertIsNotNone(s["latency_p99_s"])
+        min_landed = rospy.get_param("~min_returns_landed", None)
+        if min_landed is not None:
+            # The BallSimulator executed the ReturnPlanner's commands and the DemoScorer scored
+            # the landings it reported (null keys when nothing was executed).
+            self.assertIsNotNone(s["returns_landed"], "no return executed")
+            self.assertGreaterEqual(s["returns_landed"], min_landed)
+            self.assertIsNotNone(s["return_landing_error_median_m"])
+            self.assertLessEqual(s["return_landing_error_median_m"],
+                                 rospy.get_param("~max_return_landing_median"))
+            self.assertIsNotNone(s["plan_time_p99_s"])
         max_rmse = rospy.get_param("~max_triangulation_rmse", None)
         if max_rmse is None:
             self.assertIsNone(s["triangulation_rmse_m"])
