@@ -191,7 +191,12 @@ void BallSimulator::onInit() {
   exec.speed_sigma = params_.return_speed_sigma;
   exec.seed = static_cast<std::uint64_t>(params_.seed) * 7919ULL + 11;
   // The simulated racket is the default racket law (that of config/return_planner.yaml).
-  returns_ = std::make_unique<sim::ReturnExecutor>(model_, rebound::RacketParams{}, exec);
+  try {
+    returns_ = std::make_unique<sim::ReturnExecutor>(model_, rebound::RacketParams{}, exec);
+  } catch (const std::exception& e) {
+    NODELET_FATAL("BallSimulator: %s", e.what());
+    throw;
+  }
   landing_pub_ = nh.advertise<topspin::ReturnLanding>("sim/return_landing", 100);
   command_sub_ = nh.subscribe("racket_command", 200, &BallSimulator::onRacketCommand, this);
   gate_ = std::make_unique<sim::StartGate>(params_.start_delay, params_.wait_for_start);
