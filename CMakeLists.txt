@@ -34,6 +34,7 @@ set(TOPSPIN_MSG_FILES
   PredictedTrajectory.msg
   RacketCommand.msg
   ReboundParameters.msg
+  ReturnLanding.msg
   ShotTruth.msg
   TrackingStatus.msg)
 set(TOPSPIN_SRV_FILES
@@ -420,6 +421,7 @@ if(CATKIN_ENABLE_TESTING)
   test/rostest/services.test
   test/rostest/setup_param.test
   test/rostest/sim_render_bad_params.test
+  test/rostest/sim_return.test
   test/rostest/sim_time.test
   test/rostest/spin_estimation.test
   test/rostest/stereo_triangulation.test
