@@ -34,6 +34,7 @@ set(TOPSPIN_MSG_FILES
   PredictedTrajectory.msg
   RacketCommand.msg
   ReboundParameters.msg
+  ReturnLanding.msg
   ShotTruth.msg
   TrackingStatus.msg)
 set(TOPSPIN_SRV_FILES
@@ -106,6 +107,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/io/output_guard.cpp
   src/core/io/stamp_gate.cpp
   src/core/io/trajectory_csv.cpp
+  src/core/io/wake_probe.cpp
   src/core/pantilt/joint_preview.cpp
   src/core/pantilt/pan_tilt.cpp
   src/core/pantilt/pan_tilt_layout.cpp
@@ -350,6 +352,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_vision_bench_cli.cpp
   test/core/test_vision_camera.cpp
   test/core/test_vision_latency_path.cpp
+  test/core/test_wake_probe.cpp
   test/core/test_vision_rendered.cpp
   test/core/test_vision_triangulation.cpp
   test/core/test_window_flow.cpp)
@@ -420,6 +423,7 @@ if(CATKIN_ENABLE_TESTING)
   test/rostest/services.test
   test/rostest/setup_param.test
   test/rostest/sim_render_bad_params.test
+  test/rostest/sim_return.test
   test/rostest/sim_time.test
   test/rostest/spin_estimation.test
   test/rostest/stereo_triangulation.test

@@ -94,7 +94,8 @@ TEST(ConfigDefaults, PredictionHoldsTheCoreConfigsWithTheirDefaults) {
   EXPECT_EQ(e.accel_noise, core.accel_noise);
   EXPECT_EQ(e.spin_noise, core.spin_noise);
   EXPECT_EQ(e.gate_chi2, core.gate_chi2);
-  EXPECT_EQ(e.spin_input_prior, core.spin_input_prior);
+  EXPECT_TRUE(e.spin_input_prior);
+  EXPECT_FALSE(core.spin_input_prior);
   EXPECT_EQ(e.init_velocity_sigma, core.init_velocity_sigma);
   EXPECT_EQ(e.init_spin_sigma, core.init_spin_sigma);
   EXPECT_EQ(e.max_gap, core.max_gap);

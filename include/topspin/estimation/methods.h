@@ -5,6 +5,7 @@
 #include <string>
 
 #include "topspin/estimation/estimate.h"
+#include "topspin/estimation/spin_evidence.h"
 #include "topspin/physics/model.h"
 
 namespace topspin {
@@ -33,6 +34,11 @@ struct MethodOptions {
   /// Ours with SpinSource kEstimate: keep the estimated spin only when the window supports it
   /// against the prior mean (spin_evidence.h); false: the free MAP fit alone.
   bool spin_evidence = true;
+  /// How (spin_evidence.h): hard (the chi-square test, default), soft or soft-laplace (the
+  /// model average with evidence weights).
+  SpinRule spin_rule = SpinRule::kHard;
+  /// The rule's "no spin" model at ω = 0 (default) or at the prior mean (SpinEvidenceConfig).
+  bool spin_null_at_zero = true;
 };
 
 /// Fewest samples the method needs.

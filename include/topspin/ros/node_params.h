@@ -49,16 +49,25 @@ struct SimulatorParams {
   /// Also simulate the two pan-tilt heads (joint states, commands, tf, long-lens views when
   /// the ball is in view; the heads from the shared pantilt/ namespace, config/pan_tilt_heads.yaml).
   bool render_pantilt = false;
+  /// Return planning (topspin/ReturnPlanner, sim::ReturnExecutor): the racket command executed
+  /// on the true ball at the hitting plane is the last one planned at least this long before
+  /// the contact [s]; execution noise on the face angles [rad] and velocity [m/s] (0: exact).
+  double return_lead = 0.05;
+  double return_angle_sigma = 0.0;
+  double return_speed_sigma = 0.0;
 };
 void declare(SimulatorParams* p, ParamSet* set);
 
-/// The core's EkfConfig with the one value the nodelet runs differently: spin_as_state true
-/// (the spin from the trajectory, as the demo and eval::FilterBounceConfig run it). The core
-/// keeps false, the spin as an input: the EKF's unit tests, `estimate --method ekf` and the
-/// accuracy benches (their figures in docs/results/) feed it the spin.
+/// The core's EkfConfig with the two values the nodelet runs differently: spin_as_state true
+/// (the spin from the trajectory, as the demo and eval::FilterBounceConfig run it) and
+/// spin_input_prior true (with spin_as_state false, the `spin` input is the prior of ω in the
+/// state). The core keeps both false, the spin a fixed input: the EKF's unit tests,
+/// `estimate --method ekf` and the accuracy benches (their figures in docs/results/) feed it
+/// the spin.
 inline estimation::EkfConfig predictionEkfDefaults() {
   estimation::EkfConfig c;
   c.spin_as_state = true;
+  c.spin_input_prior = true;
   return c;
 }
 /// The core's PredictionRequest with the nodelet's RK4 step 0.005 s (the core's 0.01 s is what
@@ -77,7 +86,8 @@ struct PredictionParams {
   /// The filter: estimation::EkfConfig itself, read straight into (accel_noise, spin_noise,
   /// gate_chi2, spin_as_state, spin_input_prior, init_velocity_sigma, init_spin_sigma, max_gap,
   /// max_consecutive_rejections, bounce_hypotheses, hypothesis_velocity_sigma; the rest at the
-  /// core's values). Defaults the core's, but for spin_as_state: see predictionEkfDefaults().
+  /// core's values). Defaults the core's, but for spin_as_state and spin_input_prior: see
+  /// predictionEkfDefaults().
   estimation::EkfConfig ekf = predictionEkfDefaults();
   /// The prediction: estimation::PredictionRequest itself (horizon, arc_dt, integration_dt,
   /// net_sigma_floor, hit_plane_value; its plane's axis from hit_plane_axis by
@@ -117,12 +127,6 @@ struct ScorerParams {
   double settle = 5.0;
   std::string summary_json = "";   ///< summary JSON path ("" = none)
   std::string summary_table = "";  ///< summary table path ("" = none)
-  /// Return planning (topspin/ReturnPlanner): the command executed on the true ball is the last
-  /// one planned at least this long before the contact [s]; execution noise on the face
-  /// angles [rad] and velocity [m/s] (0: exact).
-  double return_lead = 0.05;
-  double return_angle_sigma = 0.0;
-  double return_speed_sigma = 0.0;
 };
 void declare(ScorerParams* p, ParamSet* set);
 
