@@ -41,6 +41,60 @@ TEST(AuditStats, WilcoxonSeparatesShiftFromSymmetry) {
   EXPECT_EQ(audit::wilcoxonGreater({1.0, 2.0}), 1.0);  // too few values
 }
 
+// The exact signed-rank tail against brute-force enumeration of the 2^n sign patterns
+// (seeded random magnitudes, some tied, random signs), and its far tail: all n positive
+// has probability 2^-n exactly.
+TEST(AuditStats, WilcoxonIsExactForSmallSamples) {
+  std::mt19937_64 rng(23);
+  std::uniform_int_distribution<int> mag(1, 9);  // few distinct magnitudes: ties
+  std::bernoulli_distribution pos(0.7);
+  for (int rep = 0; rep < 5; ++rep) {
+    const int n = 8 + rep;
+    std::vector<double> d;
+    for (int i = 0; i < n; ++i) d.push_back((pos(rng) ? 1.0 : -1.0) * mag(rng));
+    // Mid-ranks of |d| and the observed W+.
+    std::vector<double> r(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      double less = 0, equal = 0;
+      for (int j = 0; j < n; ++j) {
+        if (std::abs(d[j]) < std::abs(d[i])) ++less;
+        if (std::abs(d[j]) == std::abs(d[i])) ++equal;
+      }
+      r[static_cast<size_t>(i)] = less + 0.5 * (equal + 1.0);
+    }
+    double w = 0;
+    for (int i = 0; i < n; ++i)
+      if (d[static_cast<size_t>(i)] > 0) w += r[static_cast<size_t>(i)];
+    int at_least = 0;
+    for (int m = 0; m < (1 << n); ++m) {
+      double s = 0;
+      for (int i = 0; i < n; ++i)
+        if (m & (1 << i)) s += r[static_cast<size_t>(i)];
+      if (s >= w - 1e-9) ++at_least;
+    }
+    EXPECT_NEAR(audit::wilcoxonGreater(d), at_least / static_cast<double>(1 << n), 1e-12)
+        << "n " << n;
+  }
+  std::vector<double> all_up;
+  for (int i = 0; i < 20; ++i) all_up.push_back(0.1 + i);
+  EXPECT_NEAR(audit::wilcoxonGreater(all_up), std::ldexp(1.0, -20), 1e-18);
+}
+
+// Above kWilcoxonExactMax the normal approximation takes over; at a moderate tail the two
+// agree, so the switch is not a step in the p-value.
+TEST(AuditStats, WilcoxonNormalApproximationMatchesTheExactTailAtTheSwitch) {
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> N(0.15, 1.0);
+  std::vector<double> d;
+  for (std::size_t i = 0; i < audit::kWilcoxonExactMax + 1; ++i) d.push_back(N(rng));
+  const double p_normal = audit::wilcoxonGreater(d);
+  d.pop_back();
+  const double p_exact = audit::wilcoxonGreater(d);
+  ASSERT_GT(p_exact, 1e-4);
+  ASSERT_LT(p_exact, 0.2);
+  EXPECT_NEAR(p_normal / p_exact, 1.0, 0.3);
+}
+
 TEST(AuditStats, Lag1AutocorrelationOfWhiteAndSmoothSeries) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> N(0.0, 1.0);

@@ -2,6 +2,7 @@
 /// significance test, residual whiteness, and the measured bounce of a trajectory.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,8 +17,14 @@ namespace audit {
 /// differences at camera rates; bounces are outliers the median ignores).
 double estimateNoise(const std::vector<io::Trajectory>& trajectories);
 
-/// One-sided Wilcoxon signed-rank test of "the median of d is > 0" (normal approximation with
-/// tie and zero corrections). Returns the p-value; 1 for fewer than 5 non-zero values.
+/// Largest number of non-zero differences for which wilcoxonGreater uses the exact
+/// distribution; above it, the normal approximation.
+constexpr std::size_t kWilcoxonExactMax = 200;
+
+/// One-sided Wilcoxon signed-rank test of "the median of d is > 0": zeros dropped, ties
+/// given mid-ranks; the exact permutation distribution of W+ given the ranks for up to
+/// kWilcoxonExactMax values, the normal approximation (tie and continuity corrections)
+/// above. Returns the p-value; 1 for fewer than 5 non-zero values.
 double wilcoxonGreater(const std::vector<double>& d);
 
 /// Pooled lag-1 autocorrelation of residual series (each series its own mean removed).

@@ -257,23 +257,32 @@ std::string evidenceFor(const Finding& f, int improved, int total) {
   return os.str();
 }
 
-/// Penalised per-trajectory AIC gain of `o` over `ref`, its Wilcoxon p and pooled gain.
-CandidateScore scoreAgainst(const Context& c, const CvOut& ref, const CvOut& o,
-                            const std::string& name, double k_shared, double k_latent,
-                            const AuditOptions& opt) {
+/// Per-trajectory penalised AIC gain of `o` over `ref` (Gaussian, per-trajectory variance):
+/// n ln(SSR ratio) minus 2 per added parameter (latent ones count fully, shared ones shared
+/// out over the trajectories).
+std::vector<double> penalisedGains(const Context& c, const CvOut& ref, const CvOut& o,
+                                   double k_shared, double k_latent) {
   const double n_traj = static_cast<double>(c.data.size());
-  CandidateScore s;
-  s.effect = name;
-  s.rmse_m = o.rmse;
   std::vector<double> d;
   for (size_t i = 0; i < c.data.size(); ++i) {
     const double n3 = 3.0 * static_cast<double>(c.data[i].size());
     const double a = std::max(ref.ssr[i], 1e-300), b = std::max(o.ssr[i], 1e-300);
-    // Per-trajectory AIC difference (Gaussian, per-trajectory variance): n ln(SSR ratio)
-    // minus 2 per added parameter (latent ones count fully, shared ones shared out).
     d.push_back(n3 * std::log(a / b) - 2.0 * k_latent - 2.0 * k_shared / n_traj);
-    if (d.back() > 0) ++s.improved;
-    s.score += d.back();
+  }
+  return d;
+}
+
+/// Penalised per-trajectory AIC gain of `o` over `ref`, its Wilcoxon p and pooled gain.
+CandidateScore scoreAgainst(const Context& c, const CvOut& ref, const CvOut& o,
+                            const std::string& name, double k_shared, double k_latent,
+                            const AuditOptions& opt) {
+  CandidateScore s;
+  s.effect = name;
+  s.rmse_m = o.rmse;
+  const std::vector<double> d = penalisedGains(c, ref, o, k_shared, k_latent);
+  for (double x : d) {
+    if (x > 0) ++s.improved;
+    s.score += x;
   }
   s.p_value = wilcoxonGreater(d);
   // Pooled gain over the trajectories the reference fits at all: one whose held-out mean
@@ -535,8 +544,48 @@ SpinFrame fitFrame(const std::vector<SpinPair>& pairs, const std::vector<int>& w
 /// measured ones. A similarity (rotation or sign convention, and scale) must beat a scale
 /// alone on held-out trajectories (a scale alone is a k_m mismatch: `magnus`). On a finding
 /// the measured spins are corrected in `c`.
+/// What the spin-residual test saw, kept for the position test when it is not conclusive:
+/// the pairs (measured, flight-implied spin) and the frame fitted without each fold.
+struct FrameEvidence {
+  std::vector<SpinPair> pairs;
+  std::vector<Eigen::Matrix3d> fold_frame;  ///< N fitted on the other folds, per fold
+  double p_value = 1.0;
+  double rms_id = 0.0, rms_scale = 0.0, rms_full = 0.0;  ///< held-out spin residuals [rad/s]
+};
+
+/// Fills `finding` for the frame fitted on all pairs and corrects the measured spins in `c`.
+void applyFrame(Context* c, const FrameEvidence& ev, double p_value, Finding* finding) {
+  std::vector<int> all;
+  for (size_t i = 0; i < ev.pairs.size(); ++i) all.push_back(static_cast<int>(i));
+  const SpinFrame fr = fitFrame(ev.pairs, all);
+  const Eigen::AngleAxisd aa(fr.rotation);
+  for (auto& dd : c->data) dd.spin = fr.matrix() * dd.spin;
+  finding->effect = "spin_measurement_frame";
+  finding->stage = "spin";
+  finding->p_value = p_value;
+  finding->parameters["spin_measurement_frame.angle_deg"] = aa.angle() * 180.0 / 3.14159265358979323846;
+  finding->parameters["spin_measurement_frame.axis_x"] = aa.axis().x();
+  finding->parameters["spin_measurement_frame.axis_y"] = aa.axis().y();
+  finding->parameters["spin_measurement_frame.axis_z"] = aa.axis().z();
+  finding->parameters["spin_measurement_frame.scale"] = fr.scale;
+  finding->parameters["spin_measurement_frame.sign"] = fr.sign;
+  finding->parameters["spin_measurement_frame.spin_rms_before_rad_s"] = ev.rms_id;
+  finding->parameters["spin_measurement_frame.spin_rms_after_rad_s"] = ev.rms_full;
+  std::ostringstream os;
+  os.precision(3);
+  os << "The spins the flights before the bounce imply differ from the measured spin columns "
+        "by a "
+     << (fr.sign < 0 ? "sign convention (-1) and a " : "") << "rotation of "
+     << aa.angle() * 180.0 / 3.14159265358979323846 << " deg (scale " << fr.scale
+     << "): held-out spin residual (normal to the velocity) " << ev.rms_id << " -> "
+     << ev.rms_full << " rad/s, against a scale alone " << ev.rms_scale
+     << " rad/s (Wilcoxon p = " << ev.p_value << "); the measured spins are corrected by it "
+        "(flight spin = N measured).";
+  finding->evidence = os.str();
+}
+
 bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& opt,
-                   Finding* finding) {
+                   Finding* finding, FrameEvidence* ev) {
   const Context p = preBounce(*c);
   if (static_cast<int>(p.data.size()) < 2 * p.folds) return false;
   ModelSpec fs;
@@ -590,6 +639,7 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
     // A scale alone is a k_m mismatch (magnus); a negative one is a sign convention (frame).
     const double s = den > 0 ? std::max(0.0, num / den) : 1.0;
     const Eigen::Matrix3d nf = fitFrame(pairs, train).matrix();
+    ev->fold_frame.push_back(nf);
     for (size_t i = 0; i < n; ++i) {
       if (p.fold_of[i] != f) continue;
       e_id[i] = frameError(pairs[i], Eigen::Matrix3d::Identity());
@@ -617,36 +667,13 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
        << " rad/s, Wilcoxon p " << pv;
     opt.progress(os.str());
   }
+  ev->pairs = pairs;
+  ev->p_value = pv;
+  ev->rms_id = std::sqrt(s_id / static_cast<double>(n));
+  ev->rms_scale = std::sqrt(s_scale / static_cast<double>(n));
+  ev->rms_full = std::sqrt(s_full / static_cast<double>(n));
   if (!(pv < opt.alpha && gain >= opt.min_gain)) return false;
-  std::vector<int> all;
-  for (size_t i = 0; i < n; ++i) all.push_back(static_cast<int>(i));
-  const SpinFrame fr = fitFrame(pairs, all);
-  const Eigen::AngleAxisd aa(fr.rotation);
-  for (auto& dd : c->data) dd.spin = fr.matrix() * dd.spin;
-  finding->effect = "spin_measurement_frame";
-  finding->stage = "spin";
-  finding->p_value = pv;
-  finding->parameters["spin_measurement_frame.angle_deg"] = aa.angle() * 180.0 / 3.14159265358979323846;
-  finding->parameters["spin_measurement_frame.axis_x"] = aa.axis().x();
-  finding->parameters["spin_measurement_frame.axis_y"] = aa.axis().y();
-  finding->parameters["spin_measurement_frame.axis_z"] = aa.axis().z();
-  finding->parameters["spin_measurement_frame.scale"] = fr.scale;
-  finding->parameters["spin_measurement_frame.sign"] = fr.sign;
-  const double rms_id = std::sqrt(s_id / static_cast<double>(n));
-  const double rms_full = std::sqrt(s_full / static_cast<double>(n));
-  finding->parameters["spin_measurement_frame.spin_rms_before_rad_s"] = rms_id;
-  finding->parameters["spin_measurement_frame.spin_rms_after_rad_s"] = rms_full;
-  std::ostringstream os;
-  os.precision(3);
-  os << "The spins the flights before the bounce imply differ from the measured spin columns "
-        "by a "
-     << (fr.sign < 0 ? "sign convention (-1) and a " : "") << "rotation of "
-     << aa.angle() * 180.0 / 3.14159265358979323846 << " deg (scale " << fr.scale
-     << "): held-out spin residual (normal to the velocity) " << rms_id << " -> " << rms_full
-     << " rad/s, against a scale alone " << std::sqrt(s_scale / static_cast<double>(n))
-     << " rad/s (Wilcoxon p = " << pv << "); the measured spins are corrected by it "
-        "(flight spin = N measured).";
-  finding->evidence = os.str();
+  applyFrame(c, *ev, pv, finding);
   return true;
 }
 
@@ -687,6 +714,8 @@ class AuditRun {
   void weighSpinEvidence();
   /// 1. The current model, k-fold (with a spin frame found, first with the spins as measured).
   void fitCurrentModel();
+  /// 1b. A frame the spin-residual test did not settle, judged on the held-out positions.
+  void frameOnPositions();
   /// 2. Every rebound law of the family against the base's own.
   void tryReboundLaws();
   /// 3. One round of the greedy forward selection; false when it found nothing (stop).
@@ -711,6 +740,7 @@ class AuditRun {
   StageErrors cur_err;
   Finding frame_finding;
   bool frame_found = false;
+  FrameEvidence frame_ev;  ///< the spin-residual test's pairs and fold frames
   std::vector<Eigen::Vector3d> raw_spin;
 };
 
@@ -771,7 +801,7 @@ void AuditRun::weighSpinEvidence() {
     if (rep.spin_supported && inVocab("spin_measurement_frame")) {
       say("spin check: measured spin against the spin the flights imply");
       for (const auto& d : c.data) raw_spin.push_back(d.spin);
-      frame_found = spinFrameTest(&c, cur.base, opt, &frame_finding);
+      frame_found = spinFrameTest(&c, cur.base, opt, &frame_finding, &frame_ev);
     }
   } else {
     say("spin unknown: pre-bounce test of a latent spin");
@@ -809,9 +839,53 @@ void AuditRun::fitCurrentModel() {
     cv = cvMany(c, {cur}, {sameForFolds(c, cur.initialShared())}, w0, opt.threads)[0];
     rep.base = stageErrors(c, cur, cv, opt.threads, "base", &rep.residuals);
     rep.base_rmse_m = cv.rmse;
+    if (!frame_ev.fold_frame.empty()) frameOnPositions();
   }
   say("current model: held-out RMSE " + mm(cv.rmse));
   cur_err = frame_found ? frame_finding.after : rep.base;
+}
+
+void AuditRun::frameOnPositions() {
+  // The spin-residual test compares spins fitted to the flights before the bounce, where the
+  // position noise leaves tens of rad/s on each; the whole flight, bounce included, says far
+  // more about a frame error (a sign convention turns the bounce around). Held out like any
+  // candidate: fold f's trajectories flown with their spins corrected by the frame fitted
+  // without them, against the spins as measured.
+  std::vector<Context> ctx(static_cast<size_t>(c.folds), c);
+  for (int f = 0; f < c.folds; ++f)
+    for (auto& d : ctx[static_cast<size_t>(f)].data)
+      d.spin = frame_ev.fold_frame[static_cast<size_t>(f)] * d.spin;
+  CvOut o = emptyCv(c);
+  parallelFor(c.folds, opt.threads, [&](int f) {
+    cvFold(ctx[static_cast<size_t>(f)], cur, f, cv.theta[static_cast<size_t>(f)], cv.latent, &o);
+  });
+  o.rmse = pooledRmse(c, o.ssr);
+  // Three rotation angles and a scale, shared (the sign is one of two conventions).
+  const CandidateScore s = scoreAgainst(c, cv, o, "spin_measurement_frame", 4.0, 0.0, opt);
+  std::ostringstream os;
+  os.precision(3);
+  os << "spin frame on positions: held-out RMSE " << mm(cv.rmse) << " -> " << mm(o.rmse) << " ("
+     << s.improved << " of " << c.data.size() << " trajectories better, Wilcoxon p "
+     << s.p_value << ")";
+  say(os.str());
+  if (!s.significant) return;
+  applyFrame(&c, frame_ev, s.p_value, &frame_finding);
+  frame_finding.evidence += " The spin-residual test alone was not conclusive; on positions "
+                            "(held out, the frame fitted without each fold): " +
+                            mm(cv.rmse) + " -> " + mm(o.rmse) + ", " +
+                            std::to_string(s.improved) + " of " +
+                            std::to_string(c.data.size()) + " trajectories better.";
+  frame_finding.rmse_before_m = cv.rmse;
+  frame_finding.before = rep.base;
+  cv = cvMany(c, {cur}, {sameForFolds(c, cur.initialShared())}, o.latent, opt.threads)[0];
+  frame_finding.rmse_after_m = cv.rmse;
+  frame_finding.after = stageErrors(c, cur, cv, opt.threads, "", nullptr);
+  frame_finding.evidence += " Held-out position RMSE with the spins as measured " +
+                            mm(frame_finding.rmse_before_m) + ", corrected " + mm(cv.rmse) + ".";
+  rep.findings.push_back(frame_finding);
+  frame_found = true;
+  say("found spin_measurement_frame (positions): held-out RMSE " +
+      mm(frame_finding.rmse_before_m) + " -> " + mm(cv.rmse));
 }
 
 void AuditRun::tryReboundLaws() {
@@ -950,6 +1024,37 @@ bool AuditRun::selectionRound(int round) {
   if (best < 0) {
     say("round " + std::to_string(round + 1) + ": no significant candidate");
     return false;
+  }
+  // Parsimony: a candidate with more parameters (wind: two) wins over a significant one
+  // with fewer only if it is significantly better than it, trajectory by trajectory (the
+  // same Wilcoxon test on the paired gains). Balls that all fly one way see a head wind as
+  // more drag; without this rule the larger family took what the smaller one explains.
+  {
+    auto dim = [&](size_t ci) {
+      return effectSharedDim(cands[ci], cur.spin_known) +
+             effectLatentDim(cands[ci], cur.spin_known);
+    };
+    auto gains = [&](size_t ci) {
+      return penalisedGains(c, cv, outs[ci], effectSharedDim(cands[ci], cur.spin_known),
+                            effectLatentDim(cands[ci], cur.spin_known));
+    };
+    const size_t b0 = static_cast<size_t>(best);
+    const std::vector<double> db = gains(b0);
+    int simpler = -1;
+    for (size_t ci = 0; ci < cands.size(); ++ci) {
+      if (!scores[ci].significant || dim(ci) >= dim(b0)) continue;
+      const std::vector<double> dc = gains(ci);
+      std::vector<double> diff(db.size());
+      for (size_t i = 0; i < db.size(); ++i) diff[i] = db[i] - dc[i];
+      if (wilcoxonGreater(diff) < opt.alpha) continue;  // the larger one is really better
+      if (simpler < 0 || scores[ci].score > scores[static_cast<size_t>(simpler)].score)
+        simpler = static_cast<int>(ci);
+    }
+    if (simpler >= 0) {
+      say("round " + std::to_string(round + 1) + ": " + cands[b0] + " is not significantly " +
+          "better than the simpler " + cands[static_cast<size_t>(simpler)] + "; kept the simpler");
+      best = simpler;
+    }
   }
   const size_t bi = static_cast<size_t>(best);
   Finding f;

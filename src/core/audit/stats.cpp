@@ -44,16 +44,48 @@ double wilcoxonGreater(const std::vector<double>& d) {
   const size_t n = a.size();
   if (n < 5) return 1.0;
   std::sort(a.begin(), a.end());
+  // Mid-ranks, doubled so that tied ranks (i + 1 + j) / 2 stay integers.
+  std::vector<long> rank2(n);
   double w_plus = 0.0, tie_term = 0.0;
+  long w2_plus = 0, total2 = 0;
   for (size_t i = 0; i < n;) {
     size_t j = i;
     while (j < n && a[j].first == a[i].first) ++j;
-    const double rank = 0.5 * static_cast<double>(i + 1 + j);  // mean of ranks i+1..j
-    for (size_t k = i; k < j; ++k)
-      if (a[k].second > 0) w_plus += rank;
+    const long r2 = static_cast<long>(i + 1 + j);  // twice the mean of ranks i+1..j
+    for (size_t k = i; k < j; ++k) {
+      rank2[k] = r2;
+      total2 += r2;
+      if (a[k].second > 0) {
+        w_plus += 0.5 * static_cast<double>(r2);
+        w2_plus += r2;
+      }
+    }
     const double t = static_cast<double>(j - i);
     tie_term += t * t * t - t;
     i = j;
+  }
+  if (n <= kWilcoxonExactMax) {
+    // Exact permutation distribution of W+ given the ranks (ties included): under H0 every
+    // rank's sign is + or - with probability 1/2 independently, so P(W+ = w) is a
+    // convolution over the ranks (dynamic programming over doubled sums, at most
+    // n (n + 1) entries). The normal approximation below is conservative by orders of
+    // magnitude in the far tail (n = 20, all positive: 4.8e-5 against the exact 2^-20).
+    std::vector<double> p(static_cast<size_t>(total2) + 1, 0.0);
+    p[0] = 1.0;
+    long reach = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const long r2 = rank2[k];
+      for (long s = reach; s >= 0; --s) {
+        const double v = p[static_cast<size_t>(s)];
+        if (v == 0.0) continue;
+        p[static_cast<size_t>(s + r2)] += 0.5 * v;
+        p[static_cast<size_t>(s)] = 0.5 * v;
+      }
+      reach += r2;
+    }
+    double tail = 0.0;
+    for (long s = w2_plus; s <= total2; ++s) tail += p[static_cast<size_t>(s)];
+    return std::min(1.0, tail);
   }
   const double nn = static_cast<double>(n);
   const double mean = nn * (nn + 1) / 4.0;
