@@ -180,6 +180,37 @@ TEST(AuditWorld, SpinMeasurementFrameIsNamedAndRecovered) {
   EXPECT_LT(f.rmse_after_m, f.rmse_before_m);
 }
 
+// A sign convention (a spin sensor whose frame has the other handedness) at spins up to
+// 300 rad/s in only 12 trajectories: named first, with the sign. Seeded world draw, the first
+// one whose hidden frame has determinant -1. (The position test of the frame, used when the
+// spin residuals are not conclusive, is measured by `bench audit`: docs/results/audit.md.)
+TEST(AuditWorld, ASignConventionAtModerateSpinIsNamedFromTheFlight) {
+  std::mt19937_64 rng(2718);
+  audit::WorldOptions wo;
+  wo.hidden = "spin_measurement_frame";
+  wo.spin_range = 2;    // 300 rad/s
+  wo.spin_columns = 1;
+  audit::World w;
+  bool found = false;
+  for (int k = 0; k < 200 && !found; ++k) {
+    w = audit::randomWorld(rng() % 100000, wo);
+    found = w.spin_frame.determinant() < 0;
+  }
+  ASSERT_TRUE(found);
+  audit::AuditOptions opt;
+  opt.spin_noise = w.spin_noise;
+  const audit::AuditReport rep =
+      audit::runAudit(audit::simulateWorld(w, 12), audit::experimentBase(), opt);
+  std::cout << w.describe() << " -> " << (rep.findings.empty() ? "-" : rep.findings[0].effect)
+            << " (" << rep.verdict << ")\n";
+  ASSERT_FALSE(rep.findings.empty());
+  EXPECT_EQ(audit::firstNamed(w, rep.findings), "spin_measurement_frame");
+  const audit::Finding& f = rep.findings[0];
+  ASSERT_EQ(f.effect, "spin_measurement_frame");
+  EXPECT_EQ(f.parameters.at("spin_measurement_frame.sign"), -1.0);
+  EXPECT_LT(f.rmse_after_m, 0.6 * f.rmse_before_m);
+}
+
 }  // namespace
 }  // namespace topspin
 
