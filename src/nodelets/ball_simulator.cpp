@@ -41,7 +41,9 @@
 
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <ros/spinner.h>
 #include <std_msgs/Empty.h>
 #include <std_msgs/Int32.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -118,6 +120,12 @@ class BallSimulator : public nodelet::Nodelet {
   std::vector<image_transport::Publisher> image_pubs_;
   std::vector<ros::Publisher> info_pubs_;
   ros::Publisher clock_pub_, latency_pub_, timing_pub_, wake_pub_;
+  /// The prediction that ends a frame's latency is received on its own queue and thread, as
+  /// a robot's controller would receive it: the figure is the pipeline's latency, not the
+  /// time the harness's callback waits for a worker of the manager's pool (which the trackers,
+  /// the planner and the scorer, all woken by the same prediction, share).
+  ros::CallbackQueue prediction_queue_;
+  std::unique_ptr<ros::AsyncSpinner> prediction_spinner_;
   ros::Subscriber prediction_sub_;
   /// The thread wake-up probe, pinged once per answered frame (created with the loop's
   /// scheduling, as the manager's worker threads are).
@@ -158,6 +166,8 @@ BallSimulator::~BallSimulator() {
   stop_ = true;
   predicted_.notify_all();
   if (loop_.joinable()) loop_.join();
+  prediction_sub_.shutdown();
+  if (prediction_spinner_) prediction_spinner_->stop();
 }
 
 bool BallSimulator::readParameters(std::string* error) {
@@ -299,8 +309,12 @@ void BallSimulator::startImageMode() {
   latency_pub_ = nh.advertise<std_msgs::Float64>("sim/pipeline_latency", 500);
   timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
   wake_pub_ = nh.advertise<std_msgs::Float64>("sim/wake_latency", 500);
-  prediction_sub_ = nh.subscribe("prediction", 50, &BallSimulator::onPrediction, this,
-                                 ros::TransportHints().tcpNoDelay());
+  ros::NodeHandle pred_nh(nh);
+  pred_nh.setCallbackQueue(&prediction_queue_);
+  prediction_sub_ = pred_nh.subscribe("prediction", 50, &BallSimulator::onPrediction, this,
+                                      ros::TransportHints().tcpNoDelay());
+  prediction_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &prediction_queue_);
+  prediction_spinner_->start();
   probe_ = std::make_unique<io::WakeProbe>();
   loop_ = std::thread(&BallSimulator::imageLoop, this);
   NODELET_INFO("BallSimulator: image mode, %zu cameras, %s shots at %.0f Hz of simulated time, "

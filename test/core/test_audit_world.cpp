@@ -182,9 +182,8 @@ TEST(AuditWorld, SpinMeasurementFrameIsNamedAndRecovered) {
 
 // A sign convention (a spin sensor whose frame has the other handedness) at spins up to
 // 300 rad/s in only 12 trajectories: named first, with the sign. Seeded world draw, the first
-// one whose hidden frame has determinant -1. (The position test of the frame, used when the
-// spin residuals are not conclusive, is measured by `bench audit`: docs/results/audit.md.)
-TEST(AuditWorld, ASignConventionAtModerateSpinIsNamedFromTheFlight) {
+// one whose hidden frame has determinant -1.
+TEST(AuditWorld, ASignConventionAtModerateSpinIsNamedWithItsSign) {
   std::mt19937_64 rng(2718);
   audit::WorldOptions wo;
   wo.hidden = "spin_measurement_frame";

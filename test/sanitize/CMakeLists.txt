@@ -22,7 +22,7 @@ set(CORE_SOURCES
   src/core/io/input_flaws.cpp src/core/io/number_list.cpp src/core/io/numeric_table.cpp
   src/core/io/output_guard.cpp src/core/io/trajectory_csv.cpp
   src/core/physics/flight_law.cpp src/core/physics/flight_model.cpp src/core/physics/model.cpp
-  src/core/physics/propagator.cpp src/core/physics/setup.cpp
+  src/core/physics/propagator.cpp src/core/physics/event_locator.cpp src/core/physics/setup.cpp
   src/core/estimation/bounce_detector.cpp src/core/physics/racket.cpp
   src/core/estimation/rebound_learner.cpp src/core/physics/rebound_law.cpp
   src/core/tune/spin_prior.cpp)

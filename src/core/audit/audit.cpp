@@ -544,11 +544,10 @@ SpinFrame fitFrame(const std::vector<SpinPair>& pairs, const std::vector<int>& w
 /// measured ones. A similarity (rotation or sign convention, and scale) must beat a scale
 /// alone on held-out trajectories (a scale alone is a k_m mismatch: `magnus`). On a finding
 /// the measured spins are corrected in `c`.
-/// What the spin-residual test saw, kept for the position test when it is not conclusive:
-/// the pairs (measured, flight-implied spin) and the frame fitted without each fold.
+/// What the spin-residual test saw: the pairs (measured, flight-implied spin) and the
+/// held-out spin residuals of each model.
 struct FrameEvidence {
   std::vector<SpinPair> pairs;
-  std::vector<Eigen::Matrix3d> fold_frame;  ///< N fitted on the other folds, per fold
   double p_value = 1.0;
   double rms_id = 0.0, rms_scale = 0.0, rms_full = 0.0;  ///< held-out spin residuals [rad/s]
 };
@@ -639,7 +638,6 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
     // A scale alone is a k_m mismatch (magnus); a negative one is a sign convention (frame).
     const double s = den > 0 ? std::max(0.0, num / den) : 1.0;
     const Eigen::Matrix3d nf = fitFrame(pairs, train).matrix();
-    ev->fold_frame.push_back(nf);
     for (size_t i = 0; i < n; ++i) {
       if (p.fold_of[i] != f) continue;
       e_id[i] = frameError(pairs[i], Eigen::Matrix3d::Identity());
@@ -714,8 +712,6 @@ class AuditRun {
   void weighSpinEvidence();
   /// 1. The current model, k-fold (with a spin frame found, first with the spins as measured).
   void fitCurrentModel();
-  /// 1b. A frame the spin-residual test did not settle, judged on the held-out positions.
-  void frameOnPositions();
   /// 2. Every rebound law of the family against the base's own.
   void tryReboundLaws();
   /// 3. One round of the greedy forward selection; false when it found nothing (stop).
@@ -740,7 +736,7 @@ class AuditRun {
   StageErrors cur_err;
   Finding frame_finding;
   bool frame_found = false;
-  FrameEvidence frame_ev;  ///< the spin-residual test's pairs and fold frames
+  FrameEvidence frame_ev;  ///< the spin-residual test's pairs and residuals
   std::vector<Eigen::Vector3d> raw_spin;
 };
 
@@ -839,53 +835,9 @@ void AuditRun::fitCurrentModel() {
     cv = cvMany(c, {cur}, {sameForFolds(c, cur.initialShared())}, w0, opt.threads)[0];
     rep.base = stageErrors(c, cur, cv, opt.threads, "base", &rep.residuals);
     rep.base_rmse_m = cv.rmse;
-    if (!frame_ev.fold_frame.empty()) frameOnPositions();
   }
   say("current model: held-out RMSE " + mm(cv.rmse));
   cur_err = frame_found ? frame_finding.after : rep.base;
-}
-
-void AuditRun::frameOnPositions() {
-  // The spin-residual test compares spins fitted to the flights before the bounce, where the
-  // position noise leaves tens of rad/s on each; the whole flight, bounce included, says far
-  // more about a frame error (a sign convention turns the bounce around). Held out like any
-  // candidate: fold f's trajectories flown with their spins corrected by the frame fitted
-  // without them, against the spins as measured.
-  std::vector<Context> ctx(static_cast<size_t>(c.folds), c);
-  for (int f = 0; f < c.folds; ++f)
-    for (auto& d : ctx[static_cast<size_t>(f)].data)
-      d.spin = frame_ev.fold_frame[static_cast<size_t>(f)] * d.spin;
-  CvOut o = emptyCv(c);
-  parallelFor(c.folds, opt.threads, [&](int f) {
-    cvFold(ctx[static_cast<size_t>(f)], cur, f, cv.theta[static_cast<size_t>(f)], cv.latent, &o);
-  });
-  o.rmse = pooledRmse(c, o.ssr);
-  // Three rotation angles and a scale, shared (the sign is one of two conventions).
-  const CandidateScore s = scoreAgainst(c, cv, o, "spin_measurement_frame", 4.0, 0.0, opt);
-  std::ostringstream os;
-  os.precision(3);
-  os << "spin frame on positions: held-out RMSE " << mm(cv.rmse) << " -> " << mm(o.rmse) << " ("
-     << s.improved << " of " << c.data.size() << " trajectories better, Wilcoxon p "
-     << s.p_value << ")";
-  say(os.str());
-  if (!s.significant) return;
-  applyFrame(&c, frame_ev, s.p_value, &frame_finding);
-  frame_finding.evidence += " The spin-residual test alone was not conclusive; on positions "
-                            "(held out, the frame fitted without each fold): " +
-                            mm(cv.rmse) + " -> " + mm(o.rmse) + ", " +
-                            std::to_string(s.improved) + " of " +
-                            std::to_string(c.data.size()) + " trajectories better.";
-  frame_finding.rmse_before_m = cv.rmse;
-  frame_finding.before = rep.base;
-  cv = cvMany(c, {cur}, {sameForFolds(c, cur.initialShared())}, o.latent, opt.threads)[0];
-  frame_finding.rmse_after_m = cv.rmse;
-  frame_finding.after = stageErrors(c, cur, cv, opt.threads, "", nullptr);
-  frame_finding.evidence += " Held-out position RMSE with the spins as measured " +
-                            mm(frame_finding.rmse_before_m) + ", corrected " + mm(cv.rmse) + ".";
-  rep.findings.push_back(frame_finding);
-  frame_found = true;
-  say("found spin_measurement_frame (positions): held-out RMSE " +
-      mm(frame_finding.rmse_before_m) + " -> " + mm(cv.rmse));
 }
 
 void AuditRun::tryReboundLaws() {
