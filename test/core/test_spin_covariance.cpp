@@ -85,6 +85,34 @@ Sequence makeSequence(Kind k, std::mt19937_64& rng) {
   return s;
 }
 
+/// A serve-like shot toward the robot, seeded: its true states at `rate_hz` over 1.2 s and the
+/// index of the first sample after the bounce (size() when it does not bounce).
+struct Shot {
+  physics::BallState initial;
+  std::vector<physics::BallState> truth;
+  size_t bounce = 0;
+};
+Shot flyShot(const physics::Propagator& prop, std::mt19937_64& rng, double spin_y,
+             double spin_y_spread, double rate_hz) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  physics::BallState s0;
+  s0.p = Eigen::Vector3d(1.3 + 0.1 * U(rng), 0.3 * U(rng), 0.30 + 0.05 * U(rng));
+  s0.v = Eigen::Vector3d(-5.0 + 0.5 * U(rng), 0.3 * U(rng), 1.3 + 0.2 * U(rng));
+  s0.w = Eigen::Vector3d(30 * U(rng), spin_y + spin_y_spread * U(rng), 30 * U(rng));
+  std::vector<double> times;
+  for (double t = 0; t < 1.2; t += 1.0 / rate_hz) times.push_back(t);
+  Shot shot;
+  shot.initial = s0;
+  shot.truth = prop.statesAt(s0, times, 0.001);
+  shot.bounce = shot.truth.size();
+  for (size_t i = 1; i < shot.truth.size(); ++i)
+    if (shot.truth[i].v.z() > 0 && shot.truth[i - 1].v.z() < 0) {
+      shot.bounce = i;
+      break;
+    }
+  return shot;
+}
+
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -192,29 +220,18 @@ TEST(EkfSpinWeighting, AnUncertainSpinMovesThePredictionLess) {
   const physics::Model model = physics::preset("topspin");
   physics::Propagator prop(model);
   std::mt19937_64 rng(31);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   std::normal_distribution<double> n(0.0, 0.002);
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.002 * 0.002;
   std::vector<double> moved_sure, moved_unsure;
   for (int shot = 0; shot < 12; ++shot) {
-    physics::BallState s0;
-    s0.p = Eigen::Vector3d(1.3 + 0.1 * U(rng), 0.3 * U(rng), 0.30 + 0.05 * U(rng));
-    s0.v = Eigen::Vector3d(-5.0 + 0.5 * U(rng), 0.3 * U(rng), 1.3 + 0.2 * U(rng));
-    s0.w = Eigen::Vector3d(30 * U(rng), -120 + 30 * U(rng), 30 * U(rng));
-    std::vector<double> times;
-    for (double t = 0; t < 1.2; t += 1.0 / 150) times.push_back(t);
-    const std::vector<physics::BallState> truth = prop.statesAt(s0, times, 0.001);
-    size_t bounce = truth.size();
-    for (size_t i = 1; i < truth.size(); ++i)
-      if (truth[i].v.z() > 0 && truth[i - 1].v.z() < 0) {
-        bounce = i;
-        break;
-      }
+    const Shot fl = flyShot(prop, rng, -120.0, 30.0, 150.0);
+    const std::vector<physics::BallState>& truth = fl.truth;
+    const size_t bounce = fl.bounce;
     if (bounce == truth.size() || bounce < 40) continue;  // into the net: no bounce to predict
     const size_t decide = bounce - 15;  // 0.1 s before the bounce
     std::vector<Eigen::Vector3d> z;
     for (const auto& s : truth) z.push_back(s.p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
-    const Eigen::Vector3d wrong = s0.w + randomUnit(rng) * 100.0;
+    const Eigen::Vector3d wrong = fl.initial.w + randomUnit(rng) * 100.0;
     auto bounceAt = [&](const Eigen::Vector3d& w, double sigma) {
       estimation::EkfConfig cfg;
       cfg.spin_input_prior = true;  // TrajectoryPrediction's default with a spin input
@@ -225,7 +242,7 @@ TEST(EkfSpinWeighting, AnUncertainSpinMovesThePredictionLess) {
       EXPECT_TRUE(p.ok && p.has_bounce);
       return Eigen::Vector2d(p.bounce.p.head<2>());
     };
-    const Eigen::Vector2d right = bounceAt(s0.w, 1.0);
+    const Eigen::Vector2d right = bounceAt(fl.initial.w, 1.0);
     // The contact lies between the samples before and after it.
     const Eigen::Vector2d a = truth[bounce - 1].p.head<2>(), b = truth[bounce].p.head<2>();
     const double u = std::clamp((right - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
@@ -252,25 +269,14 @@ TEST(EkfSpinWeighting, ASpinAfterTheBounceEntersAtTheBounce) {
   const physics::Model model = physics::preset("topspin");
   physics::Propagator prop(model);
   std::mt19937_64 rng(47);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   std::normal_distribution<double> n(0.0, 0.002);
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.002 * 0.002;
   const Eigen::Matrix3d C = Eigen::Matrix3d::Identity() * 2.0 * 2.0;  // the brand's σ 2 rad/s
   std::vector<double> err_stamped, err_whole, spin_stamped, spin_whole;
   for (int shot = 0; shot < 12; ++shot) {
-    physics::BallState s0;
-    s0.p = Eigen::Vector3d(1.3 + 0.1 * U(rng), 0.3 * U(rng), 0.30 + 0.05 * U(rng));
-    s0.v = Eigen::Vector3d(-5.0 + 0.5 * U(rng), 0.3 * U(rng), 1.3 + 0.2 * U(rng));
-    s0.w = Eigen::Vector3d(30 * U(rng), -150 + 50 * U(rng), 30 * U(rng));
-    std::vector<double> times;
-    for (double t = 0; t < 1.2; t += 1.0 / 120) times.push_back(t);
-    const std::vector<physics::BallState> truth = prop.statesAt(s0, times, 0.001);
-    size_t bounce = truth.size();
-    for (size_t i = 1; i < truth.size(); ++i)
-      if (truth[i].v.z() > 0 && truth[i - 1].v.z() < 0) {
-        bounce = i;
-        break;
-      }
+    const Shot fl = flyShot(prop, rng, -150.0, 50.0, 120.0);
+    const std::vector<physics::BallState>& truth = fl.truth;
+    const size_t bounce = fl.bounce;
     const size_t now = bounce + 12, ahead = now + 18;  // 0.1 s after the bounce, 0.15 s on
     if (bounce < 30 || ahead >= truth.size() || truth[ahead].p.z() < 0.05) continue;
     const Eigen::Vector3d w_after = truth[bounce + 1].w;
@@ -280,7 +286,7 @@ TEST(EkfSpinWeighting, ASpinAfterTheBounceEntersAtTheBounce) {
       estimation::EkfConfig cfg;
       cfg.spin_input_prior = true;
       estimation::BallEkf ekf(model, cfg);
-      ekf.setSpin(s0.w, C, truth[0].t);
+      ekf.setSpin(fl.initial.w, C, truth[0].t);
       for (size_t i = 0; i <= now; ++i) {
         ekf.addObservation(truth[i].t, z[i], R);
         // The brand's spin, every frame: before the bounce the spin before it, after it (from
