@@ -48,6 +48,13 @@ Eigen::Vector2d bounceFrom(const physics::Propagator& prop, const physics::BallS
 /// n balls toward -x from the far half over the net, spin magnitude in [w_lo, w_hi] about ±y (topspin or
 /// backspin, or none when w_hi = 0), flown in `world`, measured at 120 Hz with σ noise for
 /// `frames` frames, estimated with `model`.
+void print(estimation::SpinRule r, double drag_factor, const Errors& e) {
+  std::printf("%s, drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, rule %.1f mm "
+              "(spin kept %d/%d); spin error free %.1f, rule %.1f rad/s\n",
+              estimation::toString(r), drag_factor, 1e3 * e.none, 1e3 * e.free_fit,
+              1e3 * e.evidence, e.kept, e.balls, e.spin_free, e.spin_evidence);
+}
+
 Errors run(const physics::Model& model, const physics::Model& world, int n, double w_lo,
            double w_hi, int frames, double sigma, unsigned seed,
            const estimation::SpinEvidenceConfig& evc) {
@@ -133,10 +140,7 @@ TEST(SpinEvidence, NoSpinBallsWithWrongDragAreNotMadeWorseBySpin) {
     SCOPED_TRACE(estimation::toString(r));
     const Errors e = run(model, world, 16, 0.0, 0.0, 15, 0.005, 14005, rule(r));
     ASSERT_GE(e.balls, 14);
-    std::printf("%s, drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, rule %.1f mm "
-                "(spin kept %d/%d); spin error free %.1f, rule %.1f rad/s\n",
-                estimation::toString(r), 1.0 + f, 1e3 * e.none, 1e3 * e.free_fit,
-                1e3 * e.evidence, e.kept, e.balls, e.spin_free, e.spin_evidence);
+    print(r, 1.0 + f, e);
     // The free fit reports a spin these balls do not have (it trades drag for spin); the rule
     // keeps it on few balls and reports at most a third of that spurious spin ...
     EXPECT_GT(e.spin_free, 10.0);
@@ -159,10 +163,7 @@ TEST(SpinEvidence, SpinningBallsKeepTheirSpin) {
     SCOPED_TRACE(estimation::toString(r));
     const Errors e = run(model, world, 12, 200.0, 450.0, 25, 0.003, 14007, rule(r));
     ASSERT_GE(e.balls, 10);
-    std::printf("%s, drag x%.3f: bounce error none %.1f mm, free spin %.1f mm, rule %.1f mm "
-                "(spin kept %d/%d); spin error free %.1f, rule %.1f rad/s\n",
-                estimation::toString(r), 1.0 + f, 1e3 * e.none, 1e3 * e.free_fit,
-                1e3 * e.evidence, e.kept, e.balls, e.spin_free, e.spin_evidence);
+    print(r, 1.0 + f, e);
     EXPECT_LT(e.evidence, 0.5 * e.none);
     EXPECT_GE(3 * e.kept, 2 * e.balls);  // at least two thirds keep their spin
   }

@@ -275,11 +275,12 @@ std::vector<double> penalisedGains(const Context& c, const CvOut& ref, const CvO
 /// Penalised per-trajectory AIC gain of `o` over `ref`, its Wilcoxon p and pooled gain.
 CandidateScore scoreAgainst(const Context& c, const CvOut& ref, const CvOut& o,
                             const std::string& name, double k_shared, double k_latent,
-                            const AuditOptions& opt) {
+                            const AuditOptions& opt, std::vector<double>* gains = nullptr) {
   CandidateScore s;
   s.effect = name;
   s.rmse_m = o.rmse;
   const std::vector<double> d = penalisedGains(c, ref, o, k_shared, k_latent);
+  if (gains) *gains = d;
   for (double x : d) {
     if (x > 0) ++s.improved;
     s.score += x;
@@ -544,47 +545,8 @@ SpinFrame fitFrame(const std::vector<SpinPair>& pairs, const std::vector<int>& w
 /// measured ones. A similarity (rotation or sign convention, and scale) must beat a scale
 /// alone on held-out trajectories (a scale alone is a k_m mismatch: `magnus`). On a finding
 /// the measured spins are corrected in `c`.
-/// What the spin-residual test saw: the pairs (measured, flight-implied spin) and the
-/// held-out spin residuals of each model.
-struct FrameEvidence {
-  std::vector<SpinPair> pairs;
-  double p_value = 1.0;
-  double rms_id = 0.0, rms_scale = 0.0, rms_full = 0.0;  ///< held-out spin residuals [rad/s]
-};
-
-/// Fills `finding` for the frame fitted on all pairs and corrects the measured spins in `c`.
-void applyFrame(Context* c, const FrameEvidence& ev, double p_value, Finding* finding) {
-  std::vector<int> all;
-  for (size_t i = 0; i < ev.pairs.size(); ++i) all.push_back(static_cast<int>(i));
-  const SpinFrame fr = fitFrame(ev.pairs, all);
-  const Eigen::AngleAxisd aa(fr.rotation);
-  for (auto& dd : c->data) dd.spin = fr.matrix() * dd.spin;
-  finding->effect = "spin_measurement_frame";
-  finding->stage = "spin";
-  finding->p_value = p_value;
-  finding->parameters["spin_measurement_frame.angle_deg"] = aa.angle() * 180.0 / 3.14159265358979323846;
-  finding->parameters["spin_measurement_frame.axis_x"] = aa.axis().x();
-  finding->parameters["spin_measurement_frame.axis_y"] = aa.axis().y();
-  finding->parameters["spin_measurement_frame.axis_z"] = aa.axis().z();
-  finding->parameters["spin_measurement_frame.scale"] = fr.scale;
-  finding->parameters["spin_measurement_frame.sign"] = fr.sign;
-  finding->parameters["spin_measurement_frame.spin_rms_before_rad_s"] = ev.rms_id;
-  finding->parameters["spin_measurement_frame.spin_rms_after_rad_s"] = ev.rms_full;
-  std::ostringstream os;
-  os.precision(3);
-  os << "The spins the flights before the bounce imply differ from the measured spin columns "
-        "by a "
-     << (fr.sign < 0 ? "sign convention (-1) and a " : "") << "rotation of "
-     << aa.angle() * 180.0 / 3.14159265358979323846 << " deg (scale " << fr.scale
-     << "): held-out spin residual (normal to the velocity) " << ev.rms_id << " -> "
-     << ev.rms_full << " rad/s, against a scale alone " << ev.rms_scale
-     << " rad/s (Wilcoxon p = " << ev.p_value << "); the measured spins are corrected by it "
-        "(flight spin = N measured).";
-  finding->evidence = os.str();
-}
-
 bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& opt,
-                   Finding* finding, FrameEvidence* ev) {
+                   Finding* finding) {
   const Context p = preBounce(*c);
   if (static_cast<int>(p.data.size()) < 2 * p.folds) return false;
   ModelSpec fs;
@@ -665,13 +627,36 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
        << " rad/s, Wilcoxon p " << pv;
     opt.progress(os.str());
   }
-  ev->pairs = pairs;
-  ev->p_value = pv;
-  ev->rms_id = std::sqrt(s_id / static_cast<double>(n));
-  ev->rms_scale = std::sqrt(s_scale / static_cast<double>(n));
-  ev->rms_full = std::sqrt(s_full / static_cast<double>(n));
   if (!(pv < opt.alpha && gain >= opt.min_gain)) return false;
-  applyFrame(c, *ev, pv, finding);
+  std::vector<int> all;
+  for (size_t i = 0; i < n; ++i) all.push_back(static_cast<int>(i));
+  const SpinFrame fr = fitFrame(pairs, all);
+  const Eigen::AngleAxisd aa(fr.rotation);
+  for (auto& dd : c->data) dd.spin = fr.matrix() * dd.spin;
+  finding->effect = "spin_measurement_frame";
+  finding->stage = "spin";
+  finding->p_value = pv;
+  finding->parameters["spin_measurement_frame.angle_deg"] = aa.angle() * 180.0 / 3.14159265358979323846;
+  finding->parameters["spin_measurement_frame.axis_x"] = aa.axis().x();
+  finding->parameters["spin_measurement_frame.axis_y"] = aa.axis().y();
+  finding->parameters["spin_measurement_frame.axis_z"] = aa.axis().z();
+  finding->parameters["spin_measurement_frame.scale"] = fr.scale;
+  finding->parameters["spin_measurement_frame.sign"] = fr.sign;
+  const double rms_id = std::sqrt(s_id / static_cast<double>(n));
+  const double rms_full = std::sqrt(s_full / static_cast<double>(n));
+  finding->parameters["spin_measurement_frame.spin_rms_before_rad_s"] = rms_id;
+  finding->parameters["spin_measurement_frame.spin_rms_after_rad_s"] = rms_full;
+  std::ostringstream os;
+  os.precision(3);
+  os << "The spins the flights before the bounce imply differ from the measured spin columns "
+        "by a "
+     << (fr.sign < 0 ? "sign convention (-1) and a " : "") << "rotation of "
+     << aa.angle() * 180.0 / 3.14159265358979323846 << " deg (scale " << fr.scale
+     << "): held-out spin residual (normal to the velocity) " << rms_id << " -> " << rms_full
+     << " rad/s, against a scale alone " << std::sqrt(s_scale / static_cast<double>(n))
+     << " rad/s (Wilcoxon p = " << pv << "); the measured spins are corrected by it "
+        "(flight spin = N measured).";
+  finding->evidence = os.str();
   return true;
 }
 
@@ -736,7 +721,6 @@ class AuditRun {
   StageErrors cur_err;
   Finding frame_finding;
   bool frame_found = false;
-  FrameEvidence frame_ev;  ///< the spin-residual test's pairs and residuals
   std::vector<Eigen::Vector3d> raw_spin;
 };
 
@@ -797,7 +781,7 @@ void AuditRun::weighSpinEvidence() {
     if (rep.spin_supported && inVocab("spin_measurement_frame")) {
       say("spin check: measured spin against the spin the flights imply");
       for (const auto& d : c.data) raw_spin.push_back(d.spin);
-      frame_found = spinFrameTest(&c, cur.base, opt, &frame_finding, &frame_ev);
+      frame_found = spinFrameTest(&c, cur.base, opt, &frame_finding);
     }
   } else {
     say("spin unknown: pre-bounce test of a latent spin");
@@ -963,11 +947,15 @@ bool AuditRun::selectionRound(int round) {
     }
   }
   std::vector<CandidateScore> scores;
+  std::vector<std::vector<double>> gains(cands.size());  // per trajectory, per candidate
+  std::vector<int> dims(cands.size());                   // parameters each candidate adds
   int best = -1;
   for (size_t ci = 0; ci < cands.size(); ++ci) {
+    const int k_shared = effectSharedDim(cands[ci], cur.spin_known);
+    const int k_latent = effectLatentDim(cands[ci], cur.spin_known);
+    dims[ci] = k_shared + k_latent;
     const CandidateScore s =
-        scoreAgainst(c, cv, outs[ci], cands[ci], effectSharedDim(cands[ci], cur.spin_known),
-                     effectLatentDim(cands[ci], cur.spin_known), opt);
+        scoreAgainst(c, cv, outs[ci], cands[ci], k_shared, k_latent, opt, &gains[ci]);
     if (s.significant && (best < 0 || s.score > scores[static_cast<size_t>(best)].score))
       best = static_cast<int>(scores.size());
     scores.push_back(s);
@@ -982,22 +970,13 @@ bool AuditRun::selectionRound(int round) {
   // same Wilcoxon test on the paired gains). Balls that all fly one way see a head wind as
   // more drag; without this rule the larger family took what the smaller one explains.
   {
-    auto dim = [&](size_t ci) {
-      return effectSharedDim(cands[ci], cur.spin_known) +
-             effectLatentDim(cands[ci], cur.spin_known);
-    };
-    auto gains = [&](size_t ci) {
-      return penalisedGains(c, cv, outs[ci], effectSharedDim(cands[ci], cur.spin_known),
-                            effectLatentDim(cands[ci], cur.spin_known));
-    };
     const size_t b0 = static_cast<size_t>(best);
-    const std::vector<double> db = gains(b0);
+    const std::vector<double>& db = gains[b0];
     int simpler = -1;
     for (size_t ci = 0; ci < cands.size(); ++ci) {
-      if (!scores[ci].significant || dim(ci) >= dim(b0)) continue;
-      const std::vector<double> dc = gains(ci);
+      if (!scores[ci].significant || dims[ci] >= dims[b0]) continue;
       std::vector<double> diff(db.size());
-      for (size_t i = 0; i < db.size(); ++i) diff[i] = db[i] - dc[i];
+      for (size_t i = 0; i < db.size(); ++i) diff[i] = db[i] - gains[ci][i];
       if (wilcoxonGreater(diff) < opt.alpha) continue;  // the larger one is really better
       if (simpler < 0 || scores[ci].score > scores[static_cast<size_t>(simpler)].score)
         simpler = static_cast<int>(ci);
