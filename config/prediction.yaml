@@ -20,6 +20,7 @@ horizon: 1.5                  # longest prediction [s] (live)
 arc_dt: 0.01                  # spacing of the published arc samples [s]
 integration_dt: 0.005         # RK4 step of the prediction [s]
 min_track_length: 5           # observations in a flight before predicting [-]
+output_queue: 100             # outgoing queue of state and prediction per subscriber: a subscriber further behind loses the oldest [messages]
 spin_timeout: 0.3             # a /topspin/spin message older than this is not used [s]
 silent_timeout: 1.0           # warn (throttled) when no observation arrives for this long [s]
 use_rebound_parameters: true  # apply the latched /topspin/rebound/parameters to the model

@@ -72,7 +72,8 @@
 
   <group ns="topspin">
     <node pkg="nodelet" type="nodelet" name="ball_simulator"
-          args="load topspin/BallSimulator topspin_manager" output="screen">
+          args="load topspin/BallSimulator topspin_manager" output="screen"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/simulator.yaml"/>
       <param name="cameras_file" value="$(find topspin)/config/cameras.yaml"/>
       <param name="shots" value="$(arg shots)"/>
@@ -96,7 +97,8 @@
     </node>
 
     <node if="$(arg return_planning)" pkg="nodelet" type="nodelet" name="return_planner"
-          args="load topspin/ReturnPlanner topspin_manager" output="screen">
+          args="load topspin/ReturnPlanner topspin_manager" output="screen"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/return_planner.yaml"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
@@ -104,7 +106,8 @@
     </node>
 
     <node if="$(eval summary_json != '')" pkg="nodelet" type="nodelet" name="demo_scorer"
-          args="load topspin/DemoScorer topspin_manager" output="screen">
+          args="load topspin/DemoScorer topspin_manager" output="screen"
+          launch-prefix="$(find topspin)/scripts/loader_guard">
       <rosparam command="load" file="$(find topspin)/config/demo_scorer.yaml"/>
       <param name="summary_json" value="$(arg summary_json)"/>
       <param name="summary_table" value="$(arg summary_table)"/>

@@ -5,9 +5,9 @@
   <arg name="manager" default="topspin_manager"/>
   <arg name="start_manager" default="true"/>
   <!-- respawn (default): a crashed manager is restarted, and the nodelet loaders reload their
-       nodelets into it (scripts/loader_guard ends a loader whose manager is a new process, so
-       that it is respawned: the bond alone misses a manager that dies within its first
-       heartbeat period after a load). respawn:=false: the manager is `required`, so its death ends the
+       nodelets into it (scripts/loader_guard runs each loader without a bond, ends it when its
+       manager is a new process so that it is respawned, and unloads the nodelet of a loader
+       that died: docs/design/two_machines.md). respawn:=false: the manager is `required`, so its death ends the
        launch and roslaunch names it ("REQUIRED process [...] has died!") instead of leaving
        loaders that "finished cleanly". -->
   <arg name="respawn" default="true"/>

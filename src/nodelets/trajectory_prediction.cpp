@@ -150,8 +150,8 @@ void TrajectoryPrediction::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
-  state_pub_ = nh.advertise<topspin::BallState>("state", 100);
-  pred_pub_ = nh.advertise<topspin::PredictedTrajectory>("prediction", 100);
+  state_pub_ = nh.advertise<topspin::BallState>("state", params_.output_queue);
+  pred_pub_ = nh.advertise<topspin::PredictedTrajectory>("prediction", params_.output_queue);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers", 10);
   timing_pub_ = nh.advertise<topspin::FrameTiming>("frame_timing", 200);
   table_pub_ = nh.advertise<visualization_msgs::MarkerArray>("markers/table", 1, true);

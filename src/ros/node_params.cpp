@@ -58,6 +58,7 @@ void declare(PredictionParams* p, ParamSet* s) {
   s->add("arc_dt", &r.arc_dt, 0.001, 1.0, "s");
   s->add("integration_dt", &r.integration_dt, 0.0001, 0.1, "s");
   s->add("min_track_length", &p->min_track_length, 1, 1000);
+  s->add("output_queue", &p->output_queue, 1, 100000);
   s->add("spin_timeout", &p->spin_timeout, 0.0, 10.0, "s");
   s->add("silent_timeout", &p->silent_timeout, 0.01, 60.0, "s");
   s->add("use_rebound_parameters", &p->use_rebound_parameters);

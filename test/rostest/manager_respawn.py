@@ -1,13 +1,17 @@
 #!/usr/bin/python3
-"""rostest node: respawn of the robot's nodelet manager (issue 20 item 7).
+"""rostest node: respawn of the robot's nodelet manager and its loaders (issue 20 item 7,
+issue 17). The loaders run without a bond; scripts/loader_guard (their launch prefix) does the
+bond's jobs.
 
+0. A loader killed with SIGKILL: the guard unloads its nodelet from the manager and roslaunch
+   respawns the loader, which loads it again; the new loader stays (a loader whose name is
+   still loaded would fail and be respawned over and over), and shots are predicted.
 1. robot.launch (respawn on by default): a shot is predicted; the manager is killed with
-   SIGKILL as soon as the loaders' bonds are formed, i.e. within the manager's first heartbeat
-   period after the load, where bondcpp never starts the loader's heartbeat timeout (its
-   WaitingForSister -> Alive transition does not run Heartbeat()): the loader alone would stay
-   bonded to the dead manager forever (2/2 runs before the fix). scripts/loader_guard (the
-   loaders' launch prefix) ends a loader whose manager is a new process, so roslaunch respawns
-   it; a new manager process registers, the nodelets are reloaded (TrajectoryPrediction
+   SIGKILL as soon as its nodelets are loaded, i.e. within its first heartbeat period after the
+   load, where a bond would never notice (bondcpp starts the loader's heartbeat timeout only
+   at the sister's second heartbeat: the loader stayed bonded to the dead manager forever, 2/2
+   runs before the guard). The guard ends a loader whose manager is a new process, so roslaunch
+   respawns it; a new manager process registers, the nodelets are reloaded (TrajectoryPrediction
    subscribes to the observations again) and a shot is predicted again, within 20 s of the kill.
 2. robot.launch respawn:=false, started here under its own master: the manager is `required`,
    so killing it ends that roslaunch, which names the dead process.
@@ -15,7 +19,6 @@ Every wait is on an event (a new pid, a registration, a connection, a prediction
 process exit) with a bound that only fails the test."""
 import os
 import random
-import struct
 import signal
 import subprocess
 import sys
@@ -28,6 +31,9 @@ import rosgraph
 import rospy
 import rostest
 from topspin.msg import BallObservation, PredictedTrajectory
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import topspin_sync as sync  # noqa: E402
 
 # ---- local sync helpers (to be folded into test/rostest/topspin_sync.py by the lead) ----
 
@@ -61,37 +67,6 @@ def subscribers(master, topic):
     except Exception:
         pass
     return set()
-
-class BondWatch:
-    """Watches a nodelet manager's bond topic (bond/Status, decoded by hand: the python bond
-    package is not installed) and tells when a bond is formed, i.e. both sides (two instance
-    ids) have sent heartbeats for an id. Killing a manager before its loaders' bonds formed
-    leaves the loaders waiting for a sister that never answers."""
-
-    def __init__(self, topic):
-        self.lock = threading.Lock()
-        self.sides = {}
-        self.sub = rospy.Subscriber(topic, rospy.AnyMsg, self.on_msg, queue_size=100)
-
-    def on_msg(self, m):
-        b = m._buff
-        try:
-            off = 12  # header seq, stamp
-            strings = []
-            for _ in range(3):  # frame_id, id, instance_id
-                (n,) = struct.unpack_from("<I", b, off)
-                strings.append(b[off + 4:off + 4 + n].decode("utf-8", "replace"))
-                off += 4 + n
-        except struct.error:
-            return
-        with self.lock:
-            self.sides.setdefault(strings[1], set()).add(strings[2])
-
-    def formed(self, names):
-        """Bond ids are the nodelet's name plus a uuid."""
-        with self.lock:
-            return all(any(i.startswith(n + "_") and len(v) >= 2 for i, v in self.sides.items())
-                       for n in names)
 
 # ---- end of local sync helpers ----
 
@@ -140,16 +115,47 @@ class ManagerRespawn(unittest.TestCase):
                 return any(lo - 1e-6 <= p.header.stamp.to_sec() <= hi + 1e-6 for p in self.preds)
         return wait_until(seen, timeout)
 
+    def resume(self, timeout=60.0):
+        """Shots until one is predicted (the number of shots), or 0 after `timeout` s. A
+        reloaded nodelet subscribes anew and its connections come up a moment after the load:
+        each shot is a new event to predict, and the first shot after that must be predicted."""
+        deadline = time.time() + timeout
+        shots = 0
+        while time.time() < deadline:
+            if self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0:
+                time.sleep(0.05)
+                continue
+            shots += 1
+            if self.predicted(self.shot(), timeout=3.0):
+                return shots
+        return 0
+
+    def test_0_a_killed_loader_is_unloaded_and_loaded_again(self):
+        loader = "/topspin/trajectory_prediction"
+        self.assertTrue(wait_until(lambda: self.pub.get_num_connections() > 0, 30.0))
+        self.assertTrue(wait_until(lambda: self.sub.get_num_connections() > 0, 30.0))
+        self.assertTrue(self.predicted(self.shot()), "no prediction before the kill")
+        pid = node_pid(self.master, loader)
+        self.assertIsNotNone(pid, "loader %s not found" % loader)
+        os.kill(pid, signal.SIGKILL)
+        self.assertTrue(wait_until(lambda: node_pid(self.master, loader) not in (None, pid),
+                                   60.0), "no new loader process after SIGKILL")
+        sync.wait_for_nodelets([loader], MANAGER, 60.0)
+        new_pid = node_pid(self.master, loader)
+        self.assertTrue(self.resume(), "no prediction after the loader's respawn")
+        for k in range(3):
+            self.assertTrue(self.predicted(self.shot()), "shot %d after the loader's respawn" % k)
+        self.assertEqual(node_pid(self.master, loader), new_pid,
+                         "the respawned loader did not stay (its nodelet was still loaded?)")
+
     def test_1_predictions_resume_after_sigkill(self):
         self.assertTrue(wait_until(lambda: self.pub.get_num_connections() > 0, 30.0))
         self.assertTrue(wait_until(lambda: self.sub.get_num_connections() > 0, 30.0))
         self.assertTrue(self.predicted(self.shot()), "no prediction before the kill")
-        # The loaders' bonds with the manager are formed: the kill falls in the window where the
-        # bond alone never notices it (see the module docstring).
-        bonds = BondWatch(MANAGER + "/bond")
-        self.assertTrue(wait_until(lambda: bonds.formed(["/topspin/trajectory_prediction",
-                                                         "/topspin/rebound_model"]), 30.0),
-                        "bonds not formed: %s" % bonds.sides)
+        # The nodelets are loaded: the kill falls right after the load, in the window where a
+        # bond alone never noticed it (see the module docstring).
+        sync.wait_for_nodelets(["/topspin/trajectory_prediction", "/topspin/rebound_model"],
+                               MANAGER, 30.0)
         pid = node_pid(self.master, MANAGER)
         self.assertIsNotNone(pid, "manager not found")
         killed = time.time()
@@ -160,18 +166,8 @@ class ManagerRespawn(unittest.TestCase):
                         "no new manager process after SIGKILL (respawn off?)")
         self.assertTrue(wait_until(lambda: MANAGER in subscribers(self.master,
                                                                   "/topspin/observation"), 60.0))
-        # Reloading the nodelet takes a moment after the manager registers: each shot is a new
-        # event to predict; the first shot after the reload must be predicted.
-        resumed = False
-        deadline = time.time() + 60.0
-        shots = 0
-        while not resumed and time.time() < deadline:
-            if self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0:
-                time.sleep(0.05)
-                continue
-            shots += 1
-            resumed = self.predicted(self.shot(), timeout=3.0)
-        self.assertTrue(resumed, "predictions did not resume after the manager was killed")
+        shots = self.resume()
+        self.assertTrue(shots, "predictions did not resume after the manager was killed")
         self.assertLess(time.time() - killed, 20.0, "predictions resumed only %.1f s after the "
                         "kill" % (time.time() - killed))
         rospy.loginfo("manager_respawn: predictions resumed %.1f s after SIGKILL (%d shots)",

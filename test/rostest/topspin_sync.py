@@ -98,14 +98,41 @@ def links(topic):
     return n
 
 
+def _nodelet_list_service():
+    """The nodelet manager's `list` service type (nodelet/NodeletList: no request, `string[]
+    nodelets`), made here because Debian ships no python module for nodelet's services."""
+    import genpy.dynamic
+    req = genpy.dynamic.generate_dynamic("nodelet/NodeletListRequest", "")
+    res = genpy.dynamic.generate_dynamic("nodelet/NodeletListResponse", "string[] nodelets")
+    return type("NodeletList", (), {
+        "_type": "nodelet/NodeletList",
+        "_md5sum": "99c7b10e794f5600b8030e697e946ca7",  # /usr/include/nodelet/NodeletList.h
+        "_request_class": req["nodelet/NodeletListRequest"],
+        "_response_class": res["nodelet/NodeletListResponse"]})
+
+
+_NodeletList = None
+
+
+def loaded_nodelets(manager):
+    """The nodelets (resolved names) the nodelet manager `manager` has loaded, from its `list`
+    service: a name is listed once the manager's load service ran the nodelet's onInit. Empty
+    while the manager or its service is not up."""
+    global _NodeletList
+    if _NodeletList is None:
+        _NodeletList = _nodelet_list_service()
+    try:
+        return set(rospy.ServiceProxy(manager.rstrip("/") + "/list", _NodeletList)().nodelets)
+    except (rospy.ServiceException, rospy.ROSException, OSError):
+        return set()
+
+
 def wait_for_nodelets(loaders, manager, timeout=60.0):
     """Blocks until every nodelet in `loaders` (the names of their `nodelet load` nodes) runs in
-    the nodelet manager `manager` (resolved name): a loader forms its bond, publishing on
-    <manager>/bond, only after the manager's load service returned, i.e. after the nodelet's
-    onInit. Inside the manager a nodelet's subscriptions connect to the manager's publishers
-    at once (intraprocess), so a loaded nodelet is a connected one."""
-    bond = manager.rstrip("/") + "/bond"
-    missing = lambda: [n for n in loaders if n not in publishers(bond)]
+    the nodelet manager `manager` (resolved name), as its `list` service says (the loaders run
+    without a bond: scripts/loader_guard). Inside the manager a nodelet's subscriptions connect
+    to the manager's publishers at once (intraprocess), so a loaded nodelet is a connected one."""
+    missing = lambda: [n for n in loaders if n not in loaded_nodelets(manager)]
     return wait_until(lambda: not missing(), timeout,
                       "nodelets %s loaded in %s" % (loaders, manager), poll=0.1)
 

@@ -99,6 +99,9 @@ struct PredictionParams {
   double spin_timeout = 0.3;      ///< a spin older than this is not used [s]
   double silent_timeout = 1.0;    ///< warn when no observation arrives for this long [s]
   bool use_rebound_parameters = true;  ///< apply /topspin/rebound/parameters to the model
+  /// Outgoing queue of `state` and `prediction` per subscriber [messages]: a subscriber that
+  /// falls further behind loses the oldest (roscpp drops them; a robot wants the newest).
+  int output_queue = 100;
   io::StampGateConfig stamps;     ///< stamp gate of observation and spin (io::StampGate)
 };
 void declare(PredictionParams* p, ParamSet* set);
