@@ -4,6 +4,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "topspin/io/printable.h"
+
 namespace topspin {
 namespace bridge {
 
@@ -275,7 +277,8 @@ topspin::ReboundParameters toMsg(const rebound::ReboundParams& p, int samples, d
 
 std::string fromMsg(const topspin::ReboundParameters& m, rebound::ReboundParams* p) {
   rebound::ReboundParams q = *p;
-  if (!rebound::parseReboundKind(m.model, &q.kind)) return "model '" + m.model + "' is unknown";
+  if (!rebound::parseReboundKind(m.model, &q.kind))
+    return "model '" + io::printable(m.model) + "' is unknown";  // no raw bytes echoed
   q.restitution = m.restitution;
   q.friction = m.friction;
   const auto& b = m.linear_coefficients;
@@ -306,6 +309,15 @@ std::string fromMsg(const topspin::RacketCommand& m, sim::ReturnCommandRecord* o
   if (c.feasible && (!c.racket.normal.allFinite() || !c.racket.velocity.allFinite() ||
                      std::abs(c.racket.normal.norm() - 1.0) > 1e-3))
     return "a feasible racket command needs a finite unit normal and a finite velocity";
+  // The landing, its covariance and the target are scored against the executed return: a
+  // non-finite one would become a non-finite figure (found by Fuzz.MessageChecksOfTheConverters).
+  if (c.feasible && (!c.expected.allFinite() || !c.covariance.allFinite() ||
+                     !c.target.allFinite() || c.covariance(0, 0) < 0.0 ||
+                     c.covariance(1, 1) < 0.0))
+    return "a feasible racket command needs a finite landing, target and landing_covariance "
+           "(variances >= 0)";
+  if (!std::isfinite(c.plan_time) || c.plan_time < 0.0)
+    return "plan_time is not finite and >= 0";
   *out = c;
   return "";
 }

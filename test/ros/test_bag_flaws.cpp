@@ -19,8 +19,10 @@
 #include "../tool_run.h"
 #include "topspin/audit/hidden_effect.h"
 #include "topspin/io/printable.h"
+#include "topspin/physics/rebound_law.h"
 #include "topspin/ros/bag_trajectories.h"
 #include "topspin/ros/converters.h"
+#include "topspin/sim/return_score.h"
 
 using namespace topspin;
 namespace fs = std::filesystem;
@@ -190,7 +192,8 @@ TEST(Fuzz, MessageChecksOfTheConverters) {
   std::mt19937 rng(fuzz::seed());
   const double limit = fuzz::seconds();
   const auto t0 = std::chrono::steady_clock::now();
-  long execs = 0, accepted = 0;
+  long execs = 0, accepted = 0, spins_accepted = 0, brands_accepted = 0, rebounds_accepted = 0,
+       commands_accepted = 0;
   bridge::BagReadOptions options;
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < limit) {
     bridge::Observation o;
@@ -246,21 +249,125 @@ TEST(Fuzz, MessageChecksOfTheConverters) {
     } else {
       ASSERT_TRUE(fuzz::oneLine(se)) << se;
     }
+    // A valid spin, then one to three fields mutated (a spin never valid would stop every
+    // input at its covariance check: the checks behind it were never reached).
     topspin::BallSpin sp;
-    sp.header.frame_id = rng() % 4 ? "table" : "";
-    sp.spin.x = wild(rng);
-    sp.spin_covariance[rng() % 9] = wild(rng);
-    sp.confidence = wild(rng);
+    sp.header.stamp = ros::Time(10.0);
+    sp.header.frame_id = "table";
+    sp.spin.x = 100.0;
+    sp.spin_covariance = {100.0, 0, 0, 0, 100.0, 0, 0, 0, 100.0};
+    sp.method = topspin::BallSpin::METHOD_BRAND;
+    sp.confidence = 0.5;
+    for (int k = 0, nk = 1 + static_cast<int>(rng() % 3); k < nk; ++k) {
+      switch (rng() % 6) {
+        case 0: sp.header.frame_id = rng() % 2 ? "" : "table"; break;
+        case 1: (rng() % 2 ? sp.spin.y : sp.spin.z) = wild(rng) * (rng() % 2 ? 1.0 : 1000.0); break;
+        case 2: sp.spin_covariance[rng() % 9] = wild(rng); break;
+        case 3: sp.confidence = wild(rng); break;
+        case 4: sp.method = static_cast<uint8_t>(rng() & 0xff); break;
+        default: sp.spin.x = wild(rng); break;
+      }
+    }
     bridge::Spin spin;
     const std::string pe = bridge::fromMsg(sp, &spin);
-    if (!pe.empty()) {
+    if (pe.empty()) {
+      ++spins_accepted;
+      ASSERT_TRUE(spin.w.allFinite() && spin.cov.allFinite() && std::isfinite(spin.t));
+      ASSERT_LE(spin.w.norm(), 2000.0);
+      ASSERT_TRUE(spin.confidence >= 0.0 && spin.confidence <= 1.0);
+      ASSERT_LE(spin.method, topspin::BallSpin::METHOD_GIVEN);
+    } else {
       ASSERT_TRUE(fuzz::oneLine(pe)) << pe;
+    }
+    // A brand reading, a learnt rebound model and a racket command, each valid then mutated.
+    topspin::BrandObservation br;
+    br.header.stamp = ros::Time(10.0);
+    br.header.frame_id = "left_optical";
+    br.direction.z = 1.0;
+    br.direction_frame = "table";
+    br.ball_radius_px = 12.0;
+    br.confidence = 0.9;
+    switch (rng() % 6) {
+      case 0: br.direction.x = wild(rng); break;
+      case 1: br.ball_radius_px = wild(rng); break;
+      case 2: br.confidence = wild(rng); break;
+      case 3: br.pixel_u = wild(rng); break;
+      case 4: br.direction_frame = rng() % 2 ? "" : "table"; break;
+      default: br.header.stamp = ros::Time(static_cast<uint32_t>(rng() % 3)); break;
+    }
+    bridge::BrandReading reading;
+    const std::string be = bridge::fromMsg(br, &reading);
+    if (be.empty()) {
+      ++brands_accepted;
+      ASSERT_TRUE(reading.direction.allFinite() && std::isfinite(reading.ball_radius_px) &&
+                  std::isfinite(reading.pixel_u) && std::isfinite(reading.t));
+      ASSERT_NEAR(reading.direction.norm(), 1.0, 1e-9);
+      ASSERT_GT(reading.ball_radius_px, 0.0);
+    } else {
+      ASSERT_TRUE(fuzz::oneLine(be)) << be;
+    }
+    topspin::ReboundParameters rp;
+    rp.model = "sliding_rolling";
+    rp.restitution = 0.9;
+    rp.friction = 0.2;
+    switch (rng() % 4) {
+      case 0: rp.restitution = wild(rng); break;
+      case 1: rp.friction = wild(rng); break;
+      case 2: rp.linear_coefficients[rng() % 10] = wild(rng); break;
+      default: rp.model = rng() % 2 ? "zhang_linear" : std::string(1 + rng() % 40, static_cast<char>(rng() & 0xff)); break;
+    }
+    rebound::ReboundParams law;
+    const std::string re = bridge::fromMsg(rp, &law);
+    if (re.empty()) {
+      ++rebounds_accepted;
+      ASSERT_TRUE(std::isfinite(law.restitution) && std::isfinite(law.friction) &&
+                  law.b1.allFinite() && law.b2.allFinite() && std::isfinite(law.b3) &&
+                  law.b4.allFinite() && law.b5.allFinite() && std::isfinite(law.b6));
+      ASSERT_EQ(rebound::validate(law), "");
+    } else {
+      ASSERT_TRUE(fuzz::oneLine(re)) << io::printable(re);
+    }
+    topspin::RacketCommand rc;
+    rc.header.stamp = ros::Time(10.0);
+    rc.hit_time = ros::Time(10.4);
+    rc.feasible = true;
+    rc.racket_normal.x = -1.0;
+    rc.racket_velocity.x = 2.0;
+    rc.landing.x = 0.9;
+    rc.landing_covariance = {1e-4, 0, 0, 1e-4};
+    rc.plan_time = 2e-4;
+    switch (rng() % 6) {
+      case 0: rc.racket_normal.y = wild(rng); break;
+      case 1: rc.racket_velocity.z = wild(rng); break;
+      case 2: (rng() % 2 ? rc.landing.x : rc.target.y) = wild(rng); break;
+      case 3: rc.landing_covariance[rng() % 4] = wild(rng); break;
+      case 4: rc.plan_time = wild(rng); break;
+      default: rc.feasible = rng() % 2; break;
+    }
+    sim::ReturnCommandRecord command;
+    const std::string ce = bridge::fromMsg(rc, &command);
+    if (ce.empty() && command.feasible) {
+      ++commands_accepted;
+      ASSERT_TRUE(command.racket.normal.allFinite() && command.racket.velocity.allFinite() &&
+                  command.expected.allFinite() && command.covariance.allFinite() &&
+                  command.target.allFinite() && std::isfinite(command.plan_time))
+          << "a feasible command with a non-finite field was accepted";
+      ASSERT_NEAR(command.racket.normal.norm(), 1.0, 1e-3);
+    } else if (!ce.empty()) {
+      ASSERT_TRUE(fuzz::oneLine(ce)) << ce;
     }
     ++execs;
   }
-  std::printf("[fuzz] message_checks: %ld executions (%ld accepted) in %.1f s (seed %u)\n", execs,
-              accepted, limit, fuzz::seed());
+  std::printf("[fuzz] message_checks: %ld executions (%ld observations, %ld spins, %ld brand "
+              "readings, %ld rebound models, %ld racket commands accepted) in %.1f s (seed %u)\n",
+              execs, accepted, spins_accepted, brands_accepted, rebounds_accepted,
+              commands_accepted, limit, fuzz::seed());
   RecordProperty("message_checks_executions", std::to_string(execs));
   EXPECT_GT(execs, 10);
+  // Every check is reached past its first refusal: some of each kind pass.
   EXPECT_GT(accepted, 0);
+  EXPECT_GT(spins_accepted, 0);
+  EXPECT_GT(brands_accepted, 0);
+  EXPECT_GT(rebounds_accepted, 0);
+  EXPECT_GT(commands_accepted, 0);
 }
