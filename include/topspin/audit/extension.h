@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "topspin/physics/model.h"
 
 namespace topspin {
@@ -56,10 +58,19 @@ struct ModelSpec {
   ModelSpec with(const std::string& effect) const;
   /// Lower/upper bound of θ[i].
   void bounds(int i, double* lo, double* hi) const;
+  /// True when θ carries a map of the measured spin (`spin_measurement_frame` or the
+  /// internal `spin_scale`; spin_known specs only).
+  bool mapsSpin() const;
+  /// The measured spin -> flight spin map N(θ): s R(r) with `spin_measurement_frame`
+  /// (rotation vector r [rad], signed scale s: s < 0 is a sign convention), s I with
+  /// `spin_scale` (s >= 0: a C_M mismatch), the identity otherwise.
+  Eigen::Matrix3d spinMap(const double* theta) const;
 };
 
 /// Shared parameters an effect adds (0 for `magnus` with unknown spin: its parameters are the
-/// per-trajectory latent spin).
+/// per-trajectory latent spin; 4 for `spin_measurement_frame`: a rotation vector and a signed
+/// scale of the measured spin; 1 for the internal `spin_scale`, the audit's scale-alone
+/// competitor of the frame).
 int effectSharedDim(const std::string& effect, bool spin_known);
 /// Per-trajectory latent parameters an effect adds (3 for `magnus` with unknown spin).
 int effectLatentDim(const std::string& effect, bool spin_known);

@@ -32,8 +32,11 @@ struct FitData {
 using Latent = std::vector<double>;
 
 /// Positions predicted at the first `n` sample times of `d` by model `m` from latent `x`.
+/// `theta` (m's shared parameters) maps the measured spin when spec.mapsSpin(); nullptr: the
+/// spin as measured.
 std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
-                                              const double* x, const FitData& d, size_t n);
+                                              const double* x, const FitData& d, size_t n,
+                                              const double* theta = nullptr);
 
 /// Initial state at t[0] of `d`, size spec.latentDim(): linear fit (x, y) and a fit with
 /// gravity (z) of the first samples before any bounce; spin latent starts at 0.
@@ -72,7 +75,7 @@ double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& th
 
 /// Sum of squared residuals [m^2] of one trajectory (all samples) for θ and latent x.
 double trajectorySsr(const ModelSpec& spec, const physics::Model& m, const Latent& x,
-                     const FitData& d);
+                     const FitData& d, const double* theta = nullptr);
 
 /// Joint fit of the shared θ and the latents of the trajectories `which` (indices into data);
 /// latents and θ are starting points and results. Each trajectory's block of squares s goes

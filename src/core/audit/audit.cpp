@@ -1,6 +1,7 @@
 #include "topspin/audit/audit.h"
 
 #include <algorithm>
+#include <array>
 #include <functional>
 #include <atomic>
 #include <chrono>
@@ -136,7 +137,7 @@ StageErrors stageErrors(const Context& c, const ModelSpec& spec, const CvOut& cv
     const FitData& d = c.data[i];
     const auto& th = cv.theta[static_cast<size_t>(c.fold_of[i])];
     const physics::Model m = spec.model(th.data());
-    const auto pred = predictPositions(spec, m, cv.latent[i].data(), d, d.size());
+    const auto pred = predictPositions(spec, m, cv.latent[i].data(), d, d.size(), th.data());
     res[i].resize(d.size());
     for (size_t k = 0; k < d.size(); ++k) res[i][k] = pred[k] - d.p[k];
     // Prediction from the samples before the bounce only (the robot's use of the model).
@@ -151,7 +152,7 @@ StageErrors stageErrors(const Context& c, const ModelSpec& spec, const CvOut& cv
     s0.p = Eigen::Vector3d(x[0], x[1], x[2]);
     s0.v = Eigen::Vector3d(x[3], x[4], x[5]);
     if (spec.latentSpin()) s0.w = Eigen::Vector3d(x[6], x[7], x[8]);
-    else if (spec.spin_known) s0.w = d.spin;
+    else if (spec.spin_known) s0.w = spec.spinMap(th.data()) * d.spin;
     physics::FlyOptions fo;
     fo.dt = 0.005;
     fo.horizon = d.t.back() - d.t[0] + 0.3;
@@ -341,6 +342,60 @@ std::vector<CvOut> cvMany(const Context& c, const std::vector<ModelSpec>& specs,
   });
   for (auto& o : outs) o.rmse = pooledRmse(c, o.ssr);
   return outs;
+}
+
+/// Held-out latents are local fits, and one that ends in a wrong basin (seen: a held-out
+/// flight at 40 mm with table_offset that fits to 12.6 mm from the latent drag's fit found)
+/// decides the pooled gain alone. So where another spec's held-out latent of a trajectory
+/// fits it better (by more than 10 %), each spec's fit starts once more from that latent,
+/// its fold's θ fixed (the held-out trajectory still never enters θ), and keeps the better.
+void crossStart(const Context& c, const std::vector<const ModelSpec*>& specs,
+                const std::vector<CvOut*>& outs, int threads) {
+  struct Job {
+    size_t k, i, from;
+  };
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < c.data.size(); ++i) {
+    size_t best = 0;
+    for (size_t k = 1; k < outs.size(); ++k)
+      if (outs[k]->ssr[i] < outs[best]->ssr[i]) best = k;
+    for (size_t k = 0; k < outs.size(); ++k)
+      if (k != best && outs[k]->ssr[i] > 1.1 * outs[best]->ssr[i]) jobs.push_back({k, i, best});
+  }
+  std::vector<double> ssr(jobs.size());
+  std::vector<Latent> lat(jobs.size());
+  parallelFor(static_cast<int>(jobs.size()), threads, [&](int jj) {
+    const Job& j = jobs[static_cast<size_t>(jj)];
+    const FitData& d = c.data[j.i];
+    lat[static_cast<size_t>(jj)] = outs[j.from]->latent[j.i];
+    ssr[static_cast<size_t>(jj)] =
+        fitLatent(*specs[j.k], outs[j.k]->theta[static_cast<size_t>(c.fold_of[j.i])], d,
+                  d.size(), &lat[static_cast<size_t>(jj)]);
+  });
+  for (size_t jj = 0; jj < jobs.size(); ++jj) {
+    CvOut& o = *outs[jobs[jj].k];
+    if (ssr[jj] < o.ssr[jobs[jj].i]) {
+      o.ssr[jobs[jj].i] = ssr[jj];
+      o.latent[jobs[jj].i] = lat[jj];
+    }
+  }
+  for (CvOut* o : outs) o->rmse = pooledRmse(c, o->ssr);
+}
+
+/// crossStart over a vector of specs and their cross-validations.
+void crossStart(const Context& c, const std::vector<ModelSpec>& specs, std::vector<CvOut>* outs,
+                int threads, const ModelSpec* ref_spec = nullptr, CvOut* ref = nullptr) {
+  std::vector<const ModelSpec*> s;
+  std::vector<CvOut*> o;
+  if (ref_spec && ref) {
+    s.push_back(ref_spec);
+    o.push_back(ref);
+  }
+  for (size_t k = 0; k < specs.size(); ++k) {
+    s.push_back(&specs[k]);
+    o.push_back(&(*outs)[k]);
+  }
+  crossStart(c, s, o, threads);
 }
 
 std::vector<std::vector<double>> sameForFolds(const Context& c, const std::vector<double>& th) {
@@ -541,6 +596,117 @@ SpinFrame fitFrame(const std::vector<SpinPair>& pairs, const std::vector<int>& w
   return best;
 }
 
+/// θ entries of a spin frame: rotation vector of R, then the signed scale (sign * scale).
+std::array<double, 4> frameTheta(const SpinFrame& f) {
+  const Eigen::AngleAxisd aa(f.rotation);
+  const Eigen::Vector3d r = aa.angle() * aa.axis();
+  return {r.x(), r.y(), r.z(), f.sign * f.scale};
+}
+
+/// spin_measurement_frame fitted on the positions, when the pre-bounce spins are too poor to
+/// show it (a short flight before the bounce fixes a spin to ~50 rad/s; the bounce, through
+/// the friction law, sees it far better): the measured spin mapped by N = s R (3 angles and a
+/// signed scale, shared by all trajectories) through the whole flight, the bounce included,
+/// each spec with the drag level and the table height fitted too. Cross-validated against
+/// the spins as measured, a scale alone (a C_M mismatch, `magnus`'s business) and
+/// `spin_decay` (a decaying spin looks like a scale below 1): the frame is found only when
+/// it is significant against the spins as measured AND significantly better, trajectory by
+/// trajectory, than each of the other two (the same exact signed-rank test, α). Each fold
+/// starts from the frame and the scale its training trajectories' pre-bounce spins give.
+bool positionFrameTest(Context* c, const physics::Model& base, const AuditOptions& opt,
+                       const std::vector<SpinPair>& pairs, const std::vector<double>& fold_scale,
+                       const std::vector<SpinFrame>& fold_frame, Finding* finding) {
+  ModelSpec ref;
+  ref.base = base;
+  ref.spin_known = true;
+  ref.effects = {"drag", "table_offset"};
+  const std::vector<ModelSpec> specs = {ref, ref.with("spin_scale"), ref.with("spin_decay"),
+                                        ref.with("spin_measurement_frame")};
+  std::vector<std::vector<std::vector<double>>> th0;
+  for (size_t k = 0; k < specs.size(); ++k) {
+    std::vector<std::vector<double>> th = sameForFolds(*c, specs[k].initialShared());
+    for (int f = 0; f < c->folds; ++f) {
+      std::vector<double>& t = th[static_cast<size_t>(f)];
+      if (k == 1) t.back() = std::max(0.05, fold_scale[static_cast<size_t>(f)]);
+      if (k == 3) {
+        const std::array<double, 4> q = frameTheta(fold_frame[static_cast<size_t>(f)]);
+        std::copy(q.begin(), q.end(), t.end() - 4);
+      }
+    }
+    th0.push_back(th);
+  }
+  const std::vector<Latent> warm = startLatents(*c, ref, opt.threads);
+  std::vector<CvOut> outs = cvMany(*c, specs, th0, warm, opt.threads);
+  crossStart(*c, specs, &outs, opt.threads);
+  std::vector<std::vector<double>> gains(specs.size());
+  std::vector<CandidateScore> sc(specs.size());
+  for (size_t k = 1; k < specs.size(); ++k)
+    sc[k] = scoreAgainst(*c, outs[0], outs[k], specs[k].effects.back(),
+                         effectSharedDim(specs[k].effects.back(), true), 0.0, opt, &gains[k]);
+  auto pairedP = [&](size_t other) {
+    std::vector<double> diff(gains[3].size());
+    for (size_t i = 0; i < diff.size(); ++i) diff[i] = gains[3][i] - gains[other][i];
+    return wilcoxonGreater(diff);
+  };
+  const double p_scale = pairedP(1), p_decay = pairedP(2);
+  std::ostringstream os;
+  os.precision(3);
+  os << "spin frame on positions: held-out RMSE as measured " << mm(outs[0].rmse)
+     << ", scale alone " << mm(outs[1].rmse) << ", spin_decay " << mm(outs[2].rmse)
+     << ", frame " << mm(outs[3].rmse) << " (" << sc[3].improved << " of " << c->data.size()
+     << " better, p " << sc[3].p_value << "); frame against scale p " << p_scale
+     << ", against spin_decay p " << p_decay;
+  if (opt.progress) opt.progress(os.str());
+  if (!(sc[3].significant && p_scale < opt.alpha && p_decay < opt.alpha)) return false;
+  // The frame on all trajectories, from fold 0's result.
+  std::vector<int> all;
+  for (size_t i = 0; i < c->data.size(); ++i) all.push_back(static_cast<int>(i));
+  std::vector<double> th = outs[3].theta[0];
+  std::vector<Latent> lat = outs[3].latent;
+  fitJoint(specs[3], c->data, all, &lat, &th, c->sigma);
+  const Eigen::Matrix3d nmat = specs[3].spinMap(th.data());
+  const int fo = specs[3].offsetOf("spin_measurement_frame");
+  const Eigen::Vector3d rv(th[static_cast<size_t>(fo)], th[static_cast<size_t>(fo + 1)],
+                           th[static_cast<size_t>(fo + 2)]);
+  const double s = th[static_cast<size_t>(fo + 3)];
+  const Eigen::AngleAxisd aa(rv.norm(), rv.norm() > 1e-12 ? Eigen::Vector3d(rv.normalized())
+                                                          : Eigen::Vector3d::UnitZ());
+  for (auto& dd : c->data) dd.spin = nmat * dd.spin;
+  double e_id = 0.0, e_n = 0.0;
+  for (const SpinPair& q : pairs) {
+    e_id += frameError(q, Eigen::Matrix3d::Identity());
+    e_n += frameError(q, nmat);
+  }
+  const double np = static_cast<double>(std::max<size_t>(1, pairs.size()));
+  finding->effect = "spin_measurement_frame";
+  finding->stage = "spin";
+  finding->p_value = sc[3].p_value;
+  finding->parameters["spin_measurement_frame.angle_deg"] = aa.angle() * 180.0 / 3.14159265358979323846;
+  finding->parameters["spin_measurement_frame.axis_x"] = aa.axis().x();
+  finding->parameters["spin_measurement_frame.axis_y"] = aa.axis().y();
+  finding->parameters["spin_measurement_frame.axis_z"] = aa.axis().z();
+  finding->parameters["spin_measurement_frame.scale"] = std::abs(s);
+  finding->parameters["spin_measurement_frame.sign"] = s < 0 ? -1.0 : 1.0;
+  finding->parameters["spin_measurement_frame.spin_rms_before_rad_s"] = std::sqrt(e_id / np);
+  finding->parameters["spin_measurement_frame.spin_rms_after_rad_s"] = std::sqrt(e_n / np);
+  std::ostringstream ev;
+  ev.precision(3);
+  ev << "The measured spin columns are in another frame than the positions: fitted on the "
+        "positions through the whole flight (bounce included), the spin mapped by a "
+     << (s < 0 ? "sign convention (-1) and a " : "") << "rotation of "
+     << aa.angle() * 180.0 / 3.14159265358979323846 << " deg (scale " << std::abs(s)
+     << ") gives held-out RMSE " << mm(outs[3].rmse) << " against " << mm(outs[0].rmse)
+     << " as measured (" << sc[3].improved << " of " << c->data.size()
+     << " trajectories better, Wilcoxon p = " << sc[3].p_value << "), " << mm(outs[1].rmse)
+     << " with a scale alone (p = " << p_scale << ") and " << mm(outs[2].rmse)
+     << " with spin_decay (p = " << p_decay << "); the pre-bounce spins alone were too poor to "
+        "show it (spin residual normal to the velocity "
+     << std::sqrt(e_id / np) << " -> " << std::sqrt(e_n / np)
+     << " rad/s). The measured spins are corrected by it (flight spin = N measured).";
+  finding->evidence = ev.str();
+  return true;
+}
+
 /// spin_measurement_frame: the spins the flights before the bounce imply against the
 /// measured ones. A similarity (rotation or sign convention, and scale) must beat a scale
 /// alone on held-out trajectories (a scale alone is a k_m mismatch: `magnus`). On a finding
@@ -587,6 +753,8 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
   // Held out: the frame and the scale from the other folds.
   const size_t n = pairs.size();
   std::vector<double> e_id(n), e_scale(n), e_full(n);
+  std::vector<double> fold_scale(static_cast<size_t>(p.folds));
+  std::vector<SpinFrame> fold_frame(static_cast<size_t>(p.folds));
   for (int f = 0; f < p.folds; ++f) {
     std::vector<int> train;
     for (size_t i = 0; i < n; ++i)
@@ -599,7 +767,9 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
     }
     // A scale alone is a k_m mismatch (magnus); a negative one is a sign convention (frame).
     const double s = den > 0 ? std::max(0.0, num / den) : 1.0;
-    const Eigen::Matrix3d nf = fitFrame(pairs, train).matrix();
+    fold_scale[static_cast<size_t>(f)] = s;
+    fold_frame[static_cast<size_t>(f)] = fitFrame(pairs, train);
+    const Eigen::Matrix3d nf = fold_frame[static_cast<size_t>(f)].matrix();
     for (size_t i = 0; i < n; ++i) {
       if (p.fold_of[i] != f) continue;
       e_id[i] = frameError(pairs[i], Eigen::Matrix3d::Identity());
@@ -627,7 +797,8 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
        << " rad/s, Wilcoxon p " << pv;
     opt.progress(os.str());
   }
-  if (!(pv < opt.alpha && gain >= opt.min_gain)) return false;
+  if (!(pv < opt.alpha && gain >= opt.min_gain))
+    return positionFrameTest(c, base, opt, pairs, fold_scale, fold_frame, finding);
   std::vector<int> all;
   for (size_t i = 0; i < n; ++i) all.push_back(static_cast<int>(i));
   const SpinFrame fr = fitFrame(pairs, all);
@@ -842,7 +1013,8 @@ void AuditRun::tryReboundLaws() {
       specs.push_back(s);
       th0.push_back(sameForFolds(c, s.initialShared()));
     }
-    const std::vector<CvOut> outs = cvMany(c, specs, th0, cv.latent, opt.threads);
+    std::vector<CvOut> outs = cvMany(c, specs, th0, cv.latent, opt.threads);
+    crossStart(c, specs, &outs, opt.threads);
     int best = -1;
     for (size_t i = 0; i < specs.size(); ++i) {
       if (i == ref) continue;
@@ -917,6 +1089,7 @@ bool AuditRun::selectionRound(int round) {
     th0.push_back(th);
   }
   std::vector<CvOut> outs = cvMany(c, specs, th0, cv.latent, opt.threads);
+  crossStart(c, specs, &outs, opt.threads, &cur, &cv);
   // Polish: the two best candidates by held-out SSR are fitted once more, starting from
   // their own results (a fit that started in a poor basin gets a second chance).
   {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <ceres/rotation.h>
+
 #include "topspin/sim/effects.h"
 
 namespace topspin {
@@ -45,6 +47,8 @@ int effectSharedDim(const std::string& effect, bool spin_known) {
   if (effect == "magnus") return spin_known ? 1 : 0;
   if (effect == "wind") return 2;
   if (effect == "spin_drag") return 1;  // tune's c_DS (not an audit candidate)
+  if (effect == "spin_measurement_frame") return 4;  // rotation vector, signed scale
+  if (effect == "spin_scale") return 1;              // the frame test's scale alone
   for (const auto& n : sim::effectNames())
     if (n == effect) return 1;
   throw std::invalid_argument("unknown effect '" + effect + "'");
@@ -56,6 +60,8 @@ int effectLatentDim(const std::string& effect, bool spin_known) {
 
 bool effectApplicable(const ModelSpec& spec, const std::string& effect) {
   if (has(spec.effects, effect)) return false;
+  if (effect == "spin_measurement_frame" || effect == "spin_scale")
+    return spec.spin_known && !spec.latentSpin() && !spec.mapsSpin();
   if (effect == "magnus") return !spec.latent_spin;  // a latent spin absorbs a k_m scale
   if (needsSpin(effect)) return spec.spin_known || spec.latentSpin();
   if (effect == "bounce_spin_friction" || effect == "restitution_speed_dependence") {
@@ -96,6 +102,12 @@ void effectBounds(const std::string& effect, int, double* lo, double* hi) {
   } else if (effect == "spin_drag") {
     *lo = 0.0;  // c_DS, absolute (validate: >= 0)
     *hi = 5.0;
+  } else if (effect == "spin_measurement_frame") {
+    *lo = -4.0;  // rotation vector [rad] (|r| = pi is a half turn), then the signed scale
+    *hi = 4.0;
+  } else if (effect == "spin_scale") {
+    *lo = 0.0;  // a scale alone: a negative one would be a sign convention (a frame)
+    *hi = 4.0;
   }
 }
 
@@ -140,6 +152,10 @@ std::vector<double> ModelSpec::initialShared() const {
       th.push_back(baseSdcScale(base));
     } else if (e == "spin_drag") {
       th.push_back(base.flight.c_DS);  // absolute: its base value is usually 0
+    } else if (e == "spin_measurement_frame") {
+      th.insert(th.end(), {0.0, 0.0, 0.0, 1.0});  // the identity
+    } else if (e == "spin_scale") {
+      th.push_back(1.0);
     } else {
       for (int k = 0; k < effectSharedDim(e, spin_known); ++k) th.push_back(0.0);
     }
@@ -169,6 +185,10 @@ std::vector<std::string> ModelSpec::sharedNames() const {
       n.push_back(e + ".mu");
     } else if (e == "restitution_speed_dependence") {
       n.push_back(e + ".slope_added");
+    } else if (e == "spin_measurement_frame") {
+      for (const char* q : {".rx", ".ry", ".rz", ".scale"}) n.push_back(e + q);
+    } else if (e == "spin_scale") {
+      n.push_back(e + ".scale");
     }
   }
   return n;
@@ -237,7 +257,9 @@ physics::Model ModelSpec::model(const double* th) const {
   int k = lawDim();
   for (const auto& e : effects) {
     if (e == "magnus" && !spin_known) continue;  // latent spin: nothing shared
-    if (e == "wind") {
+    if (e == "spin_measurement_frame" || e == "spin_scale") {
+      k += effectSharedDim(e, spin_known);  // acts on the measured spin: spinMap()
+    } else if (e == "wind") {
       m.flight.wind += Eigen::Vector3d(th[k], th[k + 1], 0.0);
       k += 2;
     } else if (e == "bounce_spin_friction") {
@@ -256,6 +278,21 @@ int ModelSpec::offsetOf(const std::string& effect) const {
     k += effectSharedDim(e, spin_known);
   }
   return -1;
+}
+
+bool ModelSpec::mapsSpin() const {
+  return spin_known && (has(effects, "spin_measurement_frame") || has(effects, "spin_scale"));
+}
+
+Eigen::Matrix3d ModelSpec::spinMap(const double* th) const {
+  if (!mapsSpin() || th == nullptr) return Eigen::Matrix3d::Identity();
+  const int fo = offsetOf("spin_measurement_frame");
+  if (fo >= 0) {
+    double r[9];  // column-major
+    ceres::AngleAxisToRotationMatrix(th + fo, r);
+    return th[fo + 3] * Eigen::Map<const Eigen::Matrix3d>(r);
+  }
+  return th[offsetOf("spin_scale")] * Eigen::Matrix3d::Identity();
 }
 
 ModelSpec ModelSpec::with(const std::string& effect) const {

@@ -14,7 +14,8 @@ namespace {
 
 constexpr double kStep = 0.01;  // RK4 step bound [s]; sample times cut it shorter
 
-physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitData& d) {
+physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitData& d,
+                             const double* theta) {
   physics::BallState s;
   s.t = d.t[0];
   s.p = Eigen::Vector3d(x[0], x[1], x[2]);
@@ -22,7 +23,7 @@ physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitDa
   if (spec.latentSpin()) {
     s.w = Eigen::Vector3d(x[6], x[7], x[8]);
   } else if (spec.spin_known) {
-    s.w = d.spin;
+    s.w = spec.mapsSpin() ? Eigen::Vector3d(spec.spinMap(theta) * d.spin) : d.spin;
   }
   return s;
 }
@@ -36,7 +37,7 @@ struct TrajectoryCost {
   bool operator()(double const* const* params, double* residuals) const {
     const double* th = fixed_theta ? fixed_theta : params[1];
     const physics::Model m = spec->model(th);
-    const std::vector<Eigen::Vector3d> pred = predictPositions(*spec, m, params[0], *d, n_use);
+    const std::vector<Eigen::Vector3d> pred = predictPositions(*spec, m, params[0], *d, n_use, th);
     for (size_t k = 0; k < n_use; ++k) {
       const Eigen::Vector3d r = pred[k] - d->p[k];
       if (!r.allFinite()) return false;
@@ -108,7 +109,7 @@ double fitLatentWithSpinPrior(const ModelSpec& spec, const std::vector<double>& 
         nullptr, x->data());
   boundLatentSpin(spec, &problem, x->data());
   solveQuietly(&problem, ceres::DENSE_QR, 50);
-  return trajectorySsr(spec, spec.model(theta.data()), *x, d);
+  return trajectorySsr(spec, spec.model(theta.data()), *x, d, theta.data());
 }
 
 void boundLatentSpin(const ModelSpec& spec, ceres::Problem* problem, double* x) {
@@ -121,10 +122,11 @@ void boundLatentSpin(const ModelSpec& spec, ceres::Problem* problem, double* x) 
 }
 
 std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
-                                              const double* x, const FitData& d, size_t n) {
+                                              const double* x, const FitData& d, size_t n,
+                                              const double* theta) {
   physics::Propagator prop(m);
   const std::vector<double> times(d.t.begin(), d.t.begin() + static_cast<long>(n));
-  const std::vector<physics::BallState> st = prop.statesAt(stateFrom(spec, x, d), times, kStep);
+  const std::vector<physics::BallState> st = prop.statesAt(stateFrom(spec, x, d, theta), times, kStep);
   std::vector<Eigen::Vector3d> out(n);
   for (size_t k = 0; k < n; ++k) out[k] = st[k].p;
   return out;
@@ -185,8 +187,8 @@ double fitLatentProgressive(const ModelSpec& spec, const std::vector<double>& th
 }
 
 double trajectorySsr(const ModelSpec& spec, const physics::Model& m, const Latent& x,
-                     const FitData& d) {
-  const auto pred = predictPositions(spec, m, x.data(), d, d.size());
+                     const FitData& d, const double* theta) {
+  const auto pred = predictPositions(spec, m, x.data(), d, d.size(), theta);
   double s = 0.0;
   for (size_t k = 0; k < d.size(); ++k) s += (pred[k] - d.p[k]).squaredNorm();
   return s;
