@@ -29,6 +29,7 @@ const char* kUsage =
     "  --null-fraction F  share of worlds without a hidden effect (default 0.2)\n"
     "  --hidden NAME      every world hides NAME (\"none\": none)\n"
     "  --law NAME         every world has base law NAME\n"
+    "  --spin-columns N   1: every world writes its measured spin, 0: none (default random)\n"
     "  --threads N        audit threads (default 2)\n"
     "  --verbose          the audit's progress lines on stderr\n";
 
@@ -41,6 +42,7 @@ int run(const std::vector<std::string>& argv) {
   const double null_fraction = a.num("null-fraction", 0.2, 0.0, 1.0);
   const std::string hidden = a.str("hidden");
   const std::string law = a.str("law");
+  const int spin_columns = a.integer("spin-columns", -1, -1, 1);
   const int threads = a.integer("threads", 2, 1, 64);
   const bool verbose = a.flag("verbose");
   a.finish();
@@ -52,6 +54,7 @@ int run(const std::vector<std::string>& argv) {
     wo.none_fraction = null_fraction;
     wo.hidden = hidden;
     wo.law = law;
+    wo.spin_columns = spin_columns;
     const audit::World w = audit::randomWorld(static_cast<std::uint64_t>(seed + k), wo);
     const auto data = audit::simulateWorld(w, shots);
     audit::AuditOptions opt;

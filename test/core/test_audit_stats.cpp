@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "topspin/audit/extension.h"
 #include "topspin/audit/fit.h"
 #include "topspin/audit/hidden_effect.h"
@@ -177,6 +179,51 @@ TEST(AuditExtension, LatentSpinOnlyWhenSpinIsUnknown) {
   EXPECT_TRUE(audit::effectApplicable(m, "spin_decay"));
   spec.spin_known = true;
   EXPECT_EQ(spec.with("magnus").sharedDim(), 2);
+}
+
+// The spin frame as shared parameters: θ = (rotation vector, signed scale) maps the measured
+// spin by s R(r); `spin_scale` by s I; both start at the identity and leave the model's flight
+// and bounce parameters alone. Seeded random rotation and scale.
+TEST(AuditExtension, SpinMapIsTheFramesSimilarityAndStartsAtTheIdentity) {
+  std::mt19937_64 rng(1515);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  audit::ModelSpec spec;
+  spec.base = audit::experimentBase();
+  spec.effects = {"drag"};
+  EXPECT_FALSE(spec.mapsSpin());
+  EXPECT_TRUE(audit::effectApplicable(spec, "spin_measurement_frame"));
+  const audit::ModelSpec f = spec.with("spin_measurement_frame");
+  ASSERT_TRUE(f.mapsSpin());
+  EXPECT_FALSE(audit::effectApplicable(f, "spin_scale"));  // one spin map at most
+  ASSERT_EQ(f.sharedDim(), spec.sharedDim() + 4);
+  ASSERT_EQ(static_cast<int>(f.sharedNames().size()), f.sharedDim());
+  std::vector<double> th = f.initialShared();
+  EXPECT_LT((f.spinMap(th.data()) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Vector3d r(2.0 * U(rng), 2.0 * U(rng), 2.0 * U(rng));
+    const double s = 1.5 * U(rng);
+    const int o = f.offsetOf("spin_measurement_frame");
+    for (int k = 0; k < 3; ++k) th[static_cast<size_t>(o + k)] = r[k];
+    th[static_cast<size_t>(o + 3)] = s;
+    th[1] = 0.1 * U(rng);  // drag
+    const Eigen::Matrix3d want = s * Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
+    EXPECT_LT((f.spinMap(th.data()) - want).norm(), 1e-12);
+    // The frame's entries do not reach the physics model.
+    const std::vector<double> th_drag(th.begin(), th.begin() + spec.sharedDim());
+    EXPECT_EQ(physics::modelToYaml(f.model(th.data())), physics::modelToYaml(spec.model(th_drag.data())));
+  }
+  const audit::ModelSpec sc = spec.with("spin_scale");
+  std::vector<double> ts = sc.initialShared();
+  EXPECT_LT((sc.spinMap(ts.data()) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  ts.back() = 0.7;
+  EXPECT_LT((sc.spinMap(ts.data()) - 0.7 * Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  double lo, hi;
+  sc.bounds(sc.sharedDim() - 1, &lo, &hi);
+  EXPECT_EQ(lo, 0.0);  // a negative scale alone would be a sign convention: a frame
+  // An unknown spin has no measured spin to map.
+  audit::ModelSpec latent = spec;
+  latent.spin_known = false;
+  EXPECT_FALSE(audit::effectApplicable(latent, "spin_measurement_frame"));
 }
 
 TEST(AuditFit, LatentFitRecoversTheInitialState) {

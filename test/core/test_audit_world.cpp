@@ -4,6 +4,7 @@
 // not, and a hidden effect drawn at random. The audit always gets experimentBase().
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -12,7 +13,9 @@
 #include <random>
 
 #include "topspin/audit/audit.h"
+#include "topspin/audit/fit.h"
 #include "topspin/audit/hidden_effect.h"
+#include "topspin/audit/stats.h"
 
 namespace topspin {
 namespace {
@@ -208,6 +211,80 @@ TEST(AuditWorld, ASignConventionAtModerateSpinIsNamedWithItsSign) {
   ASSERT_EQ(f.effect, "spin_measurement_frame");
   EXPECT_EQ(f.parameters.at("spin_measurement_frame.sign"), -1.0);
   EXPECT_LT(f.rmse_after_m, 0.6 * f.rmse_before_m);
+}
+
+// The spin frame fitted on the positions alone (no pre-bounce spin pairs): a world's frame
+// (random rotation or sign convention, random base law) through the whole flight of 8 shots,
+// the frame starting 25 deg and 15 % off the truth: the fit undoes the sensor's frame.
+TEST(AuditFit, TheSpinFrameIsRecoveredFromThePositions) {
+  std::mt19937_64 rng(9119);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  audit::WorldOptions wo;
+  wo.hidden = "spin_measurement_frame";
+  wo.spin_range = 3;  // 500 rad/s
+  const char* laws[] = {"sliding_rolling", "speed_dependent_restitution", "per_axis_restitution",
+                        "linear_001"};
+  wo.law = laws[rng() % 4];
+  const audit::World w = audit::randomWorld(rng() % 100000, wo);
+  std::cout << w.describe() << "\n";
+  audit::ModelSpec spec;
+  spec.base = w.truth;  // the world's own laws: only the frame is unknown
+  spec.base.table.net = false;
+  spec.spin_known = true;
+  spec.effects = {"spin_measurement_frame"};
+  // Start: the truth's inverse frame turned by 25 deg about a random axis, scaled by 0.85.
+  const Eigen::Matrix3d n_true = w.spin_frame.inverse();
+  const double sign = n_true.determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Vector3d axis = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+  const Eigen::AngleAxisd start(Eigen::AngleAxisd(25.0 * M_PI / 180.0, axis).toRotationMatrix() *
+                                (sign * n_true));
+  std::vector<double> th = spec.initialShared();
+  const int o = spec.offsetOf("spin_measurement_frame");
+  for (int k = 0; k < 3; ++k) th[static_cast<size_t>(o + k)] = start.angle() * start.axis()[k];
+  th[static_cast<size_t>(o + 3)] = 0.85 * sign;
+  std::vector<audit::FitData> data;
+  std::vector<audit::Latent> lat;
+  std::vector<int> all;
+  for (const auto& tr : audit::simulateWorld(w, 8)) {
+    audit::FitData d;
+    d.t = tr.t;
+    d.p = tr.p;
+    d.spin = tr.spin;
+    d.bounce_index = audit::detectBounce(d.t, d.p, 0.002);
+    audit::Latent x;
+    audit::fitLatentProgressive(spec, th, d, &x);
+    all.push_back(static_cast<int>(data.size()));
+    data.push_back(d);
+    lat.push_back(x);
+  }
+  audit::fitJoint(spec, data, all, &lat, &th, 0.002);
+  const Eigen::Matrix3d n = spec.spinMap(th.data());
+  EXPECT_LT((n * w.spin_frame - Eigen::Matrix3d::Identity()).norm(), 0.12)
+      << "N*frame =\n" << n * w.spin_frame;
+  // The flights fitted to the noise level (median trajectory).
+  std::vector<double> rms;
+  for (size_t i = 0; i < data.size(); ++i)
+    rms.push_back(std::sqrt(audit::trajectorySsr(spec, spec.model(th.data()), lat[i], data[i],
+                                                 th.data()) /
+                            static_cast<double>(data[i].size())));
+  std::sort(rms.begin(), rms.end());
+  EXPECT_LT(rms[rms.size() / 2], 1.3 * std::sqrt(3.0) * 0.002);
+}
+
+// A decaying spin looks like a frame with scale < 1, a C_M mismatch like a scale: with the
+// measured spin in the right frame, neither is taken for spin_measurement_frame (random
+// hidden effect of the two, random size and base law, spin columns).
+TEST(AuditWorld, ADecayingOrRescaledSpinIsNotTakenForASpinFrame) {
+  std::mt19937_64 rng(6060);
+  audit::WorldOptions wo;
+  wo.hidden = rng() % 2 ? "spin_decay" : "magnus";
+  wo.spin_columns = 1;
+  wo.spin_range = 2 + static_cast<int>(rng() % 2);
+  const audit::World w = audit::randomWorld(rng() % 100000, wo);
+  const audit::AuditReport rep = auditWorld(w);
+  EXPECT_TRUE(rep.spin_supported) << rep.spin_evidence;
+  for (const auto& f : rep.findings) EXPECT_NE(f.effect, "spin_measurement_frame") << f.evidence;
+  EXPECT_NE(audit::firstNamed(w, rep.findings), "spin_measurement_frame");
 }
 
 }  // namespace
