@@ -296,6 +296,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_audit_stats.cpp
   test/core/test_audit_world.cpp
   test/core/test_bench_accuracy_cli.cpp
+  test/core/test_brand_covariance.cpp
   test/core/test_brand_limb.cpp
   test/core/test_brand_pose.cpp
   test/core/test_brand_recognition.cpp

@@ -139,7 +139,8 @@ void DemoScorer::onInit() {
     scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
     Eigen::Matrix3d cov;
     for (int i = 0; i < 9; ++i) cov(i / 3, i % 3) = m->spin_covariance[i];
-    scorer_->addSpinEstimate(m->header.stamp.toSec(), Eigen::Vector3d(m->spin.x, m->spin.y, m->spin.z), cov);
+    scorer_->addSpinEstimate(m->header.stamp.toSec(), Eigen::Vector3d(m->spin.x, m->spin.y, m->spin.z), cov,
+                             m->method, m->trajectory_id);
   });
   // Tracking error on the frames a head servos on the ball once locked on (acquisition, where
   // the ball enters the view anywhere, is not tracking), not pressed against a joint limit.

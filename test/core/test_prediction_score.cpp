@@ -1,8 +1,10 @@
 // The demo's scoring: decision-time attribution, errors, quantiles and the contract JSON keys.
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
+#include "topspin/eval/accuracy_common.h"
 #include "topspin/eval/prediction_score.h"
 
 using namespace topspin;
@@ -204,4 +206,77 @@ TEST(PredictionScore, SpinNeesAgainstTheTruthAtEachStamp) {
   EXPECT_NE(json.find("\"spin_nees_samples\": 399"), std::string::npos) << json;
   EXPECT_NE(json.find("\"spin_rate_error_p90_pct\": null"), std::string::npos) << json;
   EXPECT_NE(s.summary().table().find("spin NEES over 399"), std::string::npos);
+}
+
+TEST(PredictionScore, SpinNeesPerTrackTakesEachTracksLastMessage) {
+  // Two shots, each with a bounce: brand messages (method 0) and trajectory fallbacks
+  // (method 1) interleaved in every flight segment, the brand's second-shot segment split by a
+  // 0.2 s gap. Each track counts once, with its last message's NEES: 2 + 3 brand tracks and 4
+  // fallback tracks; the JSON carries the per-track mean with its χ²(3) interval for 9 samples.
+  eval::PredictionScorer s;
+  const double T = 1.0 / 120;
+  for (int shot = 0; shot < 2; ++shot) {
+    eval::TruthRecord r;
+    r.id = std::to_string(shot);
+    r.t_launch = 10.0 * shot;
+    r.t_end = r.t_launch + 1.0;
+    r.has_bounce = true;
+    r.t_bounce = r.t_launch + 0.5;
+    s.addTruth(r);
+  }
+  // The truth: constant spin before each bounce, another after (the jump is not scored).
+  auto truth = [](double t) {
+    const double u = std::fmod(t, 10.0);
+    return u < 0.5 ? Eigen::Vector3d(0, -200, 0) : Eigen::Vector3d(0, -120, 30);
+  };
+  for (int k = 0; k <= static_cast<int>(11.0 / T); ++k) s.addTrueSpin(k * T, truth(k * T));
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Matrix3d C = Eigen::Matrix3d::Identity();
+  std::vector<double> last_brand, last_traj;  // the last NEES of each track, in order
+  for (int shot = 0; shot < 2; ++shot)
+    for (int seg = 0; seg < 2; ++seg) {
+      const double t0 = 10.0 * shot + 0.5 * seg + 0.05;
+      double nb = -1, nt = -1;
+      for (int k = 0; k < 40; ++k) {
+        const double t = t0 + (k + 0.5) * T;
+        const Eigen::Vector3d e(g(rng), g(rng), g(rng));
+        if (k % 3 == 0) {
+          s.addSpinEstimate(t, truth(t) + 2.0 * e, C, 1, shot);
+          nt = 4.0 * e.squaredNorm();
+          continue;
+        }
+        const bool gap = shot == 1 && seg == 0 && k >= 10 && k < 34;  // no brand for 0.2 s
+        if (gap) continue;
+        if (shot == 1 && seg == 0 && k == 34) last_brand.push_back(nb);  // the track before it
+        s.addSpinEstimate(t, truth(t) + e, C, 0, shot);
+        nb = e.squaredNorm();
+      }
+      last_brand.push_back(nb);
+      last_traj.push_back(nt);
+    }
+  const eval::ScoreSummary r = s.summary();
+  ASSERT_EQ(r.spin_track_nees_brand.size(), 5u);
+  ASSERT_EQ(r.spin_track_nees_trajectory.size(), 4u);
+  ASSERT_EQ(r.spin_track_nees.size(), 9u);
+  for (size_t i = 0; i < last_traj.size(); ++i)
+    EXPECT_NEAR(r.spin_track_nees_trajectory[i], last_traj[i], 1e-9) << i;
+  ASSERT_EQ(last_brand.size(), 5u);
+  for (size_t i = 0; i < last_brand.size(); ++i)
+    EXPECT_NEAR(r.spin_track_nees_brand[i], last_brand[i], 1e-9) << i;
+  double lo = 0, hi = 0;
+  eval::accuracy::chiSquareMeanBounds(3, 9, &lo, &hi);
+  EXPECT_NEAR(r.spinTrackNeesLo95(), lo, 1e-12);
+  EXPECT_NEAR(r.spinTrackNeesHi95(), hi, 1e-12);
+  EXPECT_LT(lo, 3.0);
+  EXPECT_GT(hi, 3.0);
+  const std::string json = r.toJson();
+  for (const char* key : {"\"spin_track_nees_mean\": ", "\"spin_track_nees_lo95\": ",
+                          "\"spin_track_nees_hi95\": ", "\"spin_track_nees_median\": ",
+                          "\"spin_track_nees_above95_fraction\": ", "\"spin_tracks\": 9",
+                          "\"spin_tracks_brand\": 5", "\"spin_nees_median\": ",
+                          "\"spin_nees_above95_fraction\": "})
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  EXPECT_EQ(json.find("\"spin_track_nees_mean\": null"), std::string::npos) << json;
+  EXPECT_NE(r.table().find("spin NEES per track (9: 5 brand, 4 trajectory"), std::string::npos) << r.table();
 }

@@ -46,6 +46,8 @@ struct ScoringConfig {
   double min_spin_for_axis = 50.0;  ///< spin axis error only above this true spin [rad/s]
   /// Hit error after the bounce: of the first prediction made at least this long after it [s].
   double after_bounce = 0.035;
+  /// Spin messages of one method further apart than this start a new track (spin_track_nees) [s].
+  double track_gap = 0.1;
 };
 
 struct ScoreSummary {
@@ -77,7 +79,19 @@ struct ScoreSummary {
   double trackingLockShare() const;
   /// NEES (e^T C^-1 e, e = estimate - truth) of every spin estimate scored against the true
   /// spin at its stamp (addSpinEstimate) [-]: a 3-D spin with an honest covariance has mean 3.
+  /// Successive messages of one track share their readings: these are not independent samples.
   std::vector<double> spin_nees;
+  /// The independent samples: one NEES per spin track, the track's last scored message (its
+  /// final estimate, from all its data) [-]. A track is the run of one method's messages
+  /// (brand; trajectory fallback) within one flight segment of one shot (launch to bounce,
+  /// bounce to end) and one filter flight id, split where two messages are more than
+  /// track_gap apart (the brand estimator restarts its track after max_gap = 0.1 s).
+  /// spin_track_nees_brand / _trajectory: the same split by method.
+  std::vector<double> spin_track_nees, spin_track_nees_brand, spin_track_nees_trajectory;
+  /// The two-sided 95 % interval of the mean of spin_track_nees.size() independent χ²(3)
+  /// samples (NaN without samples) [-].
+  double spinTrackNeesLo95() const;
+  double spinTrackNeesHi95() const;
   /// Triangulated observation minus the simulator's true centre at the same stamp [m]
   /// (3-D distance); empty when no triangulated observation was scored (default mode).
   std::vector<double> triangulation_errors;
@@ -128,7 +142,10 @@ class PredictionScorer {
   /// two frames around its stamp (of the last 2000), once both arrived; none across a bounce (the truth's spin jumps between those frames), none
   /// with a non-finite or non-positive-definite covariance.
   void addTrueSpin(double t, const Eigen::Vector3d& w);
-  void addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov);
+  /// `method`: the BallSpin method (0 brand, 1 trajectory, 2 given; -1 unknown) and
+  /// `trajectory_id` its flight id, which with the shot's segment define its track.
+  void addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov,
+                       int method = -1, int trajectory_id = -1);
   ScoreSummary summary() const;
 
  private:
@@ -150,7 +167,16 @@ class PredictionScorer {
     double t = 0.0;
     Eigen::Vector3d w = Eigen::Vector3d::Zero();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
+    int method = -1, trajectory_id = -1;
   };
+  /// One scored estimate: its stamp, NEES, method and flight id (grouped into tracks).
+  struct ScoredSpin {
+    double t = 0.0, nees = 0.0;
+    int method = -1, trajectory_id = -1;
+  };
+  std::vector<ScoredSpin> scored_spin_;
+  /// spin_track_nees* from scored_spin_ and the shots' segments.
+  void trackNees(ScoreSummary* out) const;
   void scoreSpin(const SpinSample& e, const Eigen::Vector3d& w_true);
   /// The true spin at t, interpolated between the frames around it; false outside them or
   /// across a bounce.

@@ -22,6 +22,10 @@ struct BrandPipelineConfig {
   double ball_radius = 0.02;         ///< ball radius r [m]
   double search_scale = 2.5;         ///< ball search radius: this many apparent radii ... [-]
   double search_margin_px = 10.0;    ///< ... plus this (prediction and tracking error) [px]
+  /// The pose-error model of a reading (vision::readingCovariance): the brand centre's pixel
+  /// relative to the ball centre's is off by this per image axis [px] (calibrated on the
+  /// simulated heads, docs/results/brand_covariance.md)
+  double pixel_sigma = 0.27;
   BrandRecognitionConfig recognition;
   /// "" when usable, else a sentence naming the bad field.
   std::string validate() const;

@@ -22,6 +22,10 @@ namespace vision {
 struct BrandSample {
   Eigen::Vector3d dir = Eigen::Vector3d::UnitX();  ///< brand direction, ball frame (unit) [-]
   double confidence = 0.0;                         ///< recognition confidence [0..1]
+  /// Covariance of `dir` (rank 2, in the tangent plane at dir) from the pose-error model
+  /// (readingCovariance) [rad^2]; zero when not known: the estimator then takes
+  /// (direction_sigma / confidence)^2 in both tangent directions.
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
 };
 
 /// One fused frame of the track.
@@ -29,7 +33,23 @@ struct BrandTrackPoint {
   double t = 0.0;            ///< exposure time [s]
   Eigen::Vector3d dir;       ///< fused unit direction, ball frame [-]
   double confidence = 0.0;   ///< summed confidence of the fused samples [-]
+  /// Covariance of `dir` (the fused samples' by their weights, in the tangent plane; zero
+  /// when a sample had none) [rad^2].
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
 };
+
+/// The pose-error model of one brand reading (001 eq 7-16 linearised): the brand centre's pixel
+/// relative to the ball centre's has an error of `pixel_sigma` [px] per image axis (brand blob
+/// centroid and ball silhouette centre together), on a ball of apparent radius `radius_px`.
+/// The brand's offset from the centre over the apparent radius is sin(view) of its direction
+/// `dir_cam` (optical frame, unit, from the ball centre) seen along the line of sight `los`
+/// (camera -> ball, unit): an offset error e moves the direction by e / radius_px across the
+/// offset and by e / (radius_px cos(view)) along it (the sphere's foreshortening), cos(view) at
+/// least `min_cos`. Returns the covariance in the frame `R_out_cam` maps into (e.g. table)
+/// [rad^2], rank 2 in the tangent plane at the direction.
+Eigen::Matrix3d readingCovariance(const Eigen::Vector3d& dir_cam, const Eigen::Vector3d& los,
+                                  double radius_px, double pixel_sigma,
+                                  const Eigen::Matrix3d& R_out_cam, double min_cos = 0.1);
 
 struct BrandSpinConfig {
   int min_frames = 3;                ///< frames with a brand before any estimate
@@ -45,8 +65,14 @@ struct BrandSpinConfig {
   double direction_sigma = 0.03;     ///< brand direction error per reading, the floor of the
                                      ///< angle noise (/ circle radius) in the alias test and
                                      ///< of the plane residual in the axis error [rad]
-  double axis_sigma_floor = 0.02;    ///< added in quadrature to the axis's σ (the pose's
-                                     ///< systematic error, which averaging does not remove) [rad]
+  double axis_sigma_floor = 0.02;    ///< added in quadrature to the axis's σ in the alias
+                                     ///< test and the prior gate (a guard, not an error model) [rad]
+  /// The published covariance (BrandSpinEstimate::cov): the readings' own covariances
+  /// (BrandSample::cov, the pose-error model) propagated through the plane fit and the rate
+  /// fit, scaled up (never down) when the fits' residuals exceed them, plus this systematic
+  /// error of the axis in quadrature (pose errors shared by a track's readings: the ball
+  /// centre's bias, the camera's pose) [rad]
+  double axis_systematic_sigma = 0.012;
   double max_axis_sigma = 0.14;      ///< refuse when the axis's σ (short arc) exceeds this [rad]
   double max_gap = 0.1;              ///< restart when frames are further apart [s]
   double max_rate = 700.0;           ///< largest spin rate searched [rad/s]

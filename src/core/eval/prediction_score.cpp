@@ -1,4 +1,5 @@
 #include "topspin/eval/prediction_score.h"
+#include "topspin/eval/accuracy_common.h"
 #include "topspin/io/json_number.h"
 
 #include <algorithm>
@@ -29,6 +30,13 @@ double mean(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
   return s / static_cast<double>(v.size());
+}
+/// Share of NEES values above χ²(3)'s 95 % point, 7.815 (5 % for an honest covariance); NaN
+/// for an empty sample.
+double above95(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(std::count_if(v.begin(), v.end(), [](double q) { return q > 7.815; })) /
+         static_cast<double>(v.size());
 }
 }  // namespace
 
@@ -170,7 +178,64 @@ ScoreSummary PredictionScorer::summary() const {
   out.tracking_seen_frames = tracking_seen_;
   out.tracking_locked_frames = tracking_locked_;
   out.spin_nees = spin_nees_;
+  trackNees(&out);
   return out;
+}
+
+void PredictionScorer::trackNees(ScoreSummary* out) const {
+  std::vector<ScoredSpin> v = scored_spin_;
+  std::stable_sort(v.begin(), v.end(), [](const ScoredSpin& a, const ScoredSpin& b) { return a.t < b.t; });
+  // The segment of a stamp: shot index * 2 (+ 1 after its bounce); -1 outside every shot.
+  auto segment = [this](double t) {
+    for (size_t i = shots_.size(); i-- > 0;) {
+      const TruthRecord& r = shots_[i].truth;
+      if (t < r.t_launch || t > r.t_end) continue;
+      return static_cast<long>(2 * i) + (r.has_bounce && t > r.t_bounce ? 1 : 0);
+    }
+    return -1L;
+  };
+  struct Open {
+    long segment = -2;
+    int trajectory_id = -1;
+    double t = 0.0, nees = 0.0;
+    bool any = false;
+  };
+  std::map<int, Open> open;  // per method: the track being collected
+  auto close = [out](int method, const Open& o) {
+    if (!o.any) return;
+    out->spin_track_nees.push_back(o.nees);
+    if (method == 0) out->spin_track_nees_brand.push_back(o.nees);
+    if (method == 1) out->spin_track_nees_trajectory.push_back(o.nees);
+  };
+  for (const ScoredSpin& e : v) {
+    const long seg = segment(e.t);
+    Open& o = open[e.method];
+    if (o.any && (seg != o.segment || e.trajectory_id != o.trajectory_id ||
+                  e.t - o.t > config_.track_gap)) {
+      close(e.method, o);
+      o = Open();
+    }
+    o.any = true;
+    o.segment = seg;
+    o.trajectory_id = e.trajectory_id;
+    o.t = e.t;
+    o.nees = e.nees;  // the track's last message so far
+  }
+  for (const auto& m : open) close(m.first, m.second);
+}
+
+double ScoreSummary::spinTrackNeesLo95() const {
+  if (spin_track_nees.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double lo = 0.0, hi = 0.0;
+  accuracy::chiSquareMeanBounds(3, spin_track_nees.size(), &lo, &hi);
+  return lo;
+}
+
+double ScoreSummary::spinTrackNeesHi95() const {
+  if (spin_track_nees.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double lo = 0.0, hi = 0.0;
+  accuracy::chiSquareMeanBounds(3, spin_track_nees.size(), &lo, &hi);
+  return hi;
 }
 
 void PredictionScorer::addTrackingFrame(bool locked) {
@@ -196,7 +261,10 @@ void PredictionScorer::scoreSpin(const SpinSample& e, const Eigen::Vector3d& w_t
   if (llt.info() != Eigen::Success) return;
   const Eigen::Vector3d d = e.w - w_true;
   const double nees = d.dot(llt.solve(d));
-  if (std::isfinite(nees) && spin_nees_.size() < 1000000) spin_nees_.push_back(nees);
+  if (std::isfinite(nees) && spin_nees_.size() < 1000000) {
+    spin_nees_.push_back(nees);
+    scored_spin_.push_back({e.t, nees, e.method, e.trajectory_id});
+  }
 }
 
 bool PredictionScorer::trueSpinAt(double t, Eigen::Vector3d* w) const {
@@ -231,12 +299,15 @@ void PredictionScorer::addTrueSpin(double t, const Eigen::Vector3d& w) {
   pending_spin_.swap(waiting);
 }
 
-void PredictionScorer::addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov) {
+void PredictionScorer::addSpinEstimate(double t, const Eigen::Vector3d& w, const Eigen::Matrix3d& cov,
+                                       int method, int trajectory_id) {
   if (!std::isfinite(t) || !w.allFinite() || !cov.allFinite()) return;
   SpinSample e;
   e.t = t;
   e.w = w;
   e.cov = cov;
+  e.method = method;
+  e.trajectory_id = trajectory_id;
   Eigen::Vector3d wt;
   if (!true_spin_.empty() && t <= true_spin_.rbegin()->first) {
     if (trueSpinAt(t, &wt)) scoreSpin(e, wt);
@@ -272,6 +343,18 @@ std::string ScoreSummary::toJson() const {
      << "  \"spin_axis_error_p90_deg\": " << io::jsonNumber(quantile(spin_axis_deg, 0.9)) << ",\n"
      << "  \"spin_nees_mean\": " << io::jsonNumber(mean(spin_nees)) << ",\n"
      << "  \"spin_nees_samples\": " << spin_nees.size() << ",\n"
+     << "  \"spin_nees_median\": " << io::jsonNumber(quantile(spin_nees, 0.5)) << ",\n"
+     << "  \"spin_nees_above95_fraction\": " << io::jsonNumber(above95(spin_nees)) << ",\n"
+     << "  \"spin_track_nees_mean\": " << io::jsonNumber(mean(spin_track_nees)) << ",\n"
+     << "  \"spin_track_nees_lo95\": " << io::jsonNumber(spinTrackNeesLo95()) << ",\n"
+     << "  \"spin_track_nees_hi95\": " << io::jsonNumber(spinTrackNeesHi95()) << ",\n"
+     << "  \"spin_track_nees_median\": " << io::jsonNumber(quantile(spin_track_nees, 0.5)) << ",\n"
+     << "  \"spin_track_nees_above95_fraction\": " << io::jsonNumber(above95(spin_track_nees)) << ",\n"
+     << "  \"spin_tracks\": " << spin_track_nees.size() << ",\n"
+     << "  \"spin_track_nees_brand_mean\": " << io::jsonNumber(mean(spin_track_nees_brand)) << ",\n"
+     << "  \"spin_tracks_brand\": " << spin_track_nees_brand.size() << ",\n"
+     << "  \"spin_track_nees_trajectory_mean\": " << io::jsonNumber(mean(spin_track_nees_trajectory)) << ",\n"
+     << "  \"spin_tracks_trajectory\": " << spin_track_nees_trajectory.size() << ",\n"
      << "  \"tracking_error_median_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.5)) << ",\n"
      << "  \"tracking_error_p90_px\": " << io::jsonNumber(quantile(tracking_errors_px, 0.9)) << ",\n"
      << "  \"tracking_error_max_px\": " << io::jsonNumber(quantile(tracking_errors_px, 1.0)) << ",\n"
@@ -310,7 +393,7 @@ std::string ScoreSummary::table() const {
   os << "topspin demo: " << shots << " shots, " << shots_tracked
      << " tracked (bounce and hit predicted), " << shots_predicted << " with predictions, "
      << predictions << " predictions\n";
-  char line[200];
+  char line[256];
   std::snprintf(line, sizeof(line), "  %-46s %10s %10s\n", "metric", "median", "p90");
   os << line;
   char label[80];
@@ -361,6 +444,15 @@ std::string ScoreSummary::table() const {
   if (!spin_nees.empty()) {
     std::snprintf(line, sizeof(line), "  spin NEES over %zu spin messages: mean %.2f, median %.2f (3 expected)\n",
                   spin_nees.size(), mean(spin_nees), quantile(spin_nees, 0.5));
+    os << line;
+  }
+  if (!spin_track_nees.empty()) {
+    std::snprintf(line, sizeof(line),
+                  "  spin NEES per track (%zu: %zu brand, %zu trajectory; last message): mean %.2f "
+                  "(95 %% interval %.2f-%.2f), median %.2f, above 7.81: %.0f %%\n",
+                  spin_track_nees.size(), spin_track_nees_brand.size(),
+                  spin_track_nees_trajectory.size(), mean(spin_track_nees), spinTrackNeesLo95(),
+                  spinTrackNeesHi95(), quantile(spin_track_nees, 0.5), 100.0 * above95(spin_track_nees));
     os << line;
   }
   if (!triangulation_errors.empty()) {

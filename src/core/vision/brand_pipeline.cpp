@@ -12,6 +12,7 @@ std::string BrandPipelineConfig::validate() const {
   if (!(search_scale >= 1 && std::isfinite(search_scale))) return "search_scale must be at least 1 [-]";
   if (!(search_margin_px >= 0 && std::isfinite(search_margin_px)))
     return "search_margin_px must be non-negative [px]";
+  if (!(pixel_sigma > 0 && std::isfinite(pixel_sigma))) return "pixel_sigma must be positive [px]";
   return recognition.validate();
 }
 
@@ -54,6 +55,9 @@ BrandPipelineResult BrandPipeline::process(const cv::Mat& gray, const LongLensIn
     return out;
   }
   out.sample = BrandSample{brandInBallFrame(T_table_cam.linear(), on->p_c), out.detection.confidence};
+  // Its covariance from the pose-error model (the brand's offset from the ball centre in pixels).
+  out.sample.cov = readingCovariance(on->p_c, ball_cam, out.ball.radius, config_.pixel_sigma,
+                                     T_table_cam.linear());
   out.read = out.sample.dir.allFinite();
   out.note = out.read ? "brand read" : "brand direction not finite";
   return out;

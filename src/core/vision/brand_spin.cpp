@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -55,17 +56,23 @@ std::string BrandSpinConfig::validate() const {
   if (!(prior_gate > 0)) return "prior_gate must be positive [-]";
   if (!(alias_margin >= 0)) return "alias_margin must be non-negative [-]";
   if (!(axis_sigma_floor >= 0)) return "axis_sigma_floor must be non-negative [rad]";
+  if (!(axis_systematic_sigma >= 0 && std::isfinite(axis_systematic_sigma)))
+    return "axis_systematic_sigma must be non-negative [rad]";
   return "";
 }
 
 std::optional<BrandTrackPoint> fuseSamples(double t, const std::vector<BrandSample>& samples,
                                            double min_confidence) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  bool all_cov = true;
   double conf = 0.0;
   for (const BrandSample& s : samples) {
-    if (!s.dir.allFinite() || !std::isfinite(s.confidence)) return std::nullopt;
+    if (!s.dir.allFinite() || !std::isfinite(s.confidence) || !s.cov.allFinite()) return std::nullopt;
     if (s.confidence < min_confidence || s.dir.norm() < 1e-9) continue;
     sum += s.confidence * s.dir.normalized();  // 001 Fig. 6b: weighted by confidence
+    cov += s.confidence * s.confidence * s.cov;
+    all_cov = all_cov && s.cov.trace() > 0.0;
     conf += s.confidence;
   }
   if (conf <= 0.0 || sum.norm() < 1e-9) return std::nullopt;
@@ -73,6 +80,12 @@ std::optional<BrandTrackPoint> fuseSamples(double t, const std::vector<BrandSamp
   p.t = t;
   p.dir = sum.normalized();
   p.confidence = std::min(1.0, conf);
+  if (all_cov) {
+    // The weighted mean's covariance, projected on the tangent plane of the normalised mean.
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - p.dir * p.dir.transpose();
+    const double k = conf / sum.norm();
+    p.cov = k * k * P * (cov / (conf * conf)) * P;
+  }
   return p;
 }
 
@@ -88,6 +101,25 @@ void fitPlane(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>
   *n = es.eigenvectors().col(0);  // smallest eigenvalue: the plane normal
   *d = n->dot(c);
   if (*d < 0) *n = -*n, *d = -*d;
+}
+
+Eigen::Matrix3d readingCovariance(const Eigen::Vector3d& dir_cam, const Eigen::Vector3d& los,
+                                  double radius_px, double pixel_sigma,
+                                  const Eigen::Matrix3d& R_out_cam, double min_cos) {
+  const Eigen::Vector3d d = dir_cam.normalized(), l = los.normalized();
+  // d = sin(a) e_r - cos(a) l: the brand at view angle a from the line of sight (toward the
+  // camera), e_r its offset's direction in the image. An offset error δ [radii] across e_r
+  // turns d about l by δ / sin(a) (a move of δ along e_t); along e_r it changes sin(a) by δ,
+  // a by δ / cos(a), d by δ / cos(a) along ∂d/∂a = cos(a) e_r + sin(a) l.
+  const double c = std::max(-d.dot(l), min_cos);
+  Eigen::Vector3d perp = d - d.dot(l) * l;
+  const Eigen::Vector3d e_r = perp.norm() > 1e-9 ? Eigen::Vector3d(perp.normalized()) : Eigen::Vector3d(l.unitOrthogonal());
+  const Eigen::Vector3d e_t = l.cross(e_r).normalized();
+  const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+  const Eigen::Vector3d u_r = (c * e_r + s * l).normalized();
+  const double sa = pixel_sigma / std::max(radius_px, 1e-6);  // [radii]
+  const Eigen::Matrix3d C = sa * sa * (e_t * e_t.transpose() + u_r * u_r.transpose() / (c * c));
+  return R_out_cam * C * R_out_cam.transpose();
 }
 
 BrandSpinEstimator::BrandSpinEstimator(const BrandSpinConfig& config) : config_(config) {}
@@ -320,7 +352,8 @@ RateChoice chooseRate(const BrandSpinConfig& config, const AngleTrack& a, double
 /// Step 6: unwraps the angles about `rate` and fits the slope (001 eq 17 generalised to all
 /// frames); returns the weighted RMS residual [rad], *rate the slope [rad/s], *sxx the weighted
 /// spread of the times [s²], *rate_eq17 the two-point form (first to last).
-double fitRate(const AngleTrack& a, double* rate, double* sxx, double* rate_eq17) {
+double fitRate(const AngleTrack& a, double* rate, double* sxx, double* rate_eq17,
+               std::vector<double>* unwrapped = nullptr) {
   std::vector<double> th(a.t.size());
   double re = 0, im = 0;
   for (size_t k = 0; k < a.t.size(); ++k)
@@ -329,9 +362,81 @@ double fitRate(const AngleTrack& a, double* rate, double* sxx, double* rate_eq17
   for (size_t k = 0; k < a.t.size(); ++k)
     th[k] = phi0 + *rate * a.t[k] + wrapPi(a.angle[k] - phi0 - *rate * a.t[k]);
   const double rms = fitLine(a.t, th, a.w, rate, sxx);
+  if (unwrapped) *unwrapped = th;
   // 001 eq (17): φ = (m 2π + θ_{n-1}) / ((n-1) T), the unwrapped angle from the first point.
   *rate_eq17 = (th.back() - th.front()) / (a.t.back() - a.t.front());
   return rms;
+}
+
+/// Each inlier's direction covariance: its pose-error model (BrandTrackPoint::cov), else
+/// (direction_sigma / confidence)² in both tangent directions [rad²].
+Eigen::Matrix3d pointCovariance(const BrandSpinConfig& config, const BrandTrackPoint& p) {
+  if (p.cov.allFinite() && p.cov.trace() > 0.0) return p.cov;
+  const double s = config.direction_sigma / std::max(p.confidence, 1e-3);
+  return s * s * (Eigen::Matrix3d::Identity() - p.dir * p.dir.transpose());
+}
+
+/// Step 8: the published covariance of ω = r n. The readings' covariances C_i (pose-error
+/// model) through the fits as they are weighted (w_i = confidence², not 1 / variance, so the
+/// sandwich form): the plane's tilt δn = -S_q⁻¹ Σ w_i q_i (n·δp_i), cov = S_q⁻¹ (Σ w_i² σ_i² q_i
+/// q_iᵀ) S_q⁻¹ with σ_i² = nᵀ C_i n and q_i the in-plane offsets; the slope of the unwrapped
+/// angles, var r = Σ w_i² (t_i - t̄)² σ_θi² / (Σ w_i (t_i - t̄)²)² with σ_θi² = τ_iᵀ C_i τ_i / ρ_i²
+/// (τ_i the circle's tangent, ρ_i the radius). Each scaled by its fit's χ² per degree of
+/// freedom where that exceeds 1 (residuals larger than the model: a misread the inlier test
+/// kept), never shrunk; axis_systematic_sigma² added to the tilt in both directions.
+Eigen::Matrix3d spinCovariance(const BrandSpinConfig& config, const std::vector<BrandTrackPoint>& track,
+                               const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& wts,
+                               const AxisPlane& plane, const AngleTrack& angles,
+                               const std::vector<double>& unwrapped, double rate) {
+  const Eigen::Vector3d& n = plane.n;
+  const Eigen::Vector3d b1 = n.unitOrthogonal(), b2 = n.cross(b1);
+  const size_t N = plane.inliers.size();
+  double sw = 0, st = 0, sth = 0;
+  Eigen::Vector2d qm = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < N; ++k) {
+    const int i = plane.inliers[k];
+    sw += wts[i];
+    qm += wts[i] * Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2));
+    st += wts[i] * angles.t[k];
+    sth += wts[i] * unwrapped[k];
+  }
+  qm /= sw;
+  const double tm = st / sw, thm = sth / sw;
+  Eigen::Matrix2d Sq = Eigen::Matrix2d::Zero(), M = Eigen::Matrix2d::Zero();
+  double sxx = 0, var_num = 0, chi_plane = 0, chi_rate = 0;
+  for (size_t k = 0; k < N; ++k) {
+    const int i = plane.inliers[k];
+    const Eigen::Matrix3d C = pointCovariance(config, track[i]);
+    const Eigen::Vector2d q = Eigen::Vector2d(pts[i].dot(b1), pts[i].dot(b2)) - qm;
+    const double sn2 = std::max(n.dot(C * n), 1e-12);
+    Sq += wts[i] * q * q.transpose();
+    M += wts[i] * wts[i] * sn2 * q * q.transpose();
+    chi_plane += std::pow(n.dot(pts[i]) - plane.d, 2) / sn2;
+    const Eigen::Vector3d radial = pts[i] - plane.d * n;
+    const double rho = std::max(radial.norm(), 1e-3);
+    const Eigen::Vector3d tau = n.cross(radial).normalized();
+    const double sth2 = std::max(tau.dot(C * tau) / (rho * rho), 1e-12);
+    const double dt = angles.t[k] - tm;
+    sxx += wts[i] * dt * dt;
+    var_num += wts[i] * wts[i] * dt * dt * sth2;
+    chi_rate += std::pow(unwrapped[k] - (thm + rate * dt), 2) / sth2;
+  }
+  const double Nd = static_cast<double>(N);
+  const double k_plane = Nd > 3 ? std::max(1.0, chi_plane / (Nd - 3)) : 1.0;
+  const double k_rate = Nd > 2 ? std::max(1.0, chi_rate / (Nd - 2)) : 1.0;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Constant(std::numeric_limits<double>::infinity());
+  if (!(Sq.determinant() > 1e-12) || !(sxx > 0)) return cov;
+  const Eigen::Matrix2d Si = Sq.inverse();
+  const double f2 = config.axis_systematic_sigma * config.axis_systematic_sigma;
+  const Eigen::Matrix2d c2 = k_plane * Si * M * Si + f2 * Eigen::Matrix2d::Identity();
+  Eigen::Matrix<double, 3, 2> B;
+  B << b1, b2;
+  // The rate about an axis tilted by ε from the true one is off by about r ε² / 2 over part
+  // of a turn (the angles about the wrong axis run unevenly): E[ε²] = tr(c2), in quadrature.
+  const double tilt_rate = 0.5 * std::abs(rate) * c2.trace();
+  const double var_rate = k_rate * var_num / (sxx * sxx) + tilt_rate * tilt_rate;
+  cov = var_rate * n * n.transpose() + rate * rate * B * c2 * B.transpose();
+  return 0.5 * (cov + cov.transpose());
 }
 
 }  // namespace
@@ -402,27 +507,28 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     out.reason = "brand angles give no rate";
     return out;
   }
-  // 6. The slope of the unwrapped angle, and the spin's covariance: the rate's from the slope
-  // fit, with the angle noise the residual (corrected for the two fitted parameters) but at
-  // least the readings' direction error over the circle radius; the axis's scaled by the rate.
-  const double N = static_cast<double>(angles.t.size());
-  const double sig_floor = config_.direction_sigma / std::max(out.circle_radius, 1e-3);
+  // 6. The slope of the unwrapped angle (001 eq 17 over all frames), and the spin's covariance
+  // from the readings' own (step 8; the floors of steps 3 and 5 guard only the decisions).
   double rate = 0.0, rms = 0.0;
   Eigen::Vector3d w_brand;
   Eigen::Matrix3d cov_brand;
   auto slope = [&](double r0) {
     double sxx = 0;
     rate = r0;
-    rms = fitRate(angles, &rate, &sxx, &out.rate_eq17);
-    const double sig_theta = std::max(rms * std::sqrt(N / std::max(N - 2.0, 1.0)), sig_floor);
-    const double var_rate = sig_theta * sig_theta / std::max(sxx, 1e-12);
+    std::vector<double> unwrapped;
+    rms = fitRate(angles, &rate, &sxx, &out.rate_eq17, &unwrapped);
     w_brand = rate * nrm;
-    cov_brand = var_rate * nrm * nrm.transpose() + rate * rate * axis_cov;
+    // 8. The covariance from the readings' pose-error model (spinCovariance).
+    cov_brand = spinCovariance(config_, track_, pts, wts, plane, angles, unwrapped, rate);
     out.rate = std::abs(rate);
     out.w_candidate = w_brand;
     out.cov_candidate = cov_brand;
   };
   slope(choice.rate);
+  if (!cov_brand.allFinite()) {
+    out.reason = "brand hardly moves (on the spin axis, or no spin)";
+    return out;
+  }
   if (rms > config_.max_angle_residual) {
     out.reason = "brand angles inconsistent with a constant rate";
     return out;
