@@ -70,31 +70,26 @@
     <arg name="respawn" value="$(arg respawn)"/>
   </include>
 
-  <group ns="topspin">
-    <node pkg="nodelet" type="nodelet" name="ball_simulator"
-          args="load topspin/BallSimulator topspin_manager" output="screen">
-      <rosparam command="load" file="$(find topspin)/config/simulator.yaml"/>
-      <param name="cameras_file" value="$(find topspin)/config/cameras.yaml"/>
-      <param name="shots" value="$(arg shots)"/>
-      <param name="seed" value="$(arg seed)"/>
-      <param name="rate_hz" value="$(arg rate_hz)"/>
-      <param name="noise_sigma" value="$(arg noise_sigma)"/>
-      <param name="drop_prob" value="$(arg drop_prob)"/>
-      <param name="outlier_prob" value="$(arg outlier_prob)"/>
-      <param name="publish_spin" value="$(arg publish_spin)"/>
-      <param name="model" value="$(arg world)"/>
-      <param name="setup" value="$(arg setup)"/>
-      <param name="start_delay" value="$(arg start_delay)"/>
-      <param name="wait_for_start" value="$(arg wait_for_start)"/>
-      <param name="gap_s" value="$(arg gap_s)"/>
-      <param name="render_images" value="$(arg render_images)"/>
-      <!-- The heads themselves: /topspin/pantilt, loaded by launch/pantilt.launch. -->
-      <param name="render_pantilt" value="$(arg brand)"/>
-      <!-- brand: head 1's trigger phase (a simulation key: the private ~pantilt/ overrides) -->
-      <param name="pantilt/trigger_offsets" value="$(arg pantilt_trigger_offsets)"/>
-      <param name="pantilt/trigger_jitter" type="str" value="$(arg pantilt_trigger_jitter)"/>
-    </node>
+  <include file="$(find topspin)/launch/simulator.launch">
+    <arg name="shots" value="$(arg shots)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="brand" value="$(arg brand)"/>
+    <arg name="rate_hz" value="$(arg rate_hz)"/>
+    <arg name="noise_sigma" value="$(arg noise_sigma)"/>
+    <arg name="drop_prob" value="$(arg drop_prob)"/>
+    <arg name="outlier_prob" value="$(arg outlier_prob)"/>
+    <arg name="publish_spin" value="$(arg publish_spin)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="setup" value="$(arg setup)"/>
+    <arg name="start_delay" value="$(arg start_delay)"/>
+    <arg name="wait_for_start" value="$(arg wait_for_start)"/>
+    <arg name="gap_s" value="$(arg gap_s)"/>
+    <arg name="render_images" value="$(arg render_images)"/>
+    <arg name="pantilt_trigger_offsets" value="$(arg pantilt_trigger_offsets)"/>
+    <arg name="pantilt_trigger_jitter" value="$(arg pantilt_trigger_jitter)"/>
+  </include>
 
+  <group ns="topspin">
     <node if="$(arg return_planning)" pkg="nodelet" type="nodelet" name="return_planner"
           args="load topspin/ReturnPlanner topspin_manager" output="screen">
       <rosparam command="load" file="$(find topspin)/config/return_planner.yaml"/>

@@ -25,6 +25,11 @@
   <arg name="left_head" default="pantilt_left"/>
   <arg name="right_head" default="pantilt_right"/>
   <arg name="machine" default=""/>
+  <!-- What drives the trackers (the ball's start state): the main filter's prediction and state
+       (default), or trajectory_spin/prediction and trajectory_spin/state, the filter loaded here,
+       next to the heads (the two-machine camera PC: the heads do not wait on the link). -->
+  <arg name="tracker_prediction_topic" default="prediction"/>
+  <arg name="tracker_state_topic" default="state"/>
   <!-- The heads' description (names, base poses, limits): read by the trackers here and by
        BallSimulator's simulated heads; a robot with real heads passes its own file. -->
   <arg name="heads_config" default="$(find topspin)/config/pan_tilt_heads.yaml"/>
@@ -41,6 +46,8 @@
       <remap from="pantilt_left/command" to="$(arg left_head)/command"/>
       <remap from="pantilt_left/image_raw" to="$(arg left_head)/image_raw"/>
       <remap from="pantilt_left/camera_info" to="$(arg left_head)/camera_info"/>
+      <remap from="prediction" to="$(arg tracker_prediction_topic)"/>
+      <remap from="state" to="$(arg tracker_state_topic)"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
       <param name="rate_hz" value="$(arg rate_hz)"/>
@@ -55,6 +62,8 @@
       <remap from="pantilt_right/command" to="$(arg right_head)/command"/>
       <remap from="pantilt_right/image_raw" to="$(arg right_head)/image_raw"/>
       <remap from="pantilt_right/camera_info" to="$(arg right_head)/camera_info"/>
+      <remap from="prediction" to="$(arg tracker_prediction_topic)"/>
+      <remap from="state" to="$(arg tracker_state_topic)"/>
       <param name="model" value="$(arg model)"/>
       <param name="setup" value="$(arg setup)"/>
       <param name="rate_hz" value="$(arg rate_hz)"/>

@@ -1,21 +1,25 @@
 <?xml version="1.0"?>
 <!-- The control PC of a two-machine run (scripts/two_machines, issue 19): the pipeline
      (pipeline.launch: TrajectoryPrediction, ReboundModel in topspin_manager, respawned) reading
-     /topspin/observation from the camera PC, the DemoScorer in the same manager, and the
+     /topspin/observation (and, brand:=true, the brand spin /topspin/spin as its spin input, as
+     the default demo) from the camera PC, the DemoScorer in the same manager, and the
      recorder of what crossed (scripts/two_machines_check record). The master runs here too. -->
 <launch>
   <arg name="summary_json"/>
   <arg name="summary_table"/>
   <arg name="check_out"/>
   <arg name="realtime_priority" default="20"/>
+  <!-- the whole system on the camera PC (default): the spin comes from the brand -->
+  <arg name="brand" default="true"/>
   <!-- the image pipeline on the camera PC: simulated time, driven by the simulator there -->
-  <arg name="render_images" default="false"/>
+  <arg name="render_images" default="$(arg brand)"/>
 
   <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
   <include file="$(find topspin)/launch/pipeline.launch">
     <arg name="respawn" value="true"/>
     <arg name="realtime_priority" value="$(arg realtime_priority)"/>
+    <arg name="spin_as_state" value="$(eval not brand)"/>
   </include>
 
   <group ns="topspin">
