@@ -13,6 +13,9 @@
   <arg name="brand" default="true"/>
   <!-- the image pipeline on the camera PC: simulated time, driven by the simulator there -->
   <arg name="render_images" default="$(arg brand)"/>
+  <!-- "" (default): config/prediction.yaml's max_input_lag_s; a value overrides it (the
+       driver's option max-input-lag-s, 3600, shows what the control side published without it) -->
+  <arg name="max_input_lag_s" default=""/>
 
   <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
@@ -23,6 +26,8 @@
   </include>
 
   <group ns="topspin">
+    <param if="$(eval max_input_lag_s != '')" name="trajectory_prediction/max_input_lag_s"
+           value="$(arg max_input_lag_s)" type="double"/>
     <node pkg="nodelet" type="nodelet" name="demo_scorer"
           args="load topspin/DemoScorer topspin_manager" output="screen">
       <rosparam command="load" file="$(find topspin)/config/demo_scorer.yaml"/>

@@ -4,6 +4,7 @@
 /// Thin: validation in bridge::fromMsg, filtering and prediction in estimation::. While someone
 /// subscribes to `frame_timing`, each prediction's wall times (observation callback entry,
 /// prediction published) are published there (FrameTiming, keyed by the observation's stamp).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -69,6 +70,10 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   /// Stamp gates of the two live inputs against ros::Time::now() (issue 20: a future stamp
   /// never becomes "last"; a replay or a new clock restarts the order).
   io::StampGate obs_gate_, spin_gate_;
+  /// No prediction from an observation more than max_input_lag_s behind the clock (issue 19:
+  /// the backlog a link outage delivers at once is filtered, its predictions held back).
+  io::FreshnessGate fresh_;
+  double held_lag_max_ = 0.0;  ///< largest lag held back since the last diagnostics [s]
   /// Observations / spins refused by their gate since start; lagging observations.
   long n_nonfinite_ = 0;     ///< states/predictions not published: non-finite (total)
   long n_refused_requests_ = 0;  ///< predict_trajectory requests refused as implausible (total)
@@ -113,6 +118,7 @@ bool TrajectoryPrediction::readParameters(std::string* error) {
   if (!bridge::loadModelParam(params_.model, params_.setup, &model_, error)) return false;
   obs_gate_.setConfig(params_.stamps);
   spin_gate_.setConfig(params_.stamps);
+  fresh_.setMaxLag(params_.max_input_lag_s);
   return true;
 }
 
@@ -326,6 +332,20 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   if (r != estimation::UpdateResult::kGated) state->header.stamp = msg->header.stamp;
   state_pub_.publish(state);
   if (track_length_ < params_.min_track_length || r == estimation::UpdateResult::kGated) return;
+  // Built on an observation that lags this clock by more than max_input_lag_s (a backlog after
+  // a link outage): the ball has moved on; a consumer acting on the newest prediction must not
+  // get it. The filter has taken the observation (it catches up); nothing is published.
+  if (!fresh_.fresh(o.t, ros::Time::now().toSec())) {
+    held_lag_max_ = std::max(held_lag_max_, fresh_.lastLag());
+    char text[240];
+    std::snprintf(text, sizeof(text),
+                  "TrajectoryPrediction: prediction held back: its observation is %.3f s behind "
+                  "the clock (more than max_input_lag_s %.3f s; %ld held back in all): a link "
+                  "outage's backlog, or the clocks are not synchronised",
+                  fresh_.lastLag(), params_.max_input_lag_s, fresh_.held());
+    warnThrottled("held", text);
+    return;
+  }
   const estimation::Prediction p =
       estimation::predict(model_, ekf_->state(), ekf_->covariance(), request());
   if (!p.ok) {
@@ -513,7 +533,15 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.add("min observation lag [ms] (transport + clock offset)", have_lag ? 1e3 * min_lag_ : 0.0);
   stat.add("sender clock ahead by at least [ms]", have_lag ? std::max(0.0, -1e3 * min_lag_) : 0.0);
   stat.add("stamps ahead of the clock, accepted (total)", n_ahead_);
-  if (silent > params_.silent_timeout)
+  const long held = fresh_.takeWindow();
+  stat.add("predictions held back: input older than max_input_lag_s", held);
+  stat.add("predictions held back (total)", fresh_.held());
+  stat.add("max input lag held back [s]", held_lag_max_);
+  if (held > 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                 "predictions held back: their observations lag the clock by more than "
+                 "max_input_lag_s");
+  else if (silent > params_.silent_timeout)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no observations (silent input)");
   else if (gated > 0.2)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "many observations gated");
@@ -525,7 +553,7 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
   n_obs_ = n_gated_ = n_invalid_ = n_pred_ = 0;
-  sum_compute_ = max_compute_ = max_lag_ = 0.0;
+  sum_compute_ = max_compute_ = max_lag_ = held_lag_max_ = 0.0;
   min_lag_ = std::numeric_limits<double>::infinity();
   stats_since_ = now;
 }

@@ -67,6 +67,7 @@ void declare(PredictionParams* p, ParamSet* s) {
   s->add("max_future_s", &p->stamps.max_future_s, 0.001, 3600.0, "s");
   s->add("order_reset_s", &p->stamps.order_reset_s, 0.01, 1e6, "s");
   s->add("max_lag_s", &p->stamps.max_lag_s, 0.001, 3600.0, "s");
+  s->add("max_input_lag_s", &p->max_input_lag_s, 0.001, 3600.0, "s");
 }
 
 estimation::PredictionRequest predictionRequest(const PredictionParams& p) {

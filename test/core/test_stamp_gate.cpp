@@ -3,6 +3,7 @@
 // start is drawn (seeded), so the rules cannot depend on one particular epoch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -143,4 +144,70 @@ TEST(StampGateConfig, BadValuesAreNamed) {
   c = StampGateConfig{};
   c.max_lag_s = -1.0;
   EXPECT_NE(c.check().find("max_lag_s"), std::string::npos);
+}
+
+// io::FreshnessGate (issue 19): after a link outage the held-up backlog arrives at once; no
+// result built on input more than the bound behind the clock gets through, the input after the
+// backlog does. A 150 Hz stream, 1 ms transport plus drawn jitter, an outage of drawn length
+// at a drawn time (seeded), the backlog delivered when the link comes back and processed at
+// 0.2 ms a message.
+TEST(FreshnessGate, TheBacklogOfAnOutageIsHeldBackAndTheStreamAfterItIsNot) {
+  using topspin::io::FreshnessGate;
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(seed);
+    const double t0 = drawEpoch(seed);
+    const double bound = 0.1;
+    const double down = t0 + std::uniform_real_distribution<double>(0.5, 2.0)(rng);
+    const double outage = std::uniform_real_distribution<double>(0.3, 1.5)(rng);
+    std::uniform_real_distribution<double> jitter(0.0, 0.002);
+    FreshnessGate g(bound);
+    double busy_until = 0.0;  // the receiver processes one message at a time
+    long backlog_old = 0, passed_after = 0;
+    bool caught_up = false;
+    for (int k = 0; k < 150 * 5; ++k) {
+      const double stamp = t0 + k / 150.0;
+      double arrive = stamp + 0.001 + jitter(rng);
+      const bool in_outage = arrive >= down && arrive < down + outage;
+      if (in_outage) arrive = down + outage;  // delivered when the link is back
+      const double now = std::max(arrive, busy_until) + 0.0002;
+      busy_until = now;
+      const bool ok = g.fresh(stamp, now);
+      EXPECT_NEAR(g.lastLag(), now - stamp, 1e-9);
+      // What gets through is never older than the bound, and everything younger gets through.
+      EXPECT_EQ(ok, now - stamp <= bound) << "seed " << seed << " k " << k;
+      if (in_outage && now - stamp > bound) ++backlog_old;
+      if (!in_outage && arrive > down + outage) {
+        EXPECT_TRUE(ok) << "after the backlog, seed " << seed << " k " << k;
+        caught_up = true;
+        ++passed_after;
+      }
+    }
+    EXPECT_TRUE(caught_up);
+    EXPECT_GT(passed_after, 0);
+    // Outside the outage the lag is at most ~3 ms: only the backlog was held back.
+    EXPECT_EQ(g.held(), backlog_old) << "seed " << seed;
+    EXPECT_GT(g.held(), 150 * (outage - bound) - 3) << "seed " << seed;
+    EXPECT_GT(g.maxHeldLag(), outage - 0.05) << "seed " << seed;
+    EXPECT_LE(g.maxHeldLag(), outage + 0.2) << "seed " << seed;
+    EXPECT_EQ(g.held() + g.passed(), 150 * 5);
+    EXPECT_EQ(g.takeWindow(), g.held());
+    EXPECT_EQ(g.takeWindow(), 0);
+  }
+}
+
+TEST(FreshnessGate, ClockAheadNoClockAndNonFinite) {
+  using topspin::io::FreshnessGate;
+  const double t0 = drawEpoch(21);
+  FreshnessGate g(0.05);
+  EXPECT_TRUE(g.fresh(t0 + 0.002, t0));  // the sender's clock 2 ms ahead: fresh
+  EXPECT_TRUE(g.fresh(t0, t0 + 0.0499));  // within the bound
+  EXPECT_FALSE(g.fresh(t0, t0 + 0.0501));
+  EXPECT_TRUE(g.fresh(t0, 0.0));         // no clock yet (sim time before /clock)
+  EXPECT_FALSE(g.fresh(std::numeric_limits<double>::quiet_NaN(), t0));
+  EXPECT_FALSE(g.fresh(std::numeric_limits<double>::infinity(), 0.0));
+  EXPECT_EQ(g.held(), 3);
+  EXPECT_EQ(g.passed(), 3);
+  EXPECT_NEAR(g.maxHeldLag(), 0.0501, 1e-6);  // an epoch near 1.7e9 s: 1e-7 s resolution
+  g.setMaxLag(std::nan(""));  // a non-finite bound lets nothing through
+  EXPECT_FALSE(g.fresh(t0, t0));
 }

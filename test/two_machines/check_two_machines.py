@@ -1,10 +1,14 @@
 #!/usr/bin/python3
-"""Suite test (issue 19): a short run of the pipeline on two machines (scripts/two_machines:
-two network namespaces joined by a veth pair, the camera side and the control side each with
-its own ROS_IP, one master) over a link with 1 ms delay and 1 % seeded loss, and the targets:
-bounce median <= 15 mm, latency p99 <= 5 ms + the link delay, no wrong prediction, <= 1 %
-predictions lost, every shot predicted, the control side never restarted, and the loss really
-applied (the relay dropped frames). Where network namespaces cannot be created (not root), it
+"""Suite test (issue 19): a short run of the pipeline on two machines (scripts/two_machines
+--fast: two network namespaces joined by a veth pair, the camera side and the control side each
+with its own ROS_IP, one master; positions, the whole system is too slow for the suite) over a
+link with 1 ms delay and 1 % seeded loss, taken down for 1 s in the middle of flight 2, and the
+targets: bounce median <= 15 mm, latency p99 <= 5 ms + the link delay, no wrong prediction,
+<= 1 % predictions lost (outside the outage's flight), every other shot predicted, recovery
+within one flight, no stale prediction published (none received more than 0.2 s after its
+stamp: the outage's backlog arrives at once, TrajectoryPrediction's max_input_lag_s holds its
+predictions back, and it did hold some back), the control side never restarted, and the loss
+really applied (the relay dropped frames). Where network namespaces cannot be created (not root), it
 prints a SKIP line and writes a JUnit case marked <skipped>, which scripts/count_results.py
 counts as skipped, not passed.
 usage: check_two_machines.py [--xunit FILE] [--shots N]"""
@@ -19,7 +23,7 @@ import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-DELAY_MS, LOSS, SEED = 1.0, 0.01, 1  # seed 1: the demo's default scene
+DELAY_MS, LOSS, SEED, OUTAGE_S = 1.0, 0.01, 1, 1.0  # seed 1: the demo's default scene
 
 
 def targets(s, shots):
@@ -30,7 +34,11 @@ def targets(s, shots):
         (s.get("machines") == 2, "machines %r != 2" % s.get("machines")),
         (abs(s.get("link_delay_s", -1) - DELAY_MS / 1e3) < 1e-9, "link_delay_s %r" % s.get("link_delay_s")),
         (abs(s.get("link_loss", -1) - LOSS) < 1e-9, "link_loss %r" % s.get("link_loss")),
-        (s.get("shots_predicted") == shots, "shots predicted %r of %d" % (s.get("shots_predicted"), shots)),
+        (abs(s.get("link_outage_s", -1) - OUTAGE_S) < 1e-9, "link_outage_s %r" % s.get("link_outage_s")),
+        (s.get("shots_predicted") is not None
+         and s["shots_predicted"] >= shots - c.get("shots_during_fault", 0),
+         "shots predicted %r of %d (%r during the outage)"
+         % (s.get("shots_predicted"), shots, c.get("shots_during_fault"))),
         (s.get("bounce_error_median_m") is not None and s["bounce_error_median_m"] <= 0.015,
          "bounce median %r m > 0.015 m" % s.get("bounce_error_median_m")),
         (s.get("latency_p99_s") is not None and s["latency_p99_s"] <= 0.005 + DELAY_MS / 1e3,
@@ -39,8 +47,17 @@ def targets(s, shots):
                                                                  c["wrong_prediction_examples"])),
         (c["predictions_lost_share"] is not None and c["predictions_lost_share"] <= 0.01,
          "predictions lost %r > 1 %%" % c["predictions_lost_share"]),
-        (c["shots_predicted_checked"] == shots,
-         "checker: %r of %d shots predicted" % (c["shots_predicted_checked"], shots)),
+        (c["shots_predicted_checked"] >= shots - c.get("shots_during_fault", 0),
+         "checker: %r of %d shots predicted (%r during the outage)"
+         % (c["shots_predicted_checked"], shots, c.get("shots_during_fault"))),
+        (c.get("recovered_within_one_flight") is True,
+         "not recovered within one flight after the outage: %r" % c.get("recovered_within_one_flight")),
+        (c["stale_predictions"] == 0,
+         "%d stale predictions published (received more than %g s after their stamp; oldest %r s)"
+         % (c["stale_predictions"], c["stale_after_s"], c["max_prediction_age_s"])),
+        ((c.get("diag_predictions_held_back") or 0) >= 1,
+         "TrajectoryPrediction held nothing back (%r): the outage's backlog never reached it"
+         % c.get("diag_predictions_held_back")),
         (s["control_manager_restarted"] is False,
          "the control side's manager restarted (or its pid was not found): %r"
          % s["control_manager_restarted"]),
@@ -66,13 +83,16 @@ def write_xunit(path, status, message, seconds):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--xunit")
-    ap.add_argument("--shots", type=int, default=3)
+    ap.add_argument("--shots", type=int, default=4)
+    ap.add_argument("extra", nargs="*", help="more scripts/two_machines options (after --)")
     args = ap.parse_args()
     t0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "two_machines.json")
-        cmd = [os.path.join(ROOT, "scripts", "two_machines"), "--no-build", "--shots", str(args.shots),
-               "--delay-ms", str(DELAY_MS), "--loss", str(LOSS), "--seed", str(SEED), "--json", out]
+        cmd = [os.path.join(ROOT, "scripts", "two_machines"), "--no-build", "--fast",
+               "--shots", str(args.shots), "--delay-ms", str(DELAY_MS), "--loss", str(LOSS),
+               "--outage-s", str(OUTAGE_S), "--seed", str(SEED), "--json", out]
+        cmd += args.extra
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                            timeout=600)
         sys.stdout.write(p.stdout)

@@ -76,5 +76,42 @@ class StampGate {
   double max_lag_ = 0.0;
 };
 
+/// The publication gate on the age of a result's input (issue 19): a result built on input
+/// stamped `stamp` is published only while that input lags the receiver's clock `now` (sim-time
+/// aware: the nodelets pass ros::Time::now()) by at most `max_lag_s`. After a link outage TCP
+/// delivers the held-up backlog at once; a prediction built on it describes a ball that has
+/// moved on by up to the outage (1.1 s measured), and a consumer acting on the newest message
+/// would act on it. The input is still used (the filter catches up on it); only the result is
+/// held back, and counted. Without a clock (now <= 0: sim time before the first /clock) nothing
+/// is held; a stamp ahead of the clock (negative lag: the sender's clock ahead) is fresh; a
+/// non-finite stamp or bound is never fresh.
+class FreshnessGate {
+ public:
+  explicit FreshnessGate(double max_lag_s = 0.1) : max_lag_s_(max_lag_s) {}
+  void setMaxLag(double max_lag_s) { max_lag_s_ = max_lag_s; }
+  double maxLagBound() const { return max_lag_s_; }
+
+  /// True: publish. False: the input is more than the bound behind `now` (held back, counted).
+  bool fresh(double stamp, double now);
+  /// The lag of the last stamp checked [s] (0 without a clock).
+  double lastLag() const { return last_lag_; }
+
+  long held() const { return n_held_; }      ///< results held back since construction
+  long passed() const { return n_passed_; }  ///< results let through since construction
+  double maxHeldLag() const { return max_held_lag_; }  ///< largest lag held back [s]
+  /// Held back since the last call (a diagnostics window); starts a new window.
+  long takeWindow() {
+    const long n = n_held_ - window_start_;
+    window_start_ = n_held_;
+    return n;
+  }
+
+ private:
+  double max_lag_s_;
+  double last_lag_ = 0.0;
+  long n_held_ = 0, n_passed_ = 0, window_start_ = 0;
+  double max_held_lag_ = 0.0;
+};
+
 }  // namespace io
 }  // namespace topspin

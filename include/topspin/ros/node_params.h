@@ -100,6 +100,9 @@ struct PredictionParams {
   double silent_timeout = 1.0;    ///< warn when no observation arrives for this long [s]
   bool use_rebound_parameters = true;  ///< apply /topspin/rebound/parameters to the model
   io::StampGateConfig stamps;     ///< stamp gate of observation and spin (io::StampGate)
+  /// No prediction is published from an observation further behind this node's clock
+  /// (sim-time aware; io::FreshnessGate, issue 19: the backlog after a link outage) [s].
+  double max_input_lag_s = 0.1;
 };
 void declare(PredictionParams* p, ParamSet* set);
 /// The prediction request the parameters describe (request with the axis of hit_plane_axis).

@@ -83,5 +83,20 @@ std::string StampGate::describe(const Result& r, double stamp, double now) const
   return "";
 }
 
+bool FreshnessGate::fresh(double stamp, double now) {
+  const bool have_clock = std::isfinite(now) && now > 0.0;
+  last_lag_ = have_clock ? now - stamp : 0.0;
+  // `!(lag <= bound)`: a NaN stamp or bound is held, never let through.
+  const bool ok = std::isfinite(stamp) && (!have_clock || last_lag_ <= max_lag_s_) &&
+                  std::isfinite(max_lag_s_);
+  if (ok) {
+    ++n_passed_;
+    return true;
+  }
+  ++n_held_;
+  if (std::isfinite(last_lag_) && last_lag_ > max_held_lag_) max_held_lag_ = last_lag_;
+  return false;
+}
+
 }  // namespace io
 }  // namespace topspin
