@@ -320,3 +320,68 @@ TEST(EkfSpinWeighting, ASpinAfterTheBounceEntersAtTheBounce) {
   // a 10 rad/s spin error: not worse.
   EXPECT_LT(quantileOf(err_stamped, 0.5), 1.1 * quantileOf(err_whole, 0.5));
 }
+
+TEST(EkfSpinWeighting, AnEarlierFlightsSpinIsNotTheNextFlightsConfidentPrior) {
+  // spin_input_prior: the last spin of a flight stays the filter's spin input when the next
+  // shot starts (the filter restarts on the gap between them). Taken with its covariance, the
+  // new shot's first predictions were confidently wrong (the two-machine runs, issue 19: 0.44 to
+  // 0.49 m off at 8-9 sigma, every run, the same shot). Now: the prior of a flight that starts
+  // more than max_gap after the spin's stamp (or with no spin given) has init_spin_sigma, so
+  // the true bounce is inside the predicted covariance; the flight's own spin, once it comes,
+  // is a confident prior again. Shot pairs of opposite spin, seeded.
+  const physics::Model model = physics::preset("topspin");
+  physics::Propagator prop(model);
+  std::mt19937_64 rng(59);
+  std::normal_distribution<double> n(0.0, 0.002);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.002 * 0.002;
+  const Eigen::Matrix3d C = Eigen::Matrix3d::Identity() * 2.0 * 2.0;  // the brand's σ 2 rad/s
+  estimation::EkfConfig cfg;
+  cfg.spin_input_prior = true;  // TrajectoryPrediction's default with a spin input
+  std::vector<double> d2_early;
+  int pairs = 0;
+  for (int k = 0; k < 16 && pairs < 8; ++k) {
+    // 1 kHz truth, observations every 7th sample (143 Hz); A with topspin, B with backspin.
+    const Shot a = flyShot(prop, rng, -220.0, 30.0, 1000.0);
+    const Shot b = flyShot(prop, rng, 220.0, 30.0, 1000.0);
+    if (b.bounce == b.truth.size() || b.bounce < 300) continue;  // B into the net
+    ++pairs;
+    const double gap = 0.4;                        // the simulator's gap between shots [s]
+    const double tb = a.truth.back().t + gap;      // B's clock offset
+    estimation::BallEkf ekf(model, cfg);
+    for (size_t i = 0; i < a.truth.size(); i += 7) {
+      ekf.addObservation(a.truth[i].t, a.truth[i].p + Eigen::Vector3d(n(rng), n(rng), n(rng)), R);
+      if (i == 350) ekf.setSpin(a.initial.w, C, a.truth[i].t);  // A's brand spin, mid-flight
+    }
+    // B's first 10 observations, A's spin still the input: the early prediction of B's bounce.
+    size_t i = 0;
+    for (int m = 0; m < 10; ++m, i += 7)
+      ekf.addObservation(tb + b.truth[i].t,
+                         b.truth[i].p + Eigen::Vector3d(n(rng), n(rng), n(rng)), R);
+    const double early_w_var = ekf.covariance().block<3, 3>(6, 6).diagonal().minCoeff();
+    EXPECT_GT(early_w_var, 0.25 * cfg.init_spin_sigma * cfg.init_spin_sigma)
+        << "pair " << k << ": A's spin taken as B's confident prior";
+    const estimation::Prediction p = estimation::predict(model, ekf.state(), ekf.covariance(), {});
+    ASSERT_TRUE(p.ok && p.has_bounce) << "pair " << k;
+    const Eigen::Vector2d e = p.bounce.p.head<2>() - b.truth[b.bounce].p.head<2>();
+    const Eigen::Matrix2d S = p.bounce_cov.topLeftCorner<2, 2>();
+    d2_early.push_back(e.dot(S.ldlt().solve(e)));
+    // B's own spin arrives (stamped on B): a confident prior again, the prediction accurate.
+    ekf.setSpin(b.initial.w, C, tb + b.truth[i].t);
+    const double own_w_var = ekf.covariance().block<3, 3>(6, 6).diagonal().maxCoeff();
+    EXPECT_LT(own_w_var, 2.0 * 2.0 * 1.01)
+        << "pair " << k;
+    for (int m = 0; m < 30; ++m, i += 7)
+      ekf.addObservation(tb + b.truth[i].t,
+                         b.truth[i].p + Eigen::Vector3d(n(rng), n(rng), n(rng)), R);
+    const estimation::Prediction q = estimation::predict(model, ekf.state(), ekf.covariance(), {});
+    ASSERT_TRUE(q.ok && q.has_bounce) << "pair " << k;
+    EXPECT_LT((q.bounce.p.head<2>() - b.truth[b.bounce].p.head<2>()).norm(), 0.05) << "pair " << k;
+  }
+  ASSERT_GE(pairs, 5);
+  // Consistent: within 5 sigma (d2 25, the two-machine checker's "confidently wrong" bound).
+  for (double d2 : d2_early) EXPECT_LT(d2, 25.0);
+  // No spin given at all: ω unknown, not a confident zero.
+  estimation::BallEkf fresh(model, cfg);
+  fresh.addObservation(1.0, Eigen::Vector3d(1.3, 0.0, 0.3), R);
+  EXPECT_NEAR(fresh.covariance()(6, 6), cfg.init_spin_sigma * cfg.init_spin_sigma, 1e-6);
+}

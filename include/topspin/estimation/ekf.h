@@ -32,7 +32,9 @@ struct EkfConfig {
   /// changes), and the observations update ω by their gain, so an uncertain spin moves the
   /// state and the prediction only as much as its covariance allows (issue 16). No random walk.
   /// After a bounce, a spin stamped after it enters at that bounce (setSpin with a stamp): the
-  /// flight before the bounce is not re-filtered with the spin after it.
+  /// flight before the bounce is not re-filtered with the spin after it. A flight that starts
+  /// more than max_gap after the spin's stamp (an earlier shot's spin), or with no spin given,
+  /// starts from the spin's mean with init_spin_sigma instead of its covariance (issue 19).
   bool spin_input_prior = false;
   /// ω is in the filter's state (estimated, or an input taken as its prior).
   bool spinInState() const { return spin_as_state || spin_input_prior; }

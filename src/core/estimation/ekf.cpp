@@ -49,6 +49,9 @@ struct BallEkf::Impl {
   bool initialized = false;
   EkfPoint f;  // t, x̂, P
   SpinInput spin;
+  /// The stamp of the spin input [s] (NaN: given without one) and whether one was given.
+  double spin_t = std::numeric_limits<double>::quiet_NaN();
+  bool spin_given = false;
   int trajectory_id = 0;
   int bounces = 0;
   int rejections = 0;
@@ -86,6 +89,15 @@ struct BallEkf::Impl {
     if (config.spin_as_state) {
       P.block<3, 3>(kWx, kWx) =
           Eigen::Matrix3d::Identity() * config.init_spin_sigma * config.init_spin_sigma;
+    } else if (config.spin_input_prior && !spinOfThisFlight(t0)) {
+      // The spin input is this flight's prior only if it was measured on it: one stamped
+      // before the gap the filter (re)starts on is an earlier flight's (another shot, another
+      // spin), and none given is no knowledge. Its mean is kept, its confidence is not: with
+      // the earlier flight's covariance the first predictions of a new shot were confidently
+      // wrong, 0.44-0.49 m off at 8-9 sigma (issue 19, docs/results/two_machines.md). The
+      // flight's own spin re-filters it from this prior as soon as it comes (setSpin).
+      P.block<3, 3>(kWx, kWx) =
+          Eigen::Matrix3d::Identity() * config.init_spin_sigma * config.init_spin_sigma;
     } else {
       P.block<3, 3>(kWx, kWx) = spin.cov;
     }
@@ -94,6 +106,12 @@ struct BallEkf::Impl {
     nis = 0.0;
     history.clear();
     remember();
+  }
+
+  /// Whether the spin input can be the prior of a flight starting at t0: given, and either
+  /// without a stamp (a spin given as known) or stamped no more than max_gap before t0.
+  bool spinOfThisFlight(double t0) const {
+    return spin_given && (!std::isfinite(spin_t) || spin_t >= t0 - config.max_gap);
   }
 
   /// Keeps the current point for bounce hypotheses (the last hypothesis_window of them).
@@ -285,6 +303,8 @@ void BallEkf::setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov) {
 void BallEkf::setSpin(const Eigen::Vector3d& w, const Eigen::Matrix3d& cov, double t) {
   if (!w.allFinite() || !cov.allFinite()) return;
   Impl& m = *impl_;
+  m.spin_given = true;
+  m.spin_t = t;
   if (m.config.spin_input_prior && !m.config.spin_as_state && std::isfinite(t) && m.initialized &&
       !m.segments.empty()) {
     // The flight bounced: a spin of the flight after the last bounce enters there; one of the
