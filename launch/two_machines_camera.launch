@@ -4,8 +4,9 @@
      the default demo, from the demo's own launch files: BallSimulator (simulator.launch: the
      cameras and the two pan-tilt heads), StereoTriangulation (stereo.launch), the two
      PanTiltTrackers, SpinEstimation (brand) and its trajectory_spin filter (pantilt.launch; the
-     trackers follow trajectory_spin, on this PC, so the heads never wait on the link), all
-     publishing on camera/observation and camera/spin; and the link relay (scripts/link_relay)
+     trackers follow the control PC's prediction, as on one machine, or with
+     tracker_filter:=trajectory_spin the filter on this PC), all publishing on
+     camera/observation and camera/spin; and the link relay (scripts/link_relay)
      that holds link_delay_s, drops link_loss and shifts the stamps by clock_offset_s (the camera
      PC's clock) before observations and spins cross to the control PC as /topspin/observation
      and /topspin/spin. brand:=false render_images:=true: stereo images, no heads (the demo's
@@ -25,6 +26,10 @@
   <arg name="relay_stats" default=""/>
   <arg name="respawn" default="true"/>
   <arg name="realtime_priority" default="20"/>
+  <!-- what steers the heads: main (default: the control PC's prediction and state, across the
+       link and back, as on one machine) or trajectory_spin (the filter on this PC: the heads do
+       not wait on the link, but it tracks worse, docs/results/two_machines.md) -->
+  <arg name="tracker_filter" default="main"/>
 
   <param if="$(arg render_images)" name="/use_sim_time" value="true"/>
 
@@ -64,8 +69,10 @@
     <arg name="rate_hz" value="$(arg rate_hz)"/>
     <arg name="observation_topic" value="camera/observation"/>
     <arg name="spin_topic" value="camera/spin"/>
-    <arg name="tracker_prediction_topic" value="trajectory_spin/prediction"/>
-    <arg name="tracker_state_topic" value="trajectory_spin/state"/>
+    <arg name="tracker_prediction_topic"
+         value="$(eval 'prediction' if tracker_filter == 'main' else 'trajectory_spin/prediction')"/>
+    <arg name="tracker_state_topic"
+         value="$(eval 'state' if tracker_filter == 'main' else 'trajectory_spin/state')"/>
   </include>
 
   <group ns="topspin">
