@@ -28,4 +28,4 @@ hypothesis_velocity_sigma: 1.0 # rebound-model error added to the velocity under
 max_future_s: 0.5         # a stamp further ahead of this node's clock (sim-time aware) is dropped [s]
 order_reset_s: 2.0        # a stamp jumping further than this from the last, or the clock going back, restarts the order check (new flight, replay) [s]
 max_lag_s: 0.5            # warn (and count in diagnostics) when a stamp is further behind the clock [s]
-max_input_lag_s: 0.1       # no prediction is published from an observation further behind this node's clock (sim-time aware): the backlog after a link outage is filtered but its predictions are held back, counted in diagnostics [s]
+max_input_lag_s: 0.1       # no prediction is published from an observation that arrived later than the stream's usual lag (smallest over 10 s; sim-time aware) by more than this: the backlog after a link outage is filtered, its predictions held back, counted in diagnostics [s]

@@ -70,10 +70,11 @@ class TrajectoryPrediction : public nodelet::Nodelet {
   /// Stamp gates of the two live inputs against ros::Time::now() (issue 20: a future stamp
   /// never becomes "last"; a replay or a new clock restarts the order).
   io::StampGate obs_gate_, spin_gate_;
-  /// No prediction from an observation more than max_input_lag_s behind the clock (issue 19:
-  /// the backlog a link outage delivers at once is filtered, its predictions held back).
+  /// No prediction from an observation more than max_input_lag_s later than the stream's usual
+  /// lag (issue 19: the backlog a link outage delivers at once is filtered, its predictions
+  /// held back).
   io::FreshnessGate fresh_;
-  double held_lag_max_ = 0.0;  ///< largest lag held back since the last diagnostics [s]
+  double held_excess_max_ = 0.0;  ///< largest lateness held back since the last diagnostics [s]
   /// Observations / spins refused by their gate since start; lagging observations.
   long n_nonfinite_ = 0;     ///< states/predictions not published: non-finite (total)
   long n_refused_requests_ = 0;  ///< predict_trajectory requests refused as implausible (total)
@@ -265,6 +266,7 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
                       obs_gate_.describe(g, o.t, now));
     return;
   }
+  fresh_.observe(o.t, now, g.reset);
   if (g.lagging) {
     ++n_lagging_;
     warnThrottled("lag", "TrajectoryPrediction: observation " + obs_gate_.describe(g, o.t, now));
@@ -332,17 +334,18 @@ void TrajectoryPrediction::onObservation(const topspin::BallObservation::ConstPt
   if (r != estimation::UpdateResult::kGated) state->header.stamp = msg->header.stamp;
   state_pub_.publish(state);
   if (track_length_ < params_.min_track_length || r == estimation::UpdateResult::kGated) return;
-  // Built on an observation that lags this clock by more than max_input_lag_s (a backlog after
-  // a link outage): the ball has moved on; a consumer acting on the newest prediction must not
-  // get it. The filter has taken the observation (it catches up); nothing is published.
-  if (!fresh_.fresh(o.t, ros::Time::now().toSec())) {
-    held_lag_max_ = std::max(held_lag_max_, fresh_.lastLag());
-    char text[240];
+  // Built on an observation later than the stream's usual lag by more than max_input_lag_s (a
+  // backlog after a link outage): the ball has moved on; a consumer acting on the newest
+  // prediction must not get it. The filter has taken the observation (it catches up); nothing
+  // is published.
+  if (!fresh_.fresh(o.t, now)) {
+    held_excess_max_ = std::max(held_excess_max_, fresh_.lastExcess());
+    char text[260];
     std::snprintf(text, sizeof(text),
-                  "TrajectoryPrediction: prediction held back: its observation is %.3f s behind "
-                  "the clock (more than max_input_lag_s %.3f s; %ld held back in all): a link "
-                  "outage's backlog, or the clocks are not synchronised",
-                  fresh_.lastLag(), params_.max_input_lag_s, fresh_.held());
+                  "TrajectoryPrediction: prediction held back: its observation arrived %.3f s "
+                  "later than the stream's usual lag (%.3f s behind the clock; more than "
+                  "max_input_lag_s %.3f s; %ld held back in all): a link outage's backlog?",
+                  fresh_.lastExcess(), fresh_.lastLag(), params_.max_input_lag_s, fresh_.held());
     warnThrottled("held", text);
     return;
   }
@@ -534,13 +537,16 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   stat.add("sender clock ahead by at least [ms]", have_lag ? std::max(0.0, -1e3 * min_lag_) : 0.0);
   stat.add("stamps ahead of the clock, accepted (total)", n_ahead_);
   const long held = fresh_.takeWindow();
-  stat.add("predictions held back: input older than max_input_lag_s", held);
+  stat.add("predictions held back: input later than max_input_lag_s", held);
   stat.add("predictions held back (total)", fresh_.held());
-  stat.add("max input lag held back [s]", held_lag_max_);
+  stat.add("max input lateness held back [s]", held_excess_max_);
+  const double usual = fresh_.baseline();
+  stat.add("usual observation lag [ms] (smallest, last 10 s)",
+           std::isfinite(usual) ? 1e3 * usual : 0.0);
   if (held > 0)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
-                 "predictions held back: their observations lag the clock by more than "
-                 "max_input_lag_s");
+                 "predictions held back: their observations came later than the usual lag by "
+                 "more than max_input_lag_s (a link outage's backlog?)");
   else if (silent > params_.silent_timeout)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no observations (silent input)");
   else if (gated > 0.2)
@@ -553,7 +559,7 @@ void TrajectoryPrediction::diagnose(diagnostic_updater::DiagnosticStatusWrapper&
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
   n_obs_ = n_gated_ = n_invalid_ = n_pred_ = 0;
-  sum_compute_ = max_compute_ = max_lag_ = held_lag_max_ = 0.0;
+  sum_compute_ = max_compute_ = max_lag_ = held_excess_max_ = 0.0;
   min_lag_ = std::numeric_limits<double>::infinity();
   stats_since_ = now;
 }

@@ -147,10 +147,11 @@ TEST(StampGateConfig, BadValuesAreNamed) {
 }
 
 // io::FreshnessGate (issue 19): after a link outage the held-up backlog arrives at once; no
-// result built on input more than the bound behind the clock gets through, the input after the
-// backlog does. A 150 Hz stream, 1 ms transport plus drawn jitter, an outage of drawn length
-// at a drawn time (seeded), the backlog delivered when the link comes back and processed at
-// 0.2 ms a message.
+// result built on input more than the bound later than the stream's usual lag gets through,
+// the input after the backlog does. A 150 Hz stream, 1 ms transport plus drawn jitter, a clock
+// offset drawn in [-0.5, 0.5] s (the usual lag includes it), an outage of drawn length at a
+// drawn time (seeded), the backlog delivered when the link comes back and processed at 0.2 ms a
+// message.
 TEST(FreshnessGate, TheBacklogOfAnOutageIsHeldBackAndTheStreamAfterItIsNot) {
   using topspin::io::FreshnessGate;
   for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -159,23 +160,33 @@ TEST(FreshnessGate, TheBacklogOfAnOutageIsHeldBackAndTheStreamAfterItIsNot) {
     const double bound = 0.1;
     const double down = t0 + std::uniform_real_distribution<double>(0.5, 2.0)(rng);
     const double outage = std::uniform_real_distribution<double>(0.3, 1.5)(rng);
+    const double offset = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
     std::uniform_real_distribution<double> jitter(0.0, 0.002);
     FreshnessGate g(bound);
     double busy_until = 0.0;  // the receiver processes one message at a time
-    long backlog_old = 0, passed_after = 0;
+    long backlog_late = 0, passed_after = 0;
     bool caught_up = false;
     for (int k = 0; k < 150 * 5; ++k) {
       const double stamp = t0 + k / 150.0;
       double arrive = stamp + 0.001 + jitter(rng);
       const bool in_outage = arrive >= down && arrive < down + outage;
       if (in_outage) arrive = down + outage;  // delivered when the link is back
-      const double now = std::max(arrive, busy_until) + 0.0002;
-      busy_until = now;
+      const double now = std::max(arrive, busy_until) + 0.0002 + offset;
+      busy_until = now - offset;
+      g.observe(stamp, now, k == 0);
       const bool ok = g.fresh(stamp, now);
-      EXPECT_NEAR(g.lastLag(), now - stamp, 1e-9);
-      // What gets through is never older than the bound, and everything younger gets through.
-      EXPECT_EQ(ok, now - stamp <= bound) << "seed " << seed << " k " << k;
-      if (in_outage && now - stamp > bound) ++backlog_old;
+      EXPECT_NEAR(g.lastLag(), now - stamp, 1e-6);
+      // The usual lag is the offset plus the fastest transport (1.2-1.4 ms).
+      const double late = now - stamp - offset - 0.0012;
+      // What gets through is never later than the bound (give or take the jitter), and
+      // everything on time gets through.
+      if (late > bound + 0.003) {
+        EXPECT_FALSE(ok) << "seed " << seed << " k " << k;
+      }
+      if (late < bound - 0.003) {
+        EXPECT_TRUE(ok) << "seed " << seed << " k " << k;
+      }
+      if (in_outage && !ok) ++backlog_late;
       if (!in_outage && arrive > down + outage) {
         EXPECT_TRUE(ok) << "after the backlog, seed " << seed << " k " << k;
         caught_up = true;
@@ -184,30 +195,71 @@ TEST(FreshnessGate, TheBacklogOfAnOutageIsHeldBackAndTheStreamAfterItIsNot) {
     }
     EXPECT_TRUE(caught_up);
     EXPECT_GT(passed_after, 0);
-    // Outside the outage the lag is at most ~3 ms: only the backlog was held back.
-    EXPECT_EQ(g.held(), backlog_old) << "seed " << seed;
+    // Outside the outage the lateness is at most ~3 ms: only the backlog was held back.
+    EXPECT_EQ(g.held(), backlog_late) << "seed " << seed;
     EXPECT_GT(g.held(), 150 * (outage - bound) - 3) << "seed " << seed;
-    EXPECT_GT(g.maxHeldLag(), outage - 0.05) << "seed " << seed;
-    EXPECT_LE(g.maxHeldLag(), outage + 0.2) << "seed " << seed;
+    EXPECT_GT(g.maxHeldExcess(), outage - 0.05) << "seed " << seed;
+    EXPECT_LE(g.maxHeldExcess(), outage + 0.2) << "seed " << seed;
     EXPECT_EQ(g.held() + g.passed(), 150 * 5);
     EXPECT_EQ(g.takeWindow(), g.held());
     EXPECT_EQ(g.takeWindow(), 0);
   }
 }
 
-TEST(FreshnessGate, ClockAheadNoClockAndNonFinite) {
+TEST(FreshnessGate, AReplayOrAnOffsetClockIsNotLateAStepIsForgotten) {
+  using topspin::io::FreshnessGate;
+  const double t0 = drawEpoch(22);
+  FreshnessGate g(0.1);
+  // A stream lagging 100 s from its start (a replay, a sender's clock 100 s behind): on time.
+  for (int k = 0; k < 300; ++k) {
+    const double stamp = t0 - 100.0 + k / 150.0;
+    g.observe(stamp, stamp + 100.001, k == 0);
+    EXPECT_TRUE(g.fresh(stamp, stamp + 100.001)) << k;
+  }
+  EXPECT_NEAR(g.baseline(), 100.001, 1e-6);
+  // Live again (the stamp-order check restarted: reset): the usual lag is learnt again.
+  for (int k = 0; k < 300; ++k) {
+    const double stamp = t0 + 10.0 + k / 150.0;
+    g.observe(stamp, stamp + 0.001, k == 0);
+    EXPECT_TRUE(g.fresh(stamp, stamp + 0.001)) << k;
+  }
+  EXPECT_NEAR(g.baseline(), 0.001, 1e-6);
+  // The lag steps up by 0.5 s with no restart (a clock stepped): held back, then within the
+  // window the step is the usual lag and the stream goes through again.
+  long held = 0, first_ok = -1;
+  for (int k = 0; k < 150 * 15; ++k) {
+    const double stamp = t0 + 12.0 + k / 150.0;
+    g.observe(stamp, stamp + 0.501, false);
+    const bool ok = g.fresh(stamp, stamp + 0.501);
+    if (!ok) ++held;
+    if (ok && first_ok < 0) first_ok = k;
+    if (first_ok >= 0) {
+      EXPECT_TRUE(ok) << k;
+    }
+  }
+  EXPECT_GT(held, 0);
+  EXPECT_GT(first_ok, 0);
+  EXPECT_LE(first_ok / 150.0, FreshnessGate::kBaselineWindowS + 0.1);
+}
+
+TEST(FreshnessGate, NoClockNonFiniteAndTheClockGoingBack) {
   using topspin::io::FreshnessGate;
   const double t0 = drawEpoch(21);
   FreshnessGate g(0.05);
-  EXPECT_TRUE(g.fresh(t0 + 0.002, t0));  // the sender's clock 2 ms ahead: fresh
-  EXPECT_TRUE(g.fresh(t0, t0 + 0.0499));  // within the bound
-  EXPECT_FALSE(g.fresh(t0, t0 + 0.0501));
-  EXPECT_TRUE(g.fresh(t0, 0.0));         // no clock yet (sim time before /clock)
+  g.observe(t0, t0 + 0.002, true);
+  EXPECT_TRUE(g.fresh(t0, t0 + 0.002));
+  EXPECT_TRUE(g.fresh(t0, t0 + 0.0499));   // 47.9 ms late: within the bound
+  EXPECT_FALSE(g.fresh(t0, t0 + 0.0531));  // 51.1 ms late
+  EXPECT_NEAR(g.maxHeldExcess(), 0.0511, 1e-6);  // an epoch near 1.7e9 s: 1e-7 s resolution
+  EXPECT_TRUE(g.fresh(t0, 0.0));            // no clock yet (sim time before /clock)
   EXPECT_FALSE(g.fresh(std::numeric_limits<double>::quiet_NaN(), t0));
   EXPECT_FALSE(g.fresh(std::numeric_limits<double>::infinity(), 0.0));
   EXPECT_EQ(g.held(), 3);
   EXPECT_EQ(g.passed(), 3);
-  EXPECT_NEAR(g.maxHeldLag(), 0.0501, 1e-6);  // an epoch near 1.7e9 s: 1e-7 s resolution
+  // The clock goes back (a bag replayed with --clock): the usual lag is learnt again.
+  g.observe(1000.0, 1000.5, false);
+  EXPECT_NEAR(g.baseline(), 0.5, 1e-9);
+  EXPECT_TRUE(g.fresh(1000.0, 1000.5));
   g.setMaxLag(std::nan(""));  // a non-finite bound lets nothing through
-  EXPECT_FALSE(g.fresh(t0, t0));
+  EXPECT_FALSE(g.fresh(1000.0, 1000.5));
 }

@@ -12,6 +12,8 @@
 ///  - a stamp more than `max_lag_s` behind `now` is accepted but flagged (`lagging`).
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <string>
 
 namespace topspin {
@@ -76,29 +78,42 @@ class StampGate {
   double max_lag_ = 0.0;
 };
 
-/// The publication gate on the age of a result's input (issue 19): a result built on input
-/// stamped `stamp` is published only while that input lags the receiver's clock `now` (sim-time
-/// aware: the nodelets pass ros::Time::now()) by at most `max_lag_s`. After a link outage TCP
+/// The publication gate on the age of a result's input (issue 19). After a link outage TCP
 /// delivers the held-up backlog at once; a prediction built on it describes a ball that has
 /// moved on by up to the outage (1.1 s measured), and a consumer acting on the newest message
-/// would act on it. The input is still used (the filter catches up on it); only the result is
-/// held back, and counted. Without a clock (now <= 0: sim time before the first /clock) nothing
-/// is held; a stamp ahead of the clock (negative lag: the sender's clock ahead) is fresh; a
+/// would act on it. So a result is published only while its input is late by at most
+/// `max_lag_s` beyond the stream's usual lag: lag = now - stamp (`now` sim-time aware: the
+/// nodelets pass ros::Time::now()), the usual lag = the smallest lag of the stream over the last
+/// kBaselineWindowS (transport plus the clocks' offset). Relative to the usual lag, not to 0: a
+/// replay or a sender whose clock is off lags by a constant and is not late (issue 20: a replay
+/// stamped 100 s back is predicted); the clocks' offset has its own check (StampGate's
+/// max_lag_s warning). The baseline restarts with the stream (observe(.., reset): StampGate's
+/// reset, a replay or a new clock) and when the clock goes back; a silence (an outage) keeps it.
+/// The input is still used (the filter catches up on it); only the result is held back, and
+/// counted. Without a clock (now <= 0: sim time before the first /clock) nothing is held; a
 /// non-finite stamp or bound is never fresh.
 class FreshnessGate {
  public:
+  static constexpr double kBaselineWindowS = 10.0;  ///< the usual lag's memory [s]
+
   explicit FreshnessGate(double max_lag_s = 0.1) : max_lag_s_(max_lag_s) {}
   void setMaxLag(double max_lag_s) { max_lag_s_ = max_lag_s; }
   double maxLagBound() const { return max_lag_s_; }
 
-  /// True: publish. False: the input is more than the bound behind `now` (held back, counted).
+  /// Every accepted input of the stream (stamp, receiver time `now`), whether a result is built
+  /// on it or not; `reset`: the stream restarted (the usual lag is learnt again).
+  void observe(double stamp, double now, bool reset);
+  /// True: publish a result built on input stamped `stamp` (observed before) at `now`. False:
+  /// it is more than the bound later than the usual lag (held back, counted).
   bool fresh(double stamp, double now);
-  /// The lag of the last stamp checked [s] (0 without a clock).
-  double lastLag() const { return last_lag_; }
+  double lastLag() const { return last_lag_; }      ///< now - stamp of the last fresh() [s]
+  double lastExcess() const { return last_excess_; }  ///< its lateness beyond the usual lag [s]
+  /// The usual lag (smallest over the window) [s]; +inf before any input.
+  double baseline() const { return std::min(min_prev_, min_cur_); }
 
   long held() const { return n_held_; }      ///< results held back since construction
   long passed() const { return n_passed_; }  ///< results let through since construction
-  double maxHeldLag() const { return max_held_lag_; }  ///< largest lag held back [s]
+  double maxHeldExcess() const { return max_held_excess_; }  ///< largest lateness held [s]
   /// Held back since the last call (a diagnostics window); starts a new window.
   long takeWindow() {
     const long n = n_held_ - window_start_;
@@ -108,9 +123,15 @@ class FreshnessGate {
 
  private:
   double max_lag_s_;
-  double last_lag_ = 0.0;
+  // The windowed minimum of the lag as two half-window buckets (the previous one and the
+  // current one, started at bucket_start_).
+  double min_prev_ = std::numeric_limits<double>::infinity();
+  double min_cur_ = std::numeric_limits<double>::infinity();
+  double bucket_start_ = 0.0;
+  double last_now_ = 0.0;
+  double last_lag_ = 0.0, last_excess_ = 0.0;
   long n_held_ = 0, n_passed_ = 0, window_start_ = 0;
-  double max_held_lag_ = 0.0;
+  double max_held_excess_ = 0.0;
 };
 
 }  // namespace io

@@ -1,7 +1,9 @@
 #include "topspin/io/stamp_gate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace topspin {
 namespace io {
@@ -83,18 +85,37 @@ std::string StampGate::describe(const Result& r, double stamp, double now) const
   return "";
 }
 
+void FreshnessGate::observe(double stamp, double now, bool reset) {
+  if (!std::isfinite(stamp) || !std::isfinite(now) || now <= 0.0) return;  // no clock yet
+  const double inf = std::numeric_limits<double>::infinity();
+  if (reset || now < last_now_) {
+    min_prev_ = min_cur_ = inf;  // a new stream, or the clock went back: learn again
+    bucket_start_ = now;
+  }
+  if (now - bucket_start_ > 0.5 * kBaselineWindowS) {
+    min_prev_ = min_cur_;
+    min_cur_ = inf;
+    bucket_start_ = now;
+  }
+  last_now_ = now;
+  min_cur_ = std::min(min_cur_, now - stamp);
+}
+
 bool FreshnessGate::fresh(double stamp, double now) {
   const bool have_clock = std::isfinite(now) && now > 0.0;
   last_lag_ = have_clock ? now - stamp : 0.0;
-  // `!(lag <= bound)`: a NaN stamp or bound is held, never let through.
-  const bool ok = std::isfinite(stamp) && (!have_clock || last_lag_ <= max_lag_s_) &&
-                  std::isfinite(max_lag_s_);
+  const double base = baseline();
+  last_excess_ = have_clock && std::isfinite(base) ? last_lag_ - std::min(base, last_lag_) : 0.0;
+  // `!(excess <= bound)` is held: a NaN stamp or bound never gets through.
+  const bool ok = std::isfinite(stamp) && std::isfinite(max_lag_s_) &&
+                  (!have_clock || last_excess_ <= max_lag_s_);
   if (ok) {
     ++n_passed_;
     return true;
   }
   ++n_held_;
-  if (std::isfinite(last_lag_) && last_lag_ > max_held_lag_) max_held_lag_ = last_lag_;
+  if (std::isfinite(last_excess_) && last_excess_ > max_held_excess_)
+    max_held_excess_ = last_excess_;
   return false;
 }
 
