@@ -103,6 +103,9 @@ struct PredictionParams {
   /// falls further behind loses the oldest (roscpp drops them; a robot wants the newest).
   int output_queue = 100;
   io::StampGateConfig stamps;     ///< stamp gate of observation and spin (io::StampGate)
+  /// No prediction is published from an observation further behind this node's clock
+  /// (sim-time aware; io::FreshnessGate, issue 19: the backlog after a link outage) [s].
+  double max_input_lag_s = 0.1;
 };
 void declare(PredictionParams* p, ParamSet* set);
 /// The prediction request the parameters describe (request with the axis of hit_plane_axis).
