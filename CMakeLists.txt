@@ -438,6 +438,11 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("docs" "check_readme_params" "docs-check_readme_params.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_readme_params.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/docs-check_readme_params.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # Every nodelet loader of launch/ and test/rostest/ runs under scripts/loader_guard (issue 17:
+  # no bond; test/docs/check_loaders.py).
+  catkin_run_tests_target("docs" "check_loaders" "docs-check_loaders.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/docs/check_loaders.py --xunit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/docs-check_loaders.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   # The pipeline on two machines (issue 19): two network namespaces and a veth pair
   # (scripts/two_machines), 3 shots over 1 ms delay and 1 % loss, the targets asserted. Where
   # namespaces cannot be made (not root) it prints a SKIP line and reports a skipped case.
