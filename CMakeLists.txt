@@ -77,6 +77,7 @@ set(TOPSPIN_CORE_SOURCES
   src/core/audit/hidden_effect.cpp
   src/core/audit/report.cpp
   src/core/audit/stats.cpp
+  src/core/audit/trajectory_cost.cpp
   src/core/estimation/bounce_detector.cpp
   src/core/estimation/bounce_hypothesis.cpp
   src/core/estimation/cramer_rao.cpp
@@ -244,6 +245,7 @@ set(TOPSPIN_BENCH_SOURCES
   src/tools/bench_audit.cpp
   src/tools/bench_bounce.cpp
   src/tools/bench_estimation.cpp
+  src/tools/bench_fit.cpp
   src/tools/bench_physics.cpp
   src/tools/bench_playback.cpp
   src/tools/bench_return.cpp
@@ -307,6 +309,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_ekf.cpp
   test/core/test_ekf_bounce_hypothesis.cpp
   test/core/test_event_locator.cpp
+  test/core/test_fit_derivatives.cpp
   test/core/test_fit_second_start.cpp
   test/core/test_flawed_rows.cpp
   test/core/test_fuzz_readers.cpp

@@ -175,11 +175,11 @@ bool BallSimulator::readParameters(std::string* error) {
   bridge::declare(&params_, &set);
   *error = set.read(getPrivateNodeHandle());
   if (!error->empty()) return false;
-  if (params_.speed_max < params_.speed_min) {
+  if (params_.shots.speed_max < params_.shots.speed_min) {
     *error = "parameter ~speed_max must be >= ~speed_min";
     return false;
   }
-  if (params_.spin_max < params_.spin_min) {
+  if (params_.shots.spin_max < params_.shots.spin_min) {
     *error = "parameter ~spin_max must be >= ~spin_min";
     return false;
   }
@@ -201,11 +201,9 @@ void BallSimulator::onInit() {
   true_state_pub_ = nh.advertise<topspin::BallState>("sim/true_state", 100);
   spin_pub_ = nh.advertise<topspin::BallSpin>("spin", 20);
   finished_pub_ = nh.advertise<std_msgs::Int32>("sim/finished", 1, true);
+  sim::ShotConfig shots;
   sim::ReturnExecutionConfig exec;
-  exec.lead = params_.return_lead;
-  exec.angle_sigma = params_.return_angle_sigma;
-  exec.speed_sigma = params_.return_speed_sigma;
-  exec.seed = static_cast<std::uint64_t>(params_.seed) * 7919ULL + 11;
+  bridge::simulatorConfigs(params_, &shots, &exec);
   // The simulated racket is the default racket law (that of config/return_planner.yaml).
   try {
     returns_ = std::make_unique<sim::ReturnExecutor>(model_, rebound::RacketParams{}, exec);
@@ -236,22 +234,7 @@ void BallSimulator::onInit() {
     static_tf_->sendTransform(frames);
   }
 
-  sim::ShotConfig shots;
-  shots.shots = params_.shots;
-  shots.seed = static_cast<std::uint64_t>(params_.seed);
-  shots.speed_min = params_.speed_min;
-  shots.speed_max = params_.speed_max;
-  shots.spin_min = params_.spin_min;
-  shots.spin_max = params_.spin_max;
-  shots.spin_axes = params_.spin_axes;
-  shots.serve_fraction = params_.serve_fraction;
-  sim::MeasurementConfig meas;
-  meas.rate_hz = params_.rate_hz;
-  meas.noise_sigma = params_.noise_sigma;
-  meas.drop_prob = params_.drop_prob;
-  meas.outlier_prob = params_.outlier_prob;
-  meas.outlier_sigma = params_.outlier_sigma;
-  meas.tail_s = params_.tail_s;
+  const sim::MeasurementConfig& meas = params_.measurement;
   // Under /use_sim_time the clock may still be zero here: the scene starts on the first tick.
   try {
     scene_ = std::make_unique<sim::LiveScene>(model_, shots, meas, params_.gap_s, 0.0);
@@ -272,10 +255,10 @@ void BallSimulator::onInit() {
     startImageMode();
     return;
   }
-  timer_ = nh.createTimer(ros::Duration(1.0 / params_.rate_hz), &BallSimulator::tick, this);
+  timer_ = nh.createTimer(ros::Duration(1.0 / params_.measurement.rate_hz), &BallSimulator::tick, this);
   NODELET_INFO("BallSimulator: %s shots at %.0f Hz, noise %.1f mm, model %s; %s",
-               params_.shots > 0 ? std::to_string(params_.shots).c_str() : "endless",
-               params_.rate_hz, 1e3 * params_.noise_sigma, model_.name.c_str(),
+               params_.shots.shots > 0 ? std::to_string(params_.shots.shots).c_str() : "endless",
+               params_.measurement.rate_hz, 1e3 * params_.measurement.noise_sigma, model_.name.c_str(),
                gate_->describe().c_str());
 }
 
@@ -319,8 +302,8 @@ void BallSimulator::startImageMode() {
   loop_ = std::thread(&BallSimulator::imageLoop, this);
   NODELET_INFO("BallSimulator: image mode, %zu cameras, %s shots at %.0f Hz of simulated time, "
                "model %s", rig.cameras.size(),
-               params_.shots > 0 ? std::to_string(params_.shots).c_str() : "endless",
-               params_.rate_hz, model_.name.c_str());
+               params_.shots.shots > 0 ? std::to_string(params_.shots.shots).c_str() : "endless",
+               params_.measurement.rate_hz, model_.name.c_str());
 }
 
 void BallSimulator::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
@@ -354,7 +337,7 @@ void BallSimulator::imageLoop() {
   // The rest of the pipeline connects (with ~wait_for_start the gate waits for the trigger).
   if (!params_.wait_for_start) ros::WallDuration(0.5).sleep();
   const double t0 = 1.0;           // simulated clock at the first frame [s]
-  const double dt = 1.0 / params_.rate_hz;
+  const double dt = 1.0 / params_.measurement.rate_hz;
   bool logged = false;
   for (long k = 0; !stop_ && ros::ok(); ++k) {
     const double t = t0 + k * dt;
@@ -599,7 +582,7 @@ void BallSimulator::tick(const ros::TimerEvent&) {
   bridge::Observation o;
   o.t = t;
   o.p = f.measured;
-  const double var = std::max(1e-8, params_.noise_sigma * params_.noise_sigma);
+  const double var = std::max(1e-8, params_.measurement.noise_sigma * params_.measurement.noise_sigma);
   o.R = var * Eigen::Matrix3d::Identity();
   o.frame = params_.frame;
   // Zero-copy inside the manager: publish a shared pointer.

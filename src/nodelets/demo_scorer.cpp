@@ -107,12 +107,10 @@ void DemoScorer::onInit() {
     NODELET_FATAL("DemoScorer: %s", error.c_str());
     throw std::runtime_error(error);
   }
-  eval::ScoringConfig c;
-  c.bounce_lead = params.bounce_lead;
-  c.hit_lead = params.hit_lead;
+  const eval::ScoringConfig& c = params.scoring;
   settle_ = params.settle;
-  bounce_lead_ = params.bounce_lead;
-  hit_lead_ = params.hit_lead;
+  bounce_lead_ = c.bounce_lead;
+  hit_lead_ = c.hit_lead;
   json_path_ = params.summary_json;
   table_path_ = params.summary_table;
   scorer_ = std::make_unique<eval::PredictionScorer>(c);

@@ -104,7 +104,7 @@ void ReturnPlanner::onInit() {
   plan_srv_ = nh.advertiseService("plan_return", &ReturnPlanner::onPlan, this);
   NODELET_INFO("ReturnPlanner: target (%.2f, %.2f) m, %s racket law, max %.1f m/s",
                target_.landing.x(), target_.landing.y(), params_.racket_law.c_str(),
-               params_.max_speed);
+               params_.planner.limits.max_speed);
 }
 
 topspin::RacketCommand ReturnPlanner::plan(const physics::BallState& ball,

@@ -110,11 +110,7 @@ bool StereoTriangulation::readParameters(std::string* error) {
              "the file has " + std::to_string(rig_.cameras.size());
     return false;
   }
-  vision::PipelineParams p;
-  p.pixel_sigma = params_.pixel_sigma;
-  p.triangulation.max_reprojection_px = params_.max_reprojection_px;
-  p.detector.roi_half_size = params_.roi_half_size;
-  p.use_roi = params_.use_roi;
+  vision::PipelineParams p = params_.pipeline;
   p.defer_background = true;  // updated after the observation is published (onImages)
   const std::string e = vision::validate(p);
   if (!e.empty()) {

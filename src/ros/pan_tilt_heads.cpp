@@ -19,9 +19,9 @@ namespace bridge {
 
 void declare(PanTiltHeadsParams* p, ParamSet* s) {
   s->add("every", &p->every, 1, 1000);
-  s->add("command_timeout", &p->command_timeout, 1e-3, 10.0, "s");
-  s->add("exposure", &p->exposure, 1e-5, 0.02, "s");
-  s->add("noise_sigma", &p->noise_sigma, 0.0, 50.0, "grey levels");
+  s->add("command_timeout", &p->rig.command_timeout, 1e-3, 10.0, "s");
+  s->add("exposure", &p->rig.render.exposure, 1e-5, 0.02, "s");
+  s->add("noise_sigma", &p->rig.render.noise_sigma, 0.0, 50.0, "grey levels");
   s->add("wait_commands", &p->wait_commands, 0.0, 1.0, "s");
   s->add("occlusion_prob", &p->occlusion_prob, 0.0, 1.0, "-");
   s->add("trigger_offsets", &p->trigger_offsets);
@@ -30,18 +30,16 @@ void declare(PanTiltHeadsParams* p, ParamSet* s) {
 
 sim::PanTiltRigConfig toRigConfig(const PanTiltHeadsParams& p,
                                   const std::vector<PanTiltHeadConfig>& heads, std::string* error) {
-  sim::PanTiltRigConfig c;
+  sim::PanTiltRigConfig c = p.rig;
   c.names.clear();
   c.heads.clear();
+  c.head_limits.clear();
   for (const PanTiltHeadConfig& h : heads) {
     c.names.push_back(h.base.name);
     c.heads.push_back(h.base.kinematics());
     c.head_limits.push_back(h.limits);
   }
   if (!heads.empty()) c.limits = heads.front().limits;
-  c.command_timeout = p.command_timeout;
-  c.render.exposure = p.exposure;
-  c.render.noise_sigma = p.noise_sigma;
   if (const std::string bad = io::parseNumberList(p.trigger_offsets, &c.trigger_offset);
       !bad.empty()) {
     *error = "parameter ~pantilt/trigger_offsets: " + bad;

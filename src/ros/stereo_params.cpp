@@ -9,10 +9,10 @@ void declare(StereoParams* p, ParamSet* s) {
   s->add("approximate_sync", &p->approximate_sync);
   s->add("queue_size", &p->queue_size, 1, 1000);
   s->add("max_interval", &p->max_interval, 0.0, 1.0, "s");
-  s->add("pixel_sigma", &p->pixel_sigma, 0.01, 100.0, "px");
-  s->add("max_reprojection_px", &p->max_reprojection_px, 0.1, 1000.0, "px");
-  s->add("roi_half_size", &p->roi_half_size, 4, 10000);
-  s->add("use_roi", &p->use_roi);
+  s->add("pixel_sigma", &p->pipeline.pixel_sigma, 0.01, 100.0, "px");
+  s->add("max_reprojection_px", &p->pipeline.triangulation.max_reprojection_px, 0.1, 1000.0, "px");
+  s->add("roi_half_size", &p->pipeline.detector.roi_half_size, 4, 10000);
+  s->add("use_roi", &p->pipeline.use_roi);
   s->add("camera_timeout", &p->camera_timeout, 0.01, 60.0, "s");
   // io::StampGate (issue 20); checkStampGate() checks the three together after reading.
   s->add("max_future_s", &p->stamps.max_future_s, 0.001, 3600.0, "s");

@@ -56,6 +56,8 @@ const char* kUsage =
     "  --max-findings N        greedy rounds at most (default 4)\n"
     "  --candidates LIST       comma-separated effects to try (default: all)\n"
     "  --threads N             worker threads (default 2)\n"
+    "  --derivatives D         automatic (default: through the flight law's RK4) | numeric\n"
+    "                          (finite differences, the former way; docs/results/fit_derivatives.md)\n"
     "  --strict                the first flawed row or message is an error (exit 2); by\n"
     "                          default it is dropped, named on stderr and counted in\n"
     "                          report.json (input_flaws)\n"
@@ -120,6 +122,9 @@ int run(const std::vector<std::string>& argv) {
   opt.min_gain = a.num("min-gain", opt.min_gain, 0.0, 0.99);
   opt.max_findings = a.integer("max-findings", opt.max_findings, 0, 9);
   opt.threads = a.integer("threads", opt.threads, 1, 64);
+  if (!audit::parseDerivatives(a.str("derivatives", "automatic"), &opt.derivatives))
+    throw UsageError("unknown --derivatives '" + a.str("derivatives") +
+                     "' (automatic or numeric)");
   opt.spin_noise = a.num("spin-noise", opt.spin_noise, 0.0, 1000.0);
   const std::string cands = a.str("candidates");
   const std::string topic = a.str("topic", "/topspin/observation");

@@ -52,6 +52,8 @@ const char* kUsage =
     "  --max-gap S             a sample gap longer than this splits a flight [s] (default 0.05)\n"
     "  --min-flights N         fewer flights is an error (default 3)\n"
     "  --threads N             worker threads (default 2)\n"
+    "  --derivatives D         automatic (default: through the flight law's RK4) | numeric\n"
+    "                          (finite differences, the former way; docs/results/fit_derivatives.md)\n"
     "  --strict                the first flawed row or message is an error (exit 2); by\n"
     "                          default it is dropped, named on stderr and counted in the\n"
     "                          summary and the report (input_flaws)\n"
@@ -93,6 +95,9 @@ int run(const std::vector<std::string>& argv) {
   seg.max_gap = a.num("max-gap", seg.max_gap, 1e-4, 10.0);
   opt.min_flights = static_cast<size_t>(a.integer("min-flights", 3, 1, 100000));
   opt.threads = a.integer("threads", 2, 1, 64);
+  if (!audit::parseDerivatives(a.str("derivatives", "automatic"), &opt.derivatives))
+    throw UsageError("unknown --derivatives '" + a.str("derivatives") +
+                     "' (automatic or numeric)");
   RecordingOptions ro;
   ro.strict = a.flag("strict");
   ro.topic = topic;

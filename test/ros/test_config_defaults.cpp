@@ -13,6 +13,7 @@
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/node_params.h"
 #include "topspin/ros/return_planner_params.h"
+#include "topspin/ros/stereo_params.h"
 
 using namespace topspin;
 
@@ -137,6 +138,102 @@ TEST(ConfigDefaults, PredictionHoldsTheCoreConfigsWithTheirDefaults) {
   EXPECT_EQ(rq.plane.axis, physics::HitPlane::Axis::kZ);
   EXPECT_EQ(rq.plane.value, 0.3);
   EXPECT_EQ(rq.integration_dt, 0.002);
+}
+
+TEST(ConfigDefaults, ReturnPlannerHoldsTheCoreConfigsWithTheirDefaults) {
+  // The nodelet reads its parameters straight into planning::PlannerConfig and ReturnTarget;
+  // their defaults are the core's but for the landing x (returnTargetDefaults()).
+  const bridge::ReturnPlannerParams p;
+  planning::PlannerConfig c;
+  planning::ReturnTarget t;
+  ASSERT_EQ(bridge::toPlanner(p, &c, &t), "");
+  const planning::PlannerConfig core;
+  const planning::ReturnTarget tcore;
+  EXPECT_EQ(c.racket.law, core.racket.law);
+  EXPECT_EQ(c.racket.restitution, core.racket.restitution);
+  EXPECT_EQ(c.racket.restitution_slope, core.racket.restitution_slope);
+  EXPECT_EQ(c.racket.speed_ref, core.racket.speed_ref);
+  EXPECT_EQ(c.racket.friction, core.racket.friction);
+  EXPECT_EQ(c.limits.max_speed, core.limits.max_speed);
+  EXPECT_EQ(c.limits.max_tilt, core.limits.max_tilt);
+  EXPECT_EQ(c.racket_angle_sigma, core.racket_angle_sigma);
+  EXPECT_EQ(c.racket_speed_sigma, core.racket_speed_sigma);
+  EXPECT_EQ(c.crossing_heights, core.crossing_heights);
+  EXPECT_EQ(c.max_iterations, core.max_iterations);
+  EXPECT_EQ(c.dt, core.dt);
+  EXPECT_EQ(t.landing.x(), 0.9);
+  EXPECT_EQ(tcore.landing.x(), 0.8);
+  EXPECT_EQ(t.landing.y(), tcore.landing.y());
+  EXPECT_EQ(t.net_clearance, tcore.net_clearance);
+  EXPECT_EQ(t.has_spin, tcore.has_spin);
+  // A value read from the parameters lands in the core's configuration itself.
+  bridge::ReturnPlannerParams q;
+  bridge::ParamSet set;
+  bridge::declare(&q, &set);
+  ASSERT_EQ(set.readYaml(YAML::Load("{racket_law: linear, friction: 0.5, max_tilt: 0.7, "
+                                    "target_y: -0.3, racket_speed_sigma: 0.2}")),
+            "");
+  ASSERT_EQ(bridge::toPlanner(q, &c, &t), "");
+  EXPECT_EQ(c.racket.law, rebound::RacketLaw::kLinear);
+  EXPECT_EQ(c.racket.friction, 0.5);
+  EXPECT_EQ(c.limits.max_tilt, 0.7);
+  EXPECT_EQ(c.racket_speed_sigma, 0.2);
+  EXPECT_EQ(t.landing.y(), -0.3);
+  EXPECT_EQ(t.landing.x(), 0.9);
+}
+
+TEST(ConfigDefaults, SimulatorScorerAndStereoHoldTheCoreConfigs) {
+  // BallSimulator: sim::ShotConfig (the live defaults named in simulatorShotDefaults()),
+  // MeasurementConfig and ReturnExecutionConfig themselves.
+  const bridge::SimulatorParams p;
+  const sim::ShotConfig shots_core;
+  const sim::MeasurementConfig meas_core;
+  const sim::ReturnExecutionConfig ret_core;
+  EXPECT_EQ(p.shots.shots, 0);
+  EXPECT_EQ(shots_core.shots, 20);
+  EXPECT_EQ(p.shots.spin_min, shots_core.spin_min);
+  EXPECT_EQ(p.shots.spin_axes, shots_core.spin_axes);
+  EXPECT_EQ(p.shots.max_tries, shots_core.max_tries);
+  EXPECT_EQ(p.measurement.rate_hz, meas_core.rate_hz);
+  EXPECT_EQ(p.measurement.noise_sigma, meas_core.noise_sigma);
+  EXPECT_EQ(p.measurement.outlier_sigma, meas_core.outlier_sigma);
+  EXPECT_EQ(p.measurement.tail_s, meas_core.tail_s);
+  EXPECT_EQ(p.measurement.jitter_sigma, meas_core.jitter_sigma);
+  EXPECT_EQ(p.returns.lead, ret_core.lead);
+  EXPECT_EQ(p.returns.match_window, ret_core.match_window);
+  bridge::SimulatorParams q;
+  bridge::ParamSet set;
+  bridge::declare(&q, &set);
+  ASSERT_EQ(set.readYaml(YAML::Load("{seed: 7, speed_max: 12, noise_sigma: 0.004, "
+                                    "return_lead: 0.1}")),
+            "");
+  sim::ShotConfig shots;
+  sim::ReturnExecutionConfig returns;
+  bridge::simulatorConfigs(q, &shots, &returns);
+  EXPECT_EQ(shots.seed, 7u);
+  EXPECT_EQ(shots.speed_max, 12.0);
+  EXPECT_EQ(q.measurement.noise_sigma, 0.004);
+  EXPECT_EQ(returns.lead, 0.1);
+  EXPECT_NE(returns.seed, shots.seed);
+  // DemoScorer: eval::ScoringConfig itself.
+  const bridge::ScorerParams s;
+  const eval::ScoringConfig sc;
+  EXPECT_EQ(s.scoring.bounce_lead, sc.bounce_lead);
+  EXPECT_EQ(s.scoring.hit_lead, sc.hit_lead);
+  EXPECT_EQ(s.scoring.after_bounce, sc.after_bounce);
+  // StereoTriangulation: vision::PipelineParams itself.
+  const bridge::StereoParams st;
+  const vision::PipelineParams pc;
+  EXPECT_EQ(st.pipeline.pixel_sigma, pc.pixel_sigma);
+  EXPECT_EQ(st.pipeline.triangulation.max_reprojection_px, pc.triangulation.max_reprojection_px);
+  EXPECT_EQ(st.pipeline.detector.roi_half_size, pc.detector.roi_half_size);
+  EXPECT_EQ(st.pipeline.use_roi, pc.use_roi);
+  bridge::StereoParams sq;
+  bridge::ParamSet sset;
+  bridge::declare(&sq, &sset);
+  ASSERT_EQ(sset.readYaml(YAML::Load("{roi_half_size: 25, max_reprojection_px: 3.0}")), "");
+  EXPECT_EQ(sq.pipeline.detector.roi_half_size, 25);
+  EXPECT_EQ(sq.pipeline.triangulation.max_reprojection_px, 3.0);
 }
 
 TEST(ConfigDefaults, BadValuesAreRefusedWithTheParameterName) {

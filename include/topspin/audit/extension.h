@@ -24,6 +24,15 @@ std::vector<std::string> lawParameterNames(const std::string& law);
 
 /// A model under audit: a base model, its rebound law's coefficients fitted as the base's
 /// shared parameters, and the accepted extensions in order.
+/// How the fits differentiate a trajectory's predicted positions (audit/fit.h).
+enum class Derivatives {
+  kAutomatic,  ///< forward-mode automatic differentiation through the flight law's RK4
+  kNumeric,    ///< finite differences of whole propagations (the former way; comparisons)
+};
+
+/// "automatic" or "numeric" (the CLI's --derivatives); false when unknown.
+bool parseDerivatives(const std::string& s, Derivatives* d);
+
 struct ModelSpec {
   physics::Model base;            ///< the "current" model (the simulation)
   bool spin_known = true;         ///< trajectories carry their spin (CSV spin columns)
@@ -34,6 +43,9 @@ struct ModelSpec {
   /// otherwise one of lawNames(), all its coefficients shared parameters.
   std::string law;
   std::vector<std::string> effects;  ///< accepted extensions, in the order found
+  /// The fits' derivatives (fit.h: makeTrajectoryCost); the same optimum either way to the
+  /// solver's tolerance, automatic is faster (docs/results/fit_derivatives.md).
+  Derivatives derivatives = Derivatives::kAutomatic;
 
   /// True when the spin is a per-trajectory latent (latent_spin, or spin unknown and
   /// `magnus` accepted: tune's form).

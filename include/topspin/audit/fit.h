@@ -1,5 +1,6 @@
-/// @file Least-squares fits of a ModelSpec to measured trajectories (Ceres, numeric
-/// derivatives through the RK4 propagator with its exact bounce location): per-trajectory
+/// @file Least-squares fits of a ModelSpec to measured trajectories (Ceres; derivatives by
+/// forward-mode automatic differentiation through the flight law's RK4 and the saltation at
+/// each located bounce, or by finite differences of whole propagations): per-trajectory
 /// latent state alone (shared parameters fixed), or jointly with the shared parameters.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include "topspin/io/trajectory_csv.h"
 
 namespace ceres {
+class CostFunction;
 class Problem;
 }  // namespace ceres
 
@@ -28,12 +30,41 @@ struct FitData {
   size_t size() const { return t.size(); }
 };
 
+/// The fits' RK4 step bound [s] (sample times and bounces cut steps shorter).
+constexpr double kFitStep = 0.01;
+
 /// Latent vector of one trajectory: p0 [m], v0 [m/s] at t[0], then the spin [rad/s] if latent.
 using Latent = std::vector<double>;
 
 /// Positions predicted at the first `n` sample times of `d` by model `m` from latent `x`.
 std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physics::Model& m,
                                               const double* x, const FitData& d, size_t n);
+
+/// predictPositions (the physics::Propagator's positions, unchanged) with their Jacobian:
+/// 3n rows (sample k, axis i at row 3k + i), columns the latent x (spec.latentDim()) and, when
+/// `with_theta`, θ (spec.sharedDim()) after it. Forward-mode automatic differentiation
+/// (ceres::Jet) through the flight law's RK4 (physics/flight_law.h) on the Propagator's steps,
+/// the coefficients as Jets over θ; at each table bounce (located by physics' event locator)
+/// the saltation: the contact time's derivative and the rebound law's. The map θ -> the model's
+/// coefficients, table height and rebound law, and the rebound law itself (closed forms, no
+/// flight) are differentiated by central differences; p_x0, p_y0 have unit columns (nothing
+/// depends on them). False (nothing usable in *jacobian) when the differentiated pass does not
+/// reproduce the Propagator's positions to 1e-6 m (a net or floor event, a grazing contact) or
+/// the block has more than 20 derivative entries (latentDim - 2 + sharedDim): the caller falls
+/// back to finite differences.
+bool predictPositionsJacobian(const ModelSpec& spec, const double* theta, const double* x,
+                              const FitData& d, size_t n, bool with_theta,
+                              std::vector<Eigen::Vector3d>* positions, Eigen::MatrixXd* jacobian);
+
+/// The residual block of one trajectory's first n_use samples, parameter blocks the latent x
+/// and (unless fixed_theta is given) θ. Power <= 2: per axis, p_model(t_k) - p_measured(t_k);
+/// power p > 2: one per sample, s (|e_k|^2 / s^2 + 1e-18)^(p/4) with s = `scale` [m] (the L_p
+/// continuation toward the minimax, tune's). Derivatives as spec.derivatives: automatic
+/// (predictPositionsJacobian, falling back to finite differences where it returns false), or
+/// finite differences, central when `central` (tune) else forward (the audit).
+ceres::CostFunction* makeTrajectoryCost(const ModelSpec& spec, const FitData& d, size_t n_use,
+                                        const double* fixed_theta, double power = 2.0,
+                                        double scale = 1.0, bool central = false);
 
 /// Initial state at t[0] of `d`, size spec.latentDim(): linear fit (x, y) and a fit with
 /// gravity (z) of the first samples before any bounce; spin latent starts at 0.

@@ -9,32 +9,42 @@
 #include "topspin/estimation/ekf.h"
 #include "topspin/estimation/predictor.h"
 #include "topspin/estimation/rebound_learner.h"
+#include "topspin/eval/prediction_score.h"
 #include "topspin/physics/model.h"
 #include "topspin/physics/setup.h"
 #include "topspin/ros/param_set.h"
+#include "topspin/sim/return_score.h"
+#include "topspin/sim/scene.h"
 
 namespace topspin {
 namespace bridge {
+
+/// The core's ShotConfig with the values the live simulator runs differently: endless shots
+/// (0), launch speeds 4-9 m/s, spins up to 300 rad/s and no serves, the rallies of the demo
+/// and its rostests. The core's (20 shots, 3-15 m/s, 600 rad/s, a quarter serves) are what
+/// `simulate`, the benches and the offline scorers draw (their figures in docs/results/).
+inline sim::ShotConfig simulatorShotDefaults() {
+  sim::ShotConfig c;
+  c.shots = 0;
+  c.speed_min = 4.0;
+  c.speed_max = 9.0;
+  c.spin_max = 300.0;
+  c.serve_fraction = 0.0;
+  return c;
+}
 
 /// topspin/BallSimulator (config/simulator.yaml).
 struct SimulatorParams {
   std::string model = "topspin";  ///< world model: preset name or YAML file
   std::string setup = "ittf";     ///< the lab's table and net: ittf | no_net | YAML file
   std::string frame = "table";    ///< frame of the published observations
-  int shots = 0;                  ///< shots to fly, 0 = forever [-]
-  int seed = 1;                   ///< random seed [-]
-  double speed_min = 4.0;         ///< launch speed range [m/s]
-  double speed_max = 9.0;
-  double spin_min = 0.0;          ///< spin magnitude range [rad/s]
-  double spin_max = 300.0;
-  std::string spin_axes = "any";  ///< any | topback | none
-  double serve_fraction = 0.0;    ///< share of serves [-]
-  double rate_hz = 150.0;         ///< camera rate [Hz]
-  double noise_sigma = 0.002;     ///< position noise per axis [m]
-  double drop_prob = 0.0;         ///< probability a frame is lost [-]
-  double outlier_prob = 0.0;      ///< probability of a gross outlier [-]
-  double outlier_sigma = 0.15;    ///< outlier displacement per axis [m]
-  double tail_s = 0.05;           ///< keep observing after the hitting plane [s]
+  int seed = 1;                   ///< random seed of the shots and the returns [-]
+  /// The shots and their measurement: sim::ShotConfig and sim::MeasurementConfig themselves,
+  /// read straight into (shots, speed_min/max, spin_min/max, spin_axes, serve_fraction; rate_hz,
+  /// noise_sigma, drop_prob, outlier_prob, outlier_sigma, tail_s; the rest at the core's
+  /// values). Defaults the core's measurement, and for the shots see simulatorShotDefaults().
+  sim::ShotConfig shots = simulatorShotDefaults();
+  sim::MeasurementConfig measurement;
   double gap_s = 0.4;             ///< pause between shots [s]
   double start_delay = 1.0;       ///< wait before the first shot [s]
   /// Fly nothing until a message on sim/start (std_msgs/Empty) instead of after start_delay
@@ -49,14 +59,16 @@ struct SimulatorParams {
   /// Also simulate the two pan-tilt heads (joint states, commands, tf, long-lens views when
   /// the ball is in view; the heads from the shared pantilt/ namespace, config/pan_tilt_heads.yaml).
   bool render_pantilt = false;
-  /// Return planning (topspin/ReturnPlanner, sim::ReturnExecutor): the racket command executed
-  /// on the true ball at the hitting plane is the last one planned at least this long before
-  /// the contact [s]; execution noise on the face angles [rad] and velocity [m/s] (0: exact).
-  double return_lead = 0.05;
-  double return_angle_sigma = 0.0;
-  double return_speed_sigma = 0.0;
+  /// Return planning (topspin/ReturnPlanner, sim::ReturnExecutor): sim::ReturnExecutionConfig
+  /// itself (return_lead, return_angle_sigma, return_speed_sigma: the command executed on the
+  /// true ball at the hitting plane is the last one planned at least lead before the contact,
+  /// with that execution noise), its defaults the core's; its seed from `seed`.
+  sim::ReturnExecutionConfig returns;
 };
 void declare(SimulatorParams* p, ParamSet* set);
+/// The shot and return configurations with their seeds from p.seed.
+void simulatorConfigs(const SimulatorParams& p, sim::ShotConfig* shots,
+                      sim::ReturnExecutionConfig* returns);
 
 /// The core's EkfConfig with the two values the nodelet runs differently: spin_as_state true
 /// (the spin from the trajectory, as the demo and eval::FilterBounceConfig run it) and
@@ -120,8 +132,9 @@ void declare(ReboundNodeParams* p, ParamSet* set);
 
 /// topspin/DemoScorer (config/demo_scorer.yaml).
 struct ScorerParams {
-  double bounce_lead = 0.1;        ///< bounce error of the last prediction this long before it [s]
-  double hit_lead = 0.1;           ///< hit error of the last prediction this long before it [s]
+  /// The scoring: eval::ScoringConfig itself, read straight into (bounce_lead, hit_lead; the
+  /// rest at the core's values), its defaults the core's.
+  eval::ScoringConfig scoring;
   /// Longest wait after the simulator finished for the last shot's scored predictions (the
   /// summary is written as soon as a prediction past its last scored instant arrived) [s].
   double settle = 5.0;

@@ -39,9 +39,10 @@ namespace bridge {
 /// core's (a test checks both).
 struct PanTiltHeadsParams {
   int every = 1;                 ///< render the long-lens views every N-th simulator frame [-]
-  double command_timeout = 0.05; ///< commands stamped longer ago are stale [s]
-  double exposure = 0.3e-3;      ///< shutter time [s]
-  double noise_sigma = 2.0;      ///< sensor noise [grey levels]
+  /// The rig: sim::PanTiltRigConfig itself, read straight into (command_timeout, and of the
+  /// render exposure, noise_sigma; the rest at the core's values), its defaults the core's;
+  /// the heads, their limits and the trigger lists are set by toRigConfig().
+  sim::PanTiltRigConfig rig;
   double wait_commands = 0.05;   ///< image mode: longest wall wait for the trackers' commands [s]
   double occlusion_prob = 0.0;   ///< probability a head's view of the ball is blocked (no image) [-]
   /// Per head, comma-separated: hardware-trigger phase as a share of the frame period, in

@@ -1,5 +1,5 @@
 /// @file Parameters of topspin/ReturnPlanner (config/return_planner.yaml), one table with ranges
-/// and units (ParamSet), and their conversion to the core planner's configuration.
+/// and units (ParamSet), read straight into the core planner's configuration and target.
 #pragma once
 
 #include <string>
@@ -10,25 +10,32 @@
 namespace topspin {
 namespace bridge {
 
+/// The core's ReturnTarget with the nodelet's landing target x = 0.9 m (the core's 0.8 m is
+/// what the planner's unit tests and `bench return` aim at, their figures in docs/results/).
+inline planning::ReturnTarget returnTargetDefaults() {
+  planning::ReturnTarget t;
+  t.landing.x() = 0.9;
+  return t;
+}
+
 struct ReturnPlannerParams {
   std::string model = "topspin";    ///< flight model of the return (preset or YAML)
   std::string setup = "ittf";       ///< the lab's table and net: ittf | no_net | YAML file
-  double target_x = 0.9;            ///< landing target on the opponent's half [m]
-  double target_y = 0.0;            ///< [m]
-  double net_clearance = 0.05;      ///< return at least this far above the net top [m]
   std::string racket_law = "friction";  ///< friction|speed_restitution|linear|constant
-  double restitution = 0.85;        ///< racket e at speed_ref (friction laws) [-]
-  double restitution_slope = 0.0;   ///< de/d|u_n| (speed_restitution) [s/m]
-  double friction = 0.3;            ///< racket μ (friction laws) [-]
-  double max_speed = 10.0;          ///< racket speed limit [m/s]
-  double max_tilt = 1.2;            ///< face tilt limit from the nominal normal +x [rad]
-  double racket_angle_sigma = 0.0;  ///< executed face angle σ for the landing spread [rad]
-  double racket_speed_sigma = 0.0;  ///< executed face velocity σ for the landing spread [m/s]
+  /// The planner: planning::PlannerConfig itself, read straight into (restitution,
+  /// restitution_slope, friction of its racket; max_speed, max_tilt of its limits;
+  /// racket_angle_sigma, racket_speed_sigma; the rest at the core's values), its defaults the
+  /// core's; planner.racket.law from racket_law by toPlanner().
+  planning::PlannerConfig planner;
+  /// The target: planning::ReturnTarget itself (target_x, target_y: landing; net_clearance).
+  /// Defaults the core's, but for the landing x: see returnTargetDefaults().
+  planning::ReturnTarget target = returnTargetDefaults();
   double replan_period = 0.0;       ///< plan at most this often per flight (0: every prediction) [s]
 };
 void declare(ReturnPlannerParams* p, ParamSet* set);
 
-/// The core configuration and target; "" or a sentence naming the bad parameter.
+/// The core configuration (p.planner with the law of racket_law) and target (p.target);
+/// "" or a sentence naming the bad parameter.
 std::string toPlanner(const ReturnPlannerParams& p, planning::PlannerConfig* config,
                       planning::ReturnTarget* target);
 

@@ -8,6 +8,7 @@
 
 #include "topspin/ros/param_set.h"
 #include "topspin/vision/camera.h"
+#include "topspin/vision/stereo_pipeline.h"
 
 namespace topspin {
 namespace bridge {
@@ -19,10 +20,10 @@ struct StereoParams {
   bool approximate_sync = false;   ///< ApproximateTime instead of ExactTime image sync
   int queue_size = 10;             ///< synchroniser queue [-]
   double max_interval = 0.002;     ///< approximate sync: largest stamp difference [s]
-  double pixel_sigma = 0.3;        ///< detection noise per axis, for the covariance [px]
-  double max_reprojection_px = 1.5;  ///< triangulation gate [px]
-  int roi_half_size = 40;          ///< region of interest half side [px]
-  bool use_roi = true;             ///< search around the predicted position first
+  /// The pipeline: vision::PipelineParams itself, read straight into (pixel_sigma,
+  /// triangulation.max_reprojection_px, detector.roi_half_size, use_roi; the rest at the core's
+  /// values), its defaults the core's; the nodelet sets defer_background itself.
+  vision::PipelineParams pipeline;
   double camera_timeout = 0.5;     ///< warn when a camera or the sync is silent this long [s]
   io::StampGateConfig stamps;         ///< stamp gate of the live inputs (io::StampGate)
 };

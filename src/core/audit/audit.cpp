@@ -406,6 +406,7 @@ bool latentSpinSupported(const Context& c, const physics::Model& base, const Aud
   }
   ModelSpec a;
   a.base = base;
+  a.derivatives = opt.derivatives;
   a.spin_known = false;
   a.effects = {"drag", "wind", "gravity_bias"};
   ModelSpec b = a;
@@ -551,6 +552,7 @@ bool spinFrameTest(Context* c, const physics::Model& base, const AuditOptions& o
   if (static_cast<int>(p.data.size()) < 2 * p.folds) return false;
   ModelSpec fs;
   fs.base = base;
+  fs.derivatives = opt.derivatives;
   fs.spin_known = false;
   fs.latent_spin = true;
   const std::vector<double> th = fs.initialShared();
@@ -754,6 +756,7 @@ void AuditRun::readData(const std::vector<io::Trajectory>& trajectories,
   for (const auto& d : c.data) rep.trajectory_ids.push_back(d.id);
 
   cur.base = base;
+  cur.derivatives = opt.derivatives;
   // The model flight meets the net only where the data end at it: a recording goes on past
   // x = 0 only when the ball cleared the net, so the fit flies without it.
   cur.base.table.net = false;

@@ -206,6 +206,17 @@ void ModelSpec::bounds(int i, double* lo, double* hi) const {
   *hi = 1e3;
 }
 
+bool parseDerivatives(const std::string& s, Derivatives* d) {
+  if (s == "automatic") {
+    *d = Derivatives::kAutomatic;
+  } else if (s == "numeric") {
+    *d = Derivatives::kNumeric;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 physics::Model ModelSpec::model(const double* th) const {
   physics::Model m = base;
   rebound::ReboundParams& r = m.rebound;

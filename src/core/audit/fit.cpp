@@ -12,8 +12,6 @@ namespace audit {
 
 namespace {
 
-constexpr double kStep = 0.01;  // RK4 step bound [s]; sample times cut it shorter
-
 physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitData& d) {
   physics::BallState s;
   s.t = d.t[0];
@@ -27,35 +25,9 @@ physics::BallState stateFrom(const ModelSpec& spec, const double* x, const FitDa
   return s;
 }
 
-/// Residuals p_model(t_k) - p_measured(t_k), k < n_use: one block per trajectory.
-struct TrajectoryCost {
-  const ModelSpec* spec;
-  const FitData* d;
-  size_t n_use;
-  const double* fixed_theta;  ///< nullptr when θ is the second parameter block
-  bool operator()(double const* const* params, double* residuals) const {
-    const double* th = fixed_theta ? fixed_theta : params[1];
-    const physics::Model m = spec->model(th);
-    const std::vector<Eigen::Vector3d> pred = predictPositions(*spec, m, params[0], *d, n_use);
-    for (size_t k = 0; k < n_use; ++k) {
-      const Eigen::Vector3d r = pred[k] - d->p[k];
-      if (!r.allFinite()) return false;
-      residuals[3 * k] = r.x();
-      residuals[3 * k + 1] = r.y();
-      residuals[3 * k + 2] = r.z();
-    }
-    return true;
-  }
-};
-
 ceres::CostFunction* makeCost(const ModelSpec& spec, const FitData& d, size_t n_use,
                               const double* fixed_theta) {
-  auto* cost = new ceres::DynamicNumericDiffCostFunction<TrajectoryCost, ceres::FORWARD>(
-      new TrajectoryCost{&spec, &d, n_use, fixed_theta});
-  cost->AddParameterBlock(spec.latentDim());
-  if (!fixed_theta) cost->AddParameterBlock(spec.sharedDim());
-  cost->SetNumResiduals(static_cast<int>(3 * n_use));
-  return cost;
+  return makeTrajectoryCost(spec, d, n_use, fixed_theta);  // forward differences as fallback
 }
 
 /// Solves with the fits' common settings (tolerances 1e-9 / 1e-10, one thread, silent);
@@ -124,7 +96,7 @@ std::vector<Eigen::Vector3d> predictPositions(const ModelSpec& spec, const physi
                                               const double* x, const FitData& d, size_t n) {
   physics::Propagator prop(m);
   const std::vector<double> times(d.t.begin(), d.t.begin() + static_cast<long>(n));
-  const std::vector<physics::BallState> st = prop.statesAt(stateFrom(spec, x, d), times, kStep);
+  const std::vector<physics::BallState> st = prop.statesAt(stateFrom(spec, x, d), times, kFitStep);
   std::vector<Eigen::Vector3d> out(n);
   for (size_t k = 0; k < n; ++k) out[k] = st[k].p;
   return out;

@@ -31,6 +31,7 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
   audit::ModelSpec spec;
   spec.base = base;
   spec.spin_known = opt.spin_known;
+  spec.derivatives = opt.derivatives;
   auto want = [&](const char* n) {
     return std::find(opt.fit.begin(), opt.fit.end(), n) != opt.fit.end();
   };
@@ -56,38 +57,11 @@ audit::ModelSpec specFor(const physics::Model& base, const TuneOptions& opt) {
 namespace {
 
 /// Residuals of one flight for latent x and θ: per axis (power 2) or one per sample,
-/// s (|e_k| / s)^(p/2) (power p > 2), the L_p continuation toward the minimax.
-struct FlightCost {
-  const audit::ModelSpec* spec;
-  const audit::FitData* d;
-  double power;
-  double scale;
-  bool operator()(double const* const* params, double* res) const {
-    const physics::Model m = spec->model(params[1]);
-    const auto pred = audit::predictPositions(*spec, m, params[0], *d, d->size());
-    for (size_t k = 0; k < d->size(); ++k) {
-      const Eigen::Vector3d e = pred[k] - d->p[k];
-      if (!e.allFinite()) return false;
-      if (power <= 2.0) {
-        res[3 * k] = e.x();
-        res[3 * k + 1] = e.y();
-        res[3 * k + 2] = e.z();
-      } else {
-        res[k] = scale * std::pow(e.squaredNorm() / (scale * scale) + 1e-18, power / 4.0);
-      }
-    }
-    return true;
-  }
-};
-
+/// s (|e_k| / s)^(p/2) (power p > 2), the L_p continuation toward the minimax (audit/fit.h);
+/// central differences where the automatic derivatives fall back.
 ceres::CostFunction* makeCost(const audit::ModelSpec& spec, const audit::FitData& d,
                               double power, double scale) {
-  auto* c = new ceres::DynamicNumericDiffCostFunction<FlightCost, ceres::CENTRAL>(
-      new FlightCost{&spec, &d, power, scale});
-  c->AddParameterBlock(spec.latentDim());
-  c->AddParameterBlock(spec.sharedDim());
-  c->SetNumResiduals(static_cast<int>(power <= 2.0 ? 3 * d.size() : d.size()));
-  return c;
+  return audit::makeTrajectoryCost(spec, d, d.size(), nullptr, power, scale, true);
 }
 
 void bound(const audit::ModelSpec& spec, ceres::Problem* pb, double* th) {
