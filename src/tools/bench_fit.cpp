@@ -53,7 +53,8 @@ const FitScenario& fitScenario() {
 /// range(0): 1 automatic, 0 numeric; range(1): 1 with θ (tune, central), 0 latent only (audit).
 void BM_FitJacobian(benchmark::State& st) {
   FitScenario sc = fitScenario();
-  sc.spec.derivatives = st.range(0) ? audit::Derivatives::kAutomatic : audit::Derivatives::kNumeric;
+  sc.spec.derivatives =
+      st.range(0) ? audit::Derivatives::kEverywhere : audit::Derivatives::kNumeric;
   const bool with_theta = st.range(1) != 0;
   std::unique_ptr<ceres::CostFunction> cost(audit::makeTrajectoryCost(
       sc.spec, sc.d, sc.d.size(), with_theta ? nullptr : sc.theta.data(), 2.0, 1.0, with_theta));

@@ -56,8 +56,10 @@ const char* kUsage =
     "  --max-findings N        greedy rounds at most (default 4)\n"
     "  --candidates LIST       comma-separated effects to try (default: all)\n"
     "  --threads N             worker threads (default 2)\n"
-    "  --derivatives D         automatic (default: through the flight law's RK4) | numeric\n"
-    "                          (finite differences, the former way; docs/results/fit_derivatives.md)\n"
+    "  --derivatives D         automatic (default: autodiff through the flight law's RK4 in\n"
+    "                          the blocks that had central differences, tune's joint fits;\n"
+    "                          forward differences elsewhere) | everywhere | numeric\n"
+    "                          (docs/results/fit_derivatives.md)\n"
     "  --strict                the first flawed row or message is an error (exit 2); by\n"
     "                          default it is dropped, named on stderr and counted in\n"
     "                          report.json (input_flaws)\n"
@@ -124,7 +126,7 @@ int run(const std::vector<std::string>& argv) {
   opt.threads = a.integer("threads", opt.threads, 1, 64);
   if (!audit::parseDerivatives(a.str("derivatives", "automatic"), &opt.derivatives))
     throw UsageError("unknown --derivatives '" + a.str("derivatives") +
-                     "' (automatic or numeric)");
+                     "' (automatic, everywhere or numeric)");
   opt.spin_noise = a.num("spin-noise", opt.spin_noise, 0.0, 1000.0);
   const std::string cands = a.str("candidates");
   const std::string topic = a.str("topic", "/topspin/observation");

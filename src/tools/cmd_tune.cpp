@@ -52,8 +52,10 @@ const char* kUsage =
     "  --max-gap S             a sample gap longer than this splits a flight [s] (default 0.05)\n"
     "  --min-flights N         fewer flights is an error (default 3)\n"
     "  --threads N             worker threads (default 2)\n"
-    "  --derivatives D         automatic (default: through the flight law's RK4) | numeric\n"
-    "                          (finite differences, the former way; docs/results/fit_derivatives.md)\n"
+    "  --derivatives D         automatic (default: autodiff through the flight law's RK4 in\n"
+    "                          the blocks that had central differences, tune's joint fits;\n"
+    "                          forward differences elsewhere) | everywhere | numeric\n"
+    "                          (docs/results/fit_derivatives.md)\n"
     "  --strict                the first flawed row or message is an error (exit 2); by\n"
     "                          default it is dropped, named on stderr and counted in the\n"
     "                          summary and the report (input_flaws)\n"
@@ -97,7 +99,7 @@ int run(const std::vector<std::string>& argv) {
   opt.threads = a.integer("threads", 2, 1, 64);
   if (!audit::parseDerivatives(a.str("derivatives", "automatic"), &opt.derivatives))
     throw UsageError("unknown --derivatives '" + a.str("derivatives") +
-                     "' (automatic or numeric)");
+                     "' (automatic, everywhere or numeric)");
   RecordingOptions ro;
   ro.strict = a.flag("strict");
   ro.topic = topic;

@@ -2,7 +2,8 @@
 // positions through RK4 and a located bounce agrees with central differences of whole
 // propagations, over the latent state and the shared coefficients (flight, table, rebound
 // law); the fits reach the same optimum with either; where the differentiated pass cannot
-// follow the Propagator (a floor stop) it says so and the cost falls back.
+// follow the Propagator (a floor stop) it says so and the cost falls back; by default only the
+// blocks with central differences (tune's) are differentiated automatically.
 #include <cmath>
 #include <random>
 
@@ -121,6 +122,7 @@ TEST(FitDerivatives, AutomaticJacobianMatchesCentralDifferencesThroughTheBounce)
 TEST(FitDerivatives, JointFitReachesTheSameOptimumEitherWay) {
   audit::ModelSpec spec = specWithEffects(true);
   spec.effects = {"drag", "magnus"};
+  spec.derivatives = audit::Derivatives::kEverywhere;  // the audit's forward blocks too
   std::mt19937_64 rng(7);
   physics::Model truth = spec.base;
   truth.rebound.restitution -= 0.03;
@@ -149,7 +151,8 @@ TEST(FitDerivatives, JointFitReachesTheSameOptimumEitherWay) {
 TEST(FitDerivatives, AFloorStopIsNotDifferentiatedButFallsBack) {
   // Off the table's outline the ball falls to the floor, where the Propagator stops: the
   // differentiated pass (table contacts only) cannot follow and says so.
-  const audit::ModelSpec spec = specWithEffects(true);
+  audit::ModelSpec spec = specWithEffects(true);
+  spec.derivatives = audit::Derivatives::kEverywhere;
   audit::FitData d;
   d.spin = Eigen::Vector3d(0, 50, 0);
   for (int k = 0; k < 100; ++k) {
@@ -173,4 +176,32 @@ TEST(FitDerivatives, AFloorStopIsNotDifferentiatedButFallsBack) {
   ASSERT_TRUE(cost->Evaluate(params, res.data(), jac));
   for (double v : jl) ASSERT_TRUE(std::isfinite(v));
   EXPECT_NEAR(jl[0], 1.0, 1e-6);  // ∂p_x(t_0)/∂p_x0
+}
+
+TEST(FitDerivatives, ByDefaultOnlyTheCentralDifferenceBlocksAreAutomatic) {
+  // Same point, three ways: the forward-difference block (audit) under kAutomatic equals the
+  // one under kNumeric bit for bit; the central block (tune) under kAutomatic equals kEverywhere.
+  std::mt19937_64 rng(3);
+  audit::ModelSpec spec = specWithEffects(true);
+  const audit::FitData d = flight(spec.base, rng, 0.002);
+  const audit::Latent x = audit::initialLatent(spec, d);
+  const std::vector<double> theta = spec.initialShared();
+  auto jacobianOf = [&](audit::Derivatives how, bool central) {
+    spec.derivatives = how;
+    std::unique_ptr<ceres::CostFunction> cost(
+        audit::makeTrajectoryCost(spec, d, d.size(), nullptr, 2.0, 1.0, central));
+    std::vector<double> res(3 * d.size()), jl(3 * d.size() * 6),
+        jt(3 * d.size() * static_cast<size_t>(spec.sharedDim()));
+    const double* params[2] = {x.data(), theta.data()};
+    double* jac[2] = {jl.data(), jt.data()};
+    EXPECT_TRUE(cost->Evaluate(params, res.data(), jac));
+    jl.insert(jl.end(), jt.begin(), jt.end());
+    return jl;
+  };
+  EXPECT_EQ(jacobianOf(audit::Derivatives::kAutomatic, false),
+            jacobianOf(audit::Derivatives::kNumeric, false));
+  EXPECT_EQ(jacobianOf(audit::Derivatives::kAutomatic, true),
+            jacobianOf(audit::Derivatives::kEverywhere, true));
+  EXPECT_NE(jacobianOf(audit::Derivatives::kAutomatic, true),
+            jacobianOf(audit::Derivatives::kNumeric, true));
 }

@@ -31,7 +31,8 @@ struct AuditOptions {
   /// below 3 x this (and 5 rad/s) do not support a spin effect.
   double spin_noise = 10.0;
   std::vector<std::string> candidates;  ///< effects to try (empty: the whole vocabulary())
-  /// The fits' derivatives (automatic; numeric only to compare, docs/results/fit_derivatives.md).
+  /// The fits' derivatives (the audit's blocks are forward differences: automatic keeps them;
+  /// docs/results/fit_derivatives.md).
   Derivatives derivatives = Derivatives::kAutomatic;
   std::function<void(const std::string&)> progress;  ///< progress lines (may be empty)
 };

@@ -24,13 +24,17 @@ std::vector<std::string> lawParameterNames(const std::string& law);
 
 /// A model under audit: a base model, its rebound law's coefficients fitted as the base's
 /// shared parameters, and the accepted extensions in order.
-/// How the fits differentiate a trajectory's predicted positions (audit/fit.h).
+/// How the fits differentiate a trajectory's predicted positions (audit/fit.h:
+/// makeTrajectoryCost). Forward-mode automatic differentiation (through the flight law's RK4)
+/// was measured faster than central differences and slower than forward differences
+/// (docs/results/fit_derivatives.md), so by default it replaces the central ones only.
 enum class Derivatives {
-  kAutomatic,  ///< forward-mode automatic differentiation through the flight law's RK4
-  kNumeric,    ///< finite differences of whole propagations (the former way; comparisons)
+  kAutomatic,   ///< automatic where a block had central differences (tune), else forward ones
+  kEverywhere,  ///< automatic in every block (the audit's too: slower; comparisons)
+  kNumeric,     ///< finite differences in every block (the former way; comparisons)
 };
 
-/// "automatic" or "numeric" (the CLI's --derivatives); false when unknown.
+/// "automatic", "everywhere" or "numeric" (the CLI's --derivatives); false when unknown.
 bool parseDerivatives(const std::string& s, Derivatives* d);
 
 struct ModelSpec {
@@ -43,8 +47,7 @@ struct ModelSpec {
   /// otherwise one of lawNames(), all its coefficients shared parameters.
   std::string law;
   std::vector<std::string> effects;  ///< accepted extensions, in the order found
-  /// The fits' derivatives (fit.h: makeTrajectoryCost); the same optimum either way to the
-  /// solver's tolerance, automatic is faster (docs/results/fit_derivatives.md).
+  /// The fits' derivatives (fit.h: makeTrajectoryCost; docs/results/fit_derivatives.md).
   Derivatives derivatives = Derivatives::kAutomatic;
 
   /// True when the spin is a per-trajectory latent (latent_spin, or spin unknown and

@@ -59,9 +59,11 @@ bool predictPositionsJacobian(const ModelSpec& spec, const double* theta, const 
 /// The residual block of one trajectory's first n_use samples, parameter blocks the latent x
 /// and (unless fixed_theta is given) θ. Power <= 2: per axis, p_model(t_k) - p_measured(t_k);
 /// power p > 2: one per sample, s (|e_k|^2 / s^2 + 1e-18)^(p/4) with s = `scale` [m] (the L_p
-/// continuation toward the minimax, tune's). Derivatives as spec.derivatives: automatic
-/// (predictPositionsJacobian, falling back to finite differences where it returns false), or
-/// finite differences, central when `central` (tune) else forward (the audit).
+/// continuation toward the minimax, tune's). Finite differences are central when `central`
+/// (tune's joint blocks) else forward (the audit's, the start fits); spec.derivatives says
+/// where automatic ones (predictPositionsJacobian, falling back to the finite differences
+/// where it returns false) replace them: kAutomatic the central ones only (where they were
+/// measured faster), kEverywhere all, kNumeric none.
 ceres::CostFunction* makeTrajectoryCost(const ModelSpec& spec, const FitData& d, size_t n_use,
                                         const double* fixed_theta, double power = 2.0,
                                         double scale = 1.0, bool central = false);

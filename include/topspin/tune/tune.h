@@ -47,7 +47,8 @@ struct TuneOptions {
   /// in TuneResult::excluded; 0 keeps every flight [-].
   double exclude_factor = 5.0;
   std::function<void(const std::string&)> progress;  ///< progress lines, may be empty
-  /// The fits' derivatives (automatic; numeric only to compare, docs/results/fit_derivatives.md).
+  /// The fits' derivatives (automatic: in the joint blocks, which had central differences;
+  /// docs/results/fit_derivatives.md).
   audit::Derivatives derivatives = audit::Derivatives::kAutomatic;
 };
 

@@ -209,6 +209,8 @@ void ModelSpec::bounds(int i, double* lo, double* hi) const {
 bool parseDerivatives(const std::string& s, Derivatives* d) {
   if (s == "automatic") {
     *d = Derivatives::kAutomatic;
+  } else if (s == "everywhere") {
+    *d = Derivatives::kEverywhere;
   } else if (s == "numeric") {
     *d = Derivatives::kNumeric;
   } else {
