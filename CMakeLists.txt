@@ -164,8 +164,12 @@ set(TOPSPIN_ROS_SOURCES
   src/ros/pan_tilt_heads.cpp
   src/ros/pan_tilt_tracker_params.cpp
   src/ros/param_set.cpp
+  src/ros/prediction_params.cpp
   src/ros/prediction_reconfigure.cpp
+  src/ros/rebound_params.cpp
   src/ros/return_planner_params.cpp
+  src/ros/scorer_params.cpp
+  src/ros/simulator_params.cpp
   src/ros/spin_estimation_params.cpp
   src/ros/stereo_params.cpp)
 add_library(topspin_ros ${TOPSPIN_ROS_SOURCES})

@@ -57,6 +57,7 @@
 #include "topspin/ros/camera_frames.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/simulator_params.h"
 #include "topspin/ros/pan_tilt_heads.h"
 #include "topspin/ros/stereo_params.h"
 #include "topspin/sim/live_scene.h"
@@ -255,11 +256,12 @@ void BallSimulator::onInit() {
     startImageMode();
     return;
   }
-  timer_ = nh.createTimer(ros::Duration(1.0 / params_.measurement.rate_hz), &BallSimulator::tick, this);
+  timer_ = nh.createTimer(ros::Duration(1.0 / params_.measurement.rate_hz), &BallSimulator::tick,
+                          this);
   NODELET_INFO("BallSimulator: %s shots at %.0f Hz, noise %.1f mm, model %s; %s",
                params_.shots.shots > 0 ? std::to_string(params_.shots.shots).c_str() : "endless",
-               params_.measurement.rate_hz, 1e3 * params_.measurement.noise_sigma, model_.name.c_str(),
-               gate_->describe().c_str());
+               params_.measurement.rate_hz, 1e3 * params_.measurement.noise_sigma,
+               model_.name.c_str(), gate_->describe().c_str());
 }
 
 void BallSimulator::startImageMode() {
@@ -582,7 +584,8 @@ void BallSimulator::tick(const ros::TimerEvent&) {
   bridge::Observation o;
   o.t = t;
   o.p = f.measured;
-  const double var = std::max(1e-8, params_.measurement.noise_sigma * params_.measurement.noise_sigma);
+  const double sigma = params_.measurement.noise_sigma;
+  const double var = std::max(1e-8, sigma * sigma);
   o.R = var * Eigen::Matrix3d::Identity();
   o.frame = params_.frame;
   // Zero-copy inside the manager: publish a shared pointer.

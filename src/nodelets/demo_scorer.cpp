@@ -36,7 +36,7 @@
 
 #include "topspin/io/trajectory_csv.h"
 #include "topspin/ros/converters.h"
-#include "topspin/ros/node_params.h"
+#include "topspin/ros/scorer_params.h"
 #include "topspin/eval/prediction_score.h"
 #include "topspin/sim/return_score.h"
 #include "topspin/eval/stage_profile.h"

@@ -16,6 +16,7 @@
 #include "topspin/estimation/rebound_learner.h"
 #include "topspin/ros/converters.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/rebound_params.h"
 
 namespace topspin {
 namespace nodelets {

@@ -31,6 +31,7 @@
 #include "topspin/ros/converters.h"
 #include "topspin/ros/markers.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/prediction_params.h"
 #include "topspin/ros/prediction_reconfigure.h"
 
 namespace topspin {

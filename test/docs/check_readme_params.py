@@ -29,10 +29,10 @@ README = 'README.md'
 
 # config file -> the declare() functions (file, signature) whose add() calls declare its keys.
 SOURCES = {
-    'simulator.yaml': [('src/ros/node_params.cpp', 'void declare(SimulatorParams*')],
-    'prediction.yaml': [('src/ros/node_params.cpp', 'void declare(PredictionParams*')],
-    'rebound.yaml': [('src/ros/node_params.cpp', 'void declare(ReboundNodeParams*')],
-    'demo_scorer.yaml': [('src/ros/node_params.cpp', 'void declare(ScorerParams*')],
+    'simulator.yaml': [('src/ros/simulator_params.cpp', 'void declare(SimulatorParams*')],
+    'prediction.yaml': [('src/ros/prediction_params.cpp', 'void declare(PredictionParams*')],
+    'rebound.yaml': [('src/ros/rebound_params.cpp', 'void declare(ReboundNodeParams*')],
+    'demo_scorer.yaml': [('src/ros/scorer_params.cpp', 'void declare(ScorerParams*')],
     'return_planner.yaml': [('src/ros/return_planner_params.cpp',
                              'void declare(ReturnPlannerParams*')],
     'stereo_triangulation.yaml': [('src/ros/stereo_params.cpp', 'void declare(StereoParams*')],

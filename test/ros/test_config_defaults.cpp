@@ -11,8 +11,11 @@
 #include <topspin/PredictionConfig.h>
 
 #include "topspin/ros/camera_frames.h"
-#include "topspin/ros/node_params.h"
+#include "topspin/ros/prediction_params.h"
+#include "topspin/ros/rebound_params.h"
 #include "topspin/ros/return_planner_params.h"
+#include "topspin/ros/scorer_params.h"
+#include "topspin/ros/simulator_params.h"
 #include "topspin/ros/stereo_params.h"
 
 using namespace topspin;
@@ -36,6 +39,14 @@ void expectYamlMatchesCode(const std::string& file) {
   }
   EXPECT_EQ(node.size(), defaults.size()) << file;
   EXPECT_EQ(yaml_set.values(), defaults) << file << " disagrees with the code defaults";
+}
+
+/// *p with the parameters of `yaml` read into it (declare() + readYaml); "" or the error.
+template <typename Params>
+std::string readInto(Params* p, const std::string& yaml) {
+  bridge::ParamSet set;
+  bridge::declare(p, &set);
+  return set.readYaml(YAML::Load(yaml));
 }
 
 }  // namespace
@@ -86,7 +97,7 @@ TEST(ConfigDefaults, DynamicReconfigureDefaultsMatchCode) {
 TEST(ConfigDefaults, PredictionHoldsTheCoreConfigsWithTheirDefaults) {
   // The nodelet reads its filter and prediction parameters straight into the core's
   // estimation::EkfConfig and PredictionRequest; their defaults are the core's but for the two
-  // the nodelet runs differently (named in node_params.h), so no copy can disagree silently.
+  // the nodelet runs differently (named in prediction_params.h), so no copy can disagree silently.
   const bridge::PredictionParams p;
   const estimation::EkfConfig core;
   const estimation::EkfConfig& e = p.ekf;
@@ -127,10 +138,8 @@ TEST(ConfigDefaults, PredictionHoldsTheCoreConfigsWithTheirDefaults) {
   EXPECT_EQ(r.net_stop_sigmas, rcore.net_stop_sigmas);
   // A value read from the parameters lands in the core's configuration itself.
   bridge::PredictionParams q;
-  bridge::ParamSet set;
-  bridge::declare(&q, &set);
-  ASSERT_EQ(set.readYaml(YAML::Load("{spin_as_state: false, max_gap: 0.25, hit_plane_axis: z, "
-                                    "hit_plane_value: 0.3, integration_dt: 0.002}")),
+  ASSERT_EQ(readInto(&q, "{spin_as_state: false, max_gap: 0.25, hit_plane_axis: z, "
+                         "hit_plane_value: 0.3, integration_dt: 0.002}"),
             "");
   EXPECT_FALSE(q.ekf.spin_as_state);
   EXPECT_EQ(q.ekf.max_gap, 0.25);
@@ -168,10 +177,8 @@ TEST(ConfigDefaults, ReturnPlannerHoldsTheCoreConfigsWithTheirDefaults) {
   EXPECT_EQ(t.has_spin, tcore.has_spin);
   // A value read from the parameters lands in the core's configuration itself.
   bridge::ReturnPlannerParams q;
-  bridge::ParamSet set;
-  bridge::declare(&q, &set);
-  ASSERT_EQ(set.readYaml(YAML::Load("{racket_law: linear, friction: 0.5, max_tilt: 0.7, "
-                                    "target_y: -0.3, racket_speed_sigma: 0.2}")),
+  ASSERT_EQ(readInto(&q, "{racket_law: linear, friction: 0.5, max_tilt: 0.7, "
+                         "target_y: -0.3, racket_speed_sigma: 0.2}"),
             "");
   ASSERT_EQ(bridge::toPlanner(q, &c, &t), "");
   EXPECT_EQ(c.racket.law, rebound::RacketLaw::kLinear);
@@ -202,11 +209,7 @@ TEST(ConfigDefaults, SimulatorScorerAndStereoHoldTheCoreConfigs) {
   EXPECT_EQ(p.returns.lead, ret_core.lead);
   EXPECT_EQ(p.returns.match_window, ret_core.match_window);
   bridge::SimulatorParams q;
-  bridge::ParamSet set;
-  bridge::declare(&q, &set);
-  ASSERT_EQ(set.readYaml(YAML::Load("{seed: 7, speed_max: 12, noise_sigma: 0.004, "
-                                    "return_lead: 0.1}")),
-            "");
+  ASSERT_EQ(readInto(&q, "{seed: 7, speed_max: 12, noise_sigma: 0.004, return_lead: 0.1}"), "");
   sim::ShotConfig shots;
   sim::ReturnExecutionConfig returns;
   bridge::simulatorConfigs(q, &shots, &returns);
@@ -229,9 +232,7 @@ TEST(ConfigDefaults, SimulatorScorerAndStereoHoldTheCoreConfigs) {
   EXPECT_EQ(st.pipeline.detector.roi_half_size, pc.detector.roi_half_size);
   EXPECT_EQ(st.pipeline.use_roi, pc.use_roi);
   bridge::StereoParams sq;
-  bridge::ParamSet sset;
-  bridge::declare(&sq, &sset);
-  ASSERT_EQ(sset.readYaml(YAML::Load("{roi_half_size: 25, max_reprojection_px: 3.0}")), "");
+  ASSERT_EQ(readInto(&sq, "{roi_half_size: 25, max_reprojection_px: 3.0}"), "");
   EXPECT_EQ(sq.pipeline.detector.roi_half_size, 25);
   EXPECT_EQ(sq.pipeline.triangulation.max_reprojection_px, 3.0);
 }

@@ -10,6 +10,9 @@
 #include "topspin/ros/converters.h"
 #include "topspin/ros/markers.h"
 #include "topspin/ros/node_params.h"
+#include "topspin/ros/prediction_params.h"
+#include "topspin/ros/rebound_params.h"
+#include "topspin/ros/simulator_params.h"
 
 using namespace topspin;
 

@@ -8,7 +8,7 @@
 
 #include <topspin/PredictionConfig.h>
 
-#include "topspin/ros/node_params.h"
+#include "topspin/ros/prediction_params.h"
 
 namespace topspin {
 namespace bridge {

@@ -30,7 +30,7 @@ struct ReturnPlannerParams {
   /// The target: planning::ReturnTarget itself (target_x, target_y: landing; net_clearance).
   /// Defaults the core's, but for the landing x: see returnTargetDefaults().
   planning::ReturnTarget target = returnTargetDefaults();
-  double replan_period = 0.0;       ///< plan at most this often per flight (0: every prediction) [s]
+  double replan_period = 0.0;  ///< plan at most this often per flight (0: every prediction) [s]
 };
 void declare(ReturnPlannerParams* p, ParamSet* set);
 

@@ -390,7 +390,8 @@ class TrajectoryCost final : public ceres::CostFunction {
         const double q = e.squaredNorm() / (s * s) + 1e-18;
         // d/dθ of s q^(p/4) = s (p/4) q^(p/4 - 1) 2 eᵀ (dpred/dθ) / s²
         const double g = s * q4 * std::pow(q, q4 - 1.0) * 2.0 / (s * s);
-        R.row(static_cast<long>(k)) = g * (e.transpose() * J.middleRows<3>(static_cast<long>(3 * k)));
+        const long r = static_cast<long>(k);
+        R.row(r) = g * (e.transpose() * J.middleRows<3>(3 * r));
       }
     }
     if (jacobians[0])
