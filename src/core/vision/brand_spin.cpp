@@ -439,6 +439,58 @@ Eigen::Matrix3d spinCovariance(const BrandSpinConfig& config, const std::vector<
   return 0.5 * (cov + cov.transpose());
 }
 
+/// Steps 1-3 of BrandSpinEstimator::estimate: the axis, the normal of the plane of the brand's
+/// circle (001 section IV), and the axis's own error; a short arc leaves it loose and is
+/// refused. "" or why there is no axis; sets out->inliers and out->circle_radius on the way.
+std::string fitAxis(const BrandSpinConfig& config, const std::vector<Eigen::Vector3d>& pts,
+                    const std::vector<double>& wts, AxisPlane* plane, Eigen::Matrix3d* axis_cov,
+                    BrandSpinEstimate* out) {
+  const int n = static_cast<int>(pts.size());
+  if (!fitAxisPlane(config, pts, wts, plane)) return "brand track does not span a plane";
+  out->inliers = static_cast<int>(plane->inliers.size());
+  if (out->inliers < config.min_frames ||
+      out->inliers < config.min_inlier_fraction * static_cast<double>(n))
+    return "brand track inconsistent (" + std::to_string(out->inliers) + " of " +
+           std::to_string(n) + " frames on one plane)";
+  // The brand must move on its circle, and the circle must not be a point.
+  if (!brandMoves(config, pts, *plane)) return "brand hardly moves (on the spin axis, or no spin)";
+  out->circle_radius = std::sqrt(std::max(0.0, 1.0 - plane->d * plane->d));
+  if (out->circle_radius < config.min_circle_radius) return "brand near the spin axis";
+  double axis_sigma = 0.0;
+  if (!axisCovariance(config, pts, wts, *plane, axis_cov, &axis_sigma))
+    return "brand hardly moves (on the spin axis, or no spin)";
+  if (axis_sigma > config.max_axis_sigma)
+    return "brand arc too short to fix the axis (sigma " +
+           std::to_string(static_cast<int>(std::lround(axis_sigma * 180 / M_PI))) + " deg)";
+  return "";
+}
+
+/// Step 6 from the rate r0 chosen among the aliases: the slope of the unwrapped angle (001 eq 17
+/// over all frames) and step 8, the spin's covariance from the readings' pose-error model
+/// (spinCovariance; the floors of steps 3 and 5 guard only the decisions). Sets out's rate,
+/// rate_eq17 and candidate spin.
+struct RateFit {
+  double rate = 0.0, rms = 0.0;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+};
+RateFit fitSlope(const BrandSpinConfig& config, const std::vector<BrandTrackPoint>& track,
+                 const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& wts,
+                 const AxisPlane& plane, const AngleTrack& angles, double r0,
+                 BrandSpinEstimate* out) {
+  RateFit f;
+  double sxx = 0;
+  f.rate = r0;
+  std::vector<double> unwrapped;
+  f.rms = fitRate(angles, &f.rate, &sxx, &out->rate_eq17, &unwrapped);
+  f.w = f.rate * plane.n;
+  f.cov = spinCovariance(config, track, pts, wts, plane, angles, unwrapped, f.rate);
+  out->rate = std::abs(f.rate);
+  out->w_candidate = f.w;
+  out->cov_candidate = f.cov;
+  return f;
+}
+
 }  // namespace
 
 BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector3d>& prior,
@@ -460,42 +512,12 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
   // Weights ∝ confidence^2: the direction error grows as 1 / cos(view) toward the limb.
   for (int i = 0; i < n; ++i)
     pts[i] = track_[i].dir, wts[i] = track_[i].confidence * track_[i].confidence;
-  // 1. The axis: the plane of the brand's circle (001 section IV).
+  // 1.-3. The axis and its own error.
   AxisPlane plane;
-  if (!fitAxisPlane(config_, pts, wts, &plane)) {
-    out.reason = "brand track does not span a plane";
-    return out;
-  }
-  out.inliers = static_cast<int>(plane.inliers.size());
-  if (out.inliers < config_.min_frames ||
-      out.inliers < config_.min_inlier_fraction * static_cast<double>(n)) {
-    out.reason = "brand track inconsistent (" + std::to_string(out.inliers) + " of " +
-                 std::to_string(n) + " frames on one plane)";
-    return out;
-  }
-  // 2. The brand must move on its circle, and the circle must not be a point.
-  if (!brandMoves(config_, pts, plane)) {
-    out.reason = "brand hardly moves (on the spin axis, or no spin)";
-    return out;
-  }
-  const Eigen::Vector3d nrm = plane.n;
-  out.circle_radius = std::sqrt(std::max(0.0, 1.0 - plane.d * plane.d));
-  if (out.circle_radius < config_.min_circle_radius) {
-    out.reason = "brand near the spin axis";
-    return out;
-  }
-  // 3. The axis's own error; a short arc leaves it loose: refused.
   Eigen::Matrix3d axis_cov;
-  double axis_sigma = 0.0;
-  if (!axisCovariance(config_, pts, wts, plane, &axis_cov, &axis_sigma)) {
-    out.reason = "brand hardly moves (on the spin axis, or no spin)";
-    return out;
-  }
-  if (axis_sigma > config_.max_axis_sigma) {
-    out.reason = "brand arc too short to fix the axis (sigma " +
-                 std::to_string(static_cast<int>(std::lround(axis_sigma * 180 / M_PI))) + " deg)";
-    return out;
-  }
+  out.reason = fitAxis(config_, pts, wts, &plane, &axis_cov, &out);
+  if (!out.reason.empty()) return out;
+  const Eigen::Vector3d nrm = plane.n;
   // 4.-5. The rate among its aliases, with the prior's help where there is one.
   const AngleTrack angles = angleTrack(track_, pts, wts, plane);
   const bool use_prior = prior && prior->allFinite();
@@ -507,29 +529,13 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     out.reason = "brand angles give no rate";
     return out;
   }
-  // 6. The slope of the unwrapped angle (001 eq 17 over all frames), and the spin's covariance
-  // from the readings' own (step 8; the floors of steps 3 and 5 guard only the decisions).
-  double rate = 0.0, rms = 0.0;
-  Eigen::Vector3d w_brand;
-  Eigen::Matrix3d cov_brand;
-  auto slope = [&](double r0) {
-    double sxx = 0;
-    rate = r0;
-    std::vector<double> unwrapped;
-    rms = fitRate(angles, &rate, &sxx, &out.rate_eq17, &unwrapped);
-    w_brand = rate * nrm;
-    // 8. The covariance from the readings' pose-error model (spinCovariance).
-    cov_brand = spinCovariance(config_, track_, pts, wts, plane, angles, unwrapped, rate);
-    out.rate = std::abs(rate);
-    out.w_candidate = w_brand;
-    out.cov_candidate = cov_brand;
-  };
-  slope(choice.rate);
-  if (!cov_brand.allFinite()) {
+  // 6. and 8. The slope of the unwrapped angle and the spin's covariance.
+  RateFit fit = fitSlope(config_, track_, pts, wts, plane, angles, choice.rate, &out);
+  if (!fit.cov.allFinite()) {
     out.reason = "brand hardly moves (on the spin axis, or no spin)";
     return out;
   }
-  if (rms > config_.max_angle_residual) {
+  if (fit.rms > config_.max_angle_residual) {
     out.reason = "brand angles inconsistent with a constant rate";
     return out;
   }
@@ -545,8 +551,8 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     // whose rate is unambiguous without the prior is kept with that rate (the prior is what
     // is wrong: the trajectory's covariance is often too small early in a flight); otherwise
     // refused.
-    const Eigen::Vector3d dw = w_brand - *prior;
-    const double m2 = dw.dot((C + cov_brand).ldlt().solve(dw));
+    const Eigen::Vector3d dw = fit.w - *prior;
+    const double m2 = dw.dot((C + fit.cov).ldlt().solve(dw));
     if (m2 > config_.prior_gate) {
       const RateChoice alone =
           chooseRate(config_, angles, out.circle_radius, nrm, axis_cov, nullptr, C);
@@ -556,8 +562,8 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
                      ") and its aliases fit alike without it";
         return out;
       }
-      slope(alone.rate);
-      if (rms > config_.max_angle_residual) {
+      fit = fitSlope(config_, track_, pts, wts, plane, angles, alone.rate, &out);
+      if (fit.rms > config_.max_angle_residual) {
         out.reason = "brand angles inconsistent with a constant rate";
         return out;
       }
@@ -565,11 +571,11 @@ BrandSpinEstimate BrandSpinEstimator::estimate(const std::optional<Eigen::Vector
     }
   }
   out.valid = true;
-  out.w = w_brand;
-  out.axis = rate >= 0 ? nrm : Eigen::Vector3d(-nrm);
-  out.cov = cov_brand;
+  out.w = fit.w;
+  out.axis = fit.rate >= 0 ? nrm : Eigen::Vector3d(-nrm);
+  out.cov = fit.cov;
   out.confidence = std::clamp(static_cast<double>(out.inliers) / n * std::min(1.0, out.circle_radius / 0.6) *
-                                  (1.0 - rms / config_.max_angle_residual),
+                                  (1.0 - fit.rms / config_.max_angle_residual),
                               0.0, 1.0);
   return out;
 }
