@@ -88,6 +88,10 @@ class BallSimulator : public nodelet::Nodelet {
   /// Reads and validates every parameter; false (with *error) on the first bad one.
   bool readParameters(std::string* error);
   void tick(const ros::TimerEvent&);
+  /// One camera frame of the positions mode at time t: the heads, then the observation.
+  void publishFrame(double t);
+  /// Positions mode: the next frame on the camera's grid (t0 + k / rate_hz) [s]; 0 = none yet.
+  double next_frame_ = 0.0;
   void publishTruth();
   /// Executes the racket command of the last shot that reached the hitting plane and
   /// publishes its landing (once per shot).
@@ -574,10 +578,36 @@ void BallSimulator::stepHeads(double t, const sim::LiveFrame& f) {
   heads_->frame(t, f.in_shot ? &truth : nullptr);
 }
 
-void BallSimulator::tick(const ros::TimerEvent&) {
+void BallSimulator::tick(const ros::TimerEvent& event) {
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // sim time not started
-  const double t = now.toSec();
+  // The camera's frames lie on a grid (t0 + k / rate): a timer that fires late (a starved
+  // process) publishes every frame it missed, stamped on the grid, as a camera driver's buffer
+  // delivers them, instead of losing them (a 2 s stall used to lose most of a shot). Beyond
+  // one second behind, the frames are skipped and counted; a clock that went back restarts
+  // the grid.
+  const double t = now.toSec(), period = 1.0 / params_.measurement.rate_hz;
+  // The grid starts at the timer's expected time (later ticks fire on or after theirs), or
+  // at now when that is more than a period old (a simulated clock that started late).
+  if (next_frame_ <= 0.0 || t < next_frame_ - 2.0 * period) {
+    const double expected = event.current_expected.toSec();
+    next_frame_ = expected > 0.0 && expected <= t && t - expected < period ? expected : t;
+  }
+  const int most = std::max(1, static_cast<int>(std::ceil(params_.measurement.rate_hz)));
+  int published = 0;
+  for (; next_frame_ <= t + 1e-9 && published < most; ++published) {
+    publishFrame(next_frame_);
+    next_frame_ += period;
+  }
+  if (next_frame_ <= t) {
+    const double skipped = std::floor((t - next_frame_) / period) + 1.0;
+    next_frame_ += skipped * period;
+    NODELET_WARN_THROTTLE(1.0, "BallSimulator: the camera timer is %.0f frames behind: "
+                          "skipped (the process was starved)", skipped);
+  }
+}
+
+void BallSimulator::publishFrame(double t) {
   const sim::LiveFrame f = gate_->open(t) ? step(t) : sim::LiveFrame();
   stepHeads(t, f);
   if (!f.in_shot || f.dropped) return;
@@ -590,7 +620,7 @@ void BallSimulator::tick(const ros::TimerEvent&) {
   o.frame = params_.frame;
   // Zero-copy inside the manager: publish a shared pointer.
   topspin::BallObservationPtr msg(new topspin::BallObservation(bridge::toMsg(o, "sim")));
-  msg->header.stamp = now;
+  msg->header.stamp = ros::Time(t);
   observation_pub_.publish(msg);
 }
 
