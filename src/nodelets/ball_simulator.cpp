@@ -583,9 +583,10 @@ void BallSimulator::tick(const ros::TimerEvent& event) {
   if (now.isZero()) return;  // sim time not started
   // The camera's frames lie on a grid (t0 + k / rate): a timer that fires late (a starved
   // process) publishes every frame it missed, stamped on the grid, as a camera driver's buffer
-  // delivers them, instead of losing them (a 2 s stall used to lose most of a shot). Beyond
-  // one second behind, the frames are skipped and counted; a clock that went back restarts
-  // the grid.
+  // delivers them, instead of losing them (a 2 s stall used to lose most of a shot). The
+  // buffer holds 0.25 s of frames (a burst far below the subscribers' queues, rosbag record's
+  // 100 among them); beyond that the frames are skipped and counted; a clock that went back
+  // restarts the grid.
   const double t = now.toSec(), period = 1.0 / params_.measurement.rate_hz;
   // The grid starts at the timer's expected time (later ticks fire on or after theirs), or
   // at now when that is more than a period old (a simulated clock that started late).
@@ -593,7 +594,7 @@ void BallSimulator::tick(const ros::TimerEvent& event) {
     const double expected = event.current_expected.toSec();
     next_frame_ = expected > 0.0 && expected <= t && t - expected < period ? expected : t;
   }
-  const int most = std::max(1, static_cast<int>(std::ceil(params_.measurement.rate_hz)));
+  const int most = std::max(1, static_cast<int>(std::ceil(0.25 * params_.measurement.rate_hz)));
   int published = 0;
   for (; next_frame_ <= t + 1e-9 && published < most; ++published) {
     publishFrame(next_frame_);

@@ -3,8 +3,10 @@
 /// racket rebound law + flight model, Levenberg-Marquardt with Broyden updates), publishes it
 /// on /topspin/racket_command with rviz markers (the racket face and the planned return arc) on
 /// /topspin/return_markers, and serves /topspin/plan_return. All planning lives in core.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -53,10 +55,25 @@ std::string hitState(const topspin::PredictedTrajectory& m, physics::BallState* 
     for (int j = 0; j < 3; ++j) (*P)(i, j) = m.hit_covariance[3 * i + j];
   for (int i = 3; i < 9; ++i)
     for (int j = 3; j < 9; ++j) (*P)(i, j) = m.start.covariance[9 * i + j];
-  if (!h.spin_valid) P->bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 100.0 * 100.0;
+  if (!h.spin_valid) {
+    // No spin in the prediction: the planner's own prior, uncorrelated with the velocity (the
+    // start's spin rows would otherwise be kept beside a smaller spin variance than theirs: a
+    // flight's first predictions carry init_spin_sigma 300 rad/s, and P was not PSD).
+    P->block<6, 3>(0, 6).setZero();
+    P->block<3, 6>(6, 0).setZero();
+    P->bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 100.0 * 100.0;
+  }
   if (!P->allFinite()) return "hit covariance is not finite";
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(*P);
-  if (eig.eigenvalues().minCoeff() < -1e-12) return "hit covariance is not positive semi-definite";
+  // Relative to the matrix's scale (variances from mm² to 1e4 (rad/s)²).
+  const double scale = std::max(1.0, eig.eigenvalues().cwiseAbs().maxCoeff());
+  if (eig.eigenvalues().minCoeff() < -1e-12 * scale) {
+    char why[160];
+    std::snprintf(why, sizeof(why),
+                  "hit covariance is not positive semi-definite (eigenvalue %.3g of %.3g)",
+                  eig.eigenvalues().minCoeff(), scale);
+    return why;
+  }
   return "";
 }
 
