@@ -120,11 +120,12 @@ class ManagerRespawn(unittest.TestCase):
         reloaded nodelet subscribes anew and its connections come up a moment after the load:
         each shot is a new event to predict, and the first shot after that must be predicted."""
         deadline = time.time() + timeout
+        connected = lambda: (self.pub.get_num_connections() > 0 and
+                             self.sub.get_num_connections() > 0)
         shots = 0
-        while time.time() < deadline:
-            if self.pub.get_num_connections() == 0 or self.sub.get_num_connections() == 0:
-                time.sleep(0.05)
-                continue
+        while wait_until(connected, max(0.0, deadline - time.time())):
+            if time.time() >= deadline:
+                break
             shots += 1
             if self.predicted(self.shot(), timeout=3.0):
                 return shots
