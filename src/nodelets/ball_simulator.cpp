@@ -2,6 +2,9 @@
 /// (sim::LiveScene) and publishes what the camera system would: BallObservation at the camera
 /// rate with noise, drops and outliers, the ground truth, and the static camera frames on tf2.
 /// Time is ros::Time, so it follows /use_sim_time (a /clock from rosbag or a simulator).
+/// Every camera frame of the positions mode ends with a sensor_msgs/TimeReference on
+/// sim/frame_time (while someone subscribes), so a tool that drives /clock can advance it in
+/// lockstep with the frames (test/rostest/record_playback.py).
 /// Image mode (~render_images): each frame's stereo pair is rendered (sim::SceneRenderer, the
 /// exposure centred on the stamp) and published as Image + CameraInfo per position camera
 /// (<name>/image_raw, <name>/camera_info, what topspin/StereoTriangulation reads) instead of
@@ -35,6 +38,7 @@
 #include <image_transport/image_transport.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/TimeReference.h>
 #include <std_msgs/Float64.h>
 #include <topspin/FrameTiming.h>
 #include <topspin/PredictedTrajectory.h>
@@ -90,6 +94,7 @@ class BallSimulator : public nodelet::Nodelet {
   void tick(const ros::TimerEvent&);
   /// One camera frame of the positions mode at time t: the heads, then the observation.
   void publishFrame(double t);
+  void publishObservation(double t, const sim::LiveFrame& f);
   /// Positions mode: the next frame on the camera's grid (t0 + k / rate_hz) [s]; 0 = none yet.
   double next_frame_ = 0.0;
   void publishTruth();
@@ -113,6 +118,9 @@ class BallSimulator : public nodelet::Nodelet {
   std::mutex returns_mutex_;
   ros::Subscriber command_sub_;
   ros::Publisher landing_pub_;
+  /// Positions mode: one sensor_msgs/TimeReference per camera frame once it is published
+  /// (with or without a ball in it), while someone subscribes.
+  ros::Publisher frame_time_pub_;
   bool hit_pending_ = false;  ///< the current shot's hit is not executed yet
   physics::BallState pending_hit_;
   std::string pending_id_;
@@ -204,6 +212,7 @@ void BallSimulator::onInit() {
   observation_pub_ = nh.advertise<topspin::BallObservation>("observation", 1000);
   truth_pub_ = nh.advertise<topspin::ShotTruth>("sim/truth", 20, true);
   true_state_pub_ = nh.advertise<topspin::BallState>("sim/true_state", 100);
+  frame_time_pub_ = nh.advertise<sensor_msgs::TimeReference>("sim/frame_time", 1000);
   spin_pub_ = nh.advertise<topspin::BallSpin>("spin", 20);
   finished_pub_ = nh.advertise<std_msgs::Int32>("sim/finished", 1, true);
   sim::ShotConfig shots;
@@ -611,7 +620,21 @@ void BallSimulator::tick(const ros::TimerEvent& event) {
 void BallSimulator::publishFrame(double t) {
   const sim::LiveFrame f = gate_->open(t) ? step(t) : sim::LiveFrame();
   stepHeads(t, f);
-  if (!f.in_shot || f.dropped) return;
+  if (f.in_shot && !f.dropped) publishObservation(t, f);
+  // The frame is done (its observation, if any, is on its way): a camera driver's per-frame
+  // time reference. A tool that drives /clock advances it once it has the frame and the
+  // recorders have what it produced (test/rostest/record_playback.py: lockstep).
+  if (frame_time_pub_.getNumSubscribers() > 0) {
+    sensor_msgs::TimeReferencePtr m(new sensor_msgs::TimeReference);
+    m->header.stamp = ros::Time(t);
+    m->header.frame_id = params_.frame;
+    m->time_ref = ros::Time::now();
+    m->source = f.in_shot ? (f.dropped ? "dropped" : "observation") : "no_ball";
+    frame_time_pub_.publish(m);
+  }
+}
+
+void BallSimulator::publishObservation(double t, const sim::LiveFrame& f) {
   bridge::Observation o;
   o.t = t;
   o.p = f.measured;

@@ -3,12 +3,18 @@
 observations into a second pipeline (namespace /replay): the replayed predictions equal the
 recorded ones, prediction by prediction (matched by the observation stamp).
 
-Synchronised, never timed (docs/design/testing.md): the simulator waits for the start trigger
-(~wait_for_start) until the recorder, the live pipeline and this node are connected; the bag is
-closed once the recorder has every observation and prediction its publishers sent it, after
-the live pipeline has answered a sentinel queued behind the last observation (topspin_sync.Drain);
-the replay is compared once the replay pipeline has every played observation and has answered
-its sentinel, and this node has every prediction it sent."""
+Synchronised, never timed (docs/design/testing.md): the launch runs on simulated time and this
+node drives /clock in lockstep with the recorder (FrameClock): it advances the clock one
+camera frame, waits for the simulator's time reference of that frame (sim/frame_time: its
+observation, if any, is queued to every subscriber) and then until the recorder has received
+every observation and prediction sent to it, so a starved recorder can never meet a burst
+(rosbag record's subscriber queue is a fixed 100 messages: 54 observations were lost once
+under stress-ng when the live run was on the wall clock). The simulator waits for the start
+trigger (~wait_for_start) until the recorder, the live pipeline and this node are connected;
+the bag is closed once the recorder has every observation and prediction its publishers sent
+it, after the live pipeline has answered a sentinel queued behind the last observation
+(topspin_sync.Drain); the replay is compared once the replay pipeline has every played
+observation and has answered its sentinel, and this node has every prediction it sent."""
 import os
 import signal
 import subprocess
@@ -20,6 +26,8 @@ import unittest
 import rosbag
 import rospy
 import rostest
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import TimeReference
 from std_msgs.msg import Int32
 from topspin.msg import BallObservation, PredictedTrajectory, ShotTruth
 
@@ -59,6 +67,44 @@ class Collector:
             return list(self.items[name])
 
 
+class FrameClock:
+    """Drives /clock (latched: a node that starts late has the time at once) one camera frame
+    at a time on an integer-nanosecond grid, and knows the simulator's frames from its time
+    references (sim/frame_time, stamped on the frame)."""
+
+    def __init__(self, rate_hz, t0_s=1.0):
+        self.dt = int(round(1e9 / rate_hz))
+        self.now = int(round(t0_s * 1e9))
+        self.cond = threading.Condition()
+        self.last_frame = -1  # the latest frame's stamp [ns]
+        self.frames = 0
+        self.sub = rospy.Subscriber("/topspin/sim/frame_time", TimeReference, self._on,
+                                    queue_size=10000)
+        self.pub = rospy.Publisher("/clock", Clock, queue_size=10, latch=True)
+        self._publish()
+
+    def _on(self, m):
+        with self.cond:
+            self.last_frame = max(self.last_frame, m.header.stamp.to_nsec())
+            self.frames += 1
+            self.cond.notify_all()
+
+    def _publish(self):
+        secs, nsecs = divmod(self.now, 10**9)
+        self.pub.publish(Clock(clock=rospy.Time(secs, nsecs)))
+
+    def step(self, timeout=60.0):
+        """One frame period on; returns once the simulator has published that frame (its
+        stamp on the simulator's own grid, within half a period of the clock)."""
+        self.now += self.dt
+        self._publish()
+        with self.cond:
+            if not self.cond.wait_for(lambda: self.last_frame > self.now - self.dt // 2, timeout):
+                raise AssertionError("the simulator published no frame at clock %.6f s within "
+                                     "%.0f s (its last %.6f s)" % (self.now * 1e-9, timeout,
+                                                                   self.last_frame * 1e-9))
+
+
 class RecordPlayback(unittest.TestCase):
     def manager_of(self, topic):
         """The node (nodelet manager) whose nodelet subscribes `topic`, besides the tools (once
@@ -71,6 +117,9 @@ class RecordPlayback(unittest.TestCase):
     def test_playback_gives_the_same_predictions(self):
         rospy.init_node("record_playback_test")
         self.me = rospy.get_name()
+        self.assertTrue(rospy.get_param("/use_sim_time", False),
+                        "record_playback.test runs on simulated time (this node drives /clock)")
+        clock = FrameClock(rospy.get_param("/topspin/ball_simulator/rate_hz"))
         self.got = got = Collector()
         rospy.Subscriber("/topspin/observation", BallObservation, got.add("obs"), queue_size=10000)
         rospy.Subscriber("/replay/prediction", PredictedTrajectory, got.add("replay"),
@@ -91,11 +140,27 @@ class RecordPlayback(unittest.TestCase):
             drain_live.connect()
             for topic, node in (("/topspin/observation", RECORDER), ("/topspin/prediction", RECORDER),
                                 ("/topspin/observation", live), ("/topspin/observation", self.me),
-                                ("/topspin/sim/finished", self.me), ("/topspin/sim/truth", self.me)):
+                                ("/topspin/sim/finished", self.me), ("/topspin/sim/truth", self.me),
+                                ("/topspin/sim/frame_time", self.me), ("/clock", live),
+                                ("/clock", RECORDER)):
                 sync.wait_for_connection(topic, node, timeout=60)
             self.assertFalse(got.get("obs"), "the simulator flew before the start trigger")
             start = sync.start_simulator()
-            sync.wait_until(finished.is_set, 90, "the simulator finished its 3 shots")
+            # Lockstep: a frame, then the recorder has everything sent to it so far. The
+            # predictions of a frame may come a frame or two later (the pipeline's own
+            # thread): the recorder is never more than that behind.
+            recorder_has_all = sync.CaughtUp(RECORDER, ["/topspin/observation",
+                                                        "/topspin/prediction"], live)
+            steps = 0
+            while not finished.is_set():
+                self.assertLess(steps, 20000, "the simulator did not finish its 3 shots in "
+                                "%d frames" % steps)
+                clock.step()
+                sync.wait_until(recorder_has_all, 60, "the recorder has every observation and "
+                                "prediction of the frames up to %.6f s" % (clock.now * 1e-9),
+                                poll=0.002)
+                steps += 1
+            rospy.loginfo("lockstep: %d frames, %d time references", steps, clock.frames)
             # This node has every observation (so it knows the last one), the live pipeline has
             # processed all of them, the recorder has all of them and every prediction.
             n_live = sync.wait_received_all("/topspin/observation", self.me,

@@ -53,16 +53,16 @@ def subscribers(topic):
     return next((nodes for t, nodes in subs if t == topic), [])
 
 
-def _bus_info(node):
-    r = node_proxy(node).getBusInfo(_CALLER)
+def _bus_info(node, proxy=None):
+    r = (proxy or node_proxy(node)).getBusInfo(_CALLER)
     return r[2] if len(r) == 3 and isinstance(r[0], int) else r
 
 
-def _bus_stats(node):
+def _bus_stats(node, proxy=None):
     """(publications, subscriptions): per topic, its connections' rows (see sent_to, received).
     rospy answers [code, msg, [pub, sub, srv]], roscpp [pub, sub]; rospy's publication rows carry
     an extra total before the connection list."""
-    r = node_proxy(node).getBusStats(_CALLER)
+    r = (proxy or node_proxy(node)).getBusStats(_CALLER)
     stats = r[2] if len(r) == 3 and isinstance(r[0], int) else r
     pub = {e[0]: e[-1] for e in stats[0]}
     sub = {e[0]: e[-1] for e in stats[1]}
@@ -182,6 +182,39 @@ def received(node, topic, from_node=None):
         links = {r[0] for r in info if r[1] == uri}
         rows = [r for r in rows if r[0] in links]
     return sum(row[2] for row in rows)
+
+
+class CaughtUp:
+    """caught_up() for one pair of nodes, their slave APIs looked up once (the nodes must not
+    restart meanwhile): four slave-API calls a check, cheap enough for every frame of a
+    lockstep run."""
+
+    def __init__(self, node, topics, from_node):
+        self.node, self.topics, self.from_node = node, topics, from_node
+        self.uri = _master().lookupNode(from_node)
+        self.out, self.inn = xmlrpc.client.ServerProxy(self.uri), node_proxy(node)
+
+    def __call__(self):
+        return caught_up(self.node, self.topics, self.from_node, self)
+
+
+def caught_up(node, topics, from_node, proxies=None):
+    """True when `node` has received (before its callback queue) every message that node
+    `from_node` has sent (queued) to it on each of `topics`. Counts at `node` as received()
+    does (one publisher per topic)."""
+    p = proxies or CaughtUp(node, topics, from_node)
+    out_info, (out_stats, _) = _bus_info(from_node, p.out), _bus_stats(from_node, p.out)
+    in_info, (_, in_stats) = _bus_info(node, p.inn), _bus_stats(node, p.inn)
+    uri = p.uri
+    for topic in topics:
+        conns = {r[0] for r in out_info if r[4] == topic and r[2] == "o" and r[1] == node and r[5]}
+        sent = sum(row[3] if len(row) >= 5 else row[2] for row in out_stats.get(topic, [])
+                   if row[0] in conns)
+        links = {r[0] for r in in_info if r[4] == topic and r[2] == "i" and r[1] == uri}
+        got = sum(row[2] for row in in_stats.get(topic, []) if row[0] in links)
+        if got != sent:
+            return False
+    return True
 
 
 def dropped(node, topic):
