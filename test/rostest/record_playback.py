@@ -26,8 +26,6 @@ import unittest
 import rosbag
 import rospy
 import rostest
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import TimeReference
 from std_msgs.msg import Int32
 from topspin.msg import BallObservation, PredictedTrajectory, ShotTruth
 
@@ -67,44 +65,6 @@ class Collector:
             return list(self.items[name])
 
 
-class FrameClock:
-    """Drives /clock (latched: a node that starts late has the time at once) one camera frame
-    at a time on an integer-nanosecond grid, and knows the simulator's frames from its time
-    references (sim/frame_time, stamped on the frame)."""
-
-    def __init__(self, rate_hz, t0_s=1.0):
-        self.dt = int(round(1e9 / rate_hz))
-        self.now = int(round(t0_s * 1e9))
-        self.cond = threading.Condition()
-        self.last_frame = -1  # the latest frame's stamp [ns]
-        self.frames = 0
-        self.sub = rospy.Subscriber("/topspin/sim/frame_time", TimeReference, self._on,
-                                    queue_size=10000)
-        self.pub = rospy.Publisher("/clock", Clock, queue_size=10, latch=True)
-        self._publish()
-
-    def _on(self, m):
-        with self.cond:
-            self.last_frame = max(self.last_frame, m.header.stamp.to_nsec())
-            self.frames += 1
-            self.cond.notify_all()
-
-    def _publish(self):
-        secs, nsecs = divmod(self.now, 10**9)
-        self.pub.publish(Clock(clock=rospy.Time(secs, nsecs)))
-
-    def step(self, timeout=60.0):
-        """One frame period on; returns once the simulator has published that frame (its
-        stamp on the simulator's own grid, within half a period of the clock)."""
-        self.now += self.dt
-        self._publish()
-        with self.cond:
-            if not self.cond.wait_for(lambda: self.last_frame > self.now - self.dt // 2, timeout):
-                raise AssertionError("the simulator published no frame at clock %.6f s within "
-                                     "%.0f s (its last %.6f s)" % (self.now * 1e-9, timeout,
-                                                                   self.last_frame * 1e-9))
-
-
 class RecordPlayback(unittest.TestCase):
     def manager_of(self, topic):
         """The node (nodelet manager) whose nodelet subscribes `topic`, besides the tools (once
@@ -119,7 +79,7 @@ class RecordPlayback(unittest.TestCase):
         self.me = rospy.get_name()
         self.assertTrue(rospy.get_param("/use_sim_time", False),
                         "record_playback.test runs on simulated time (this node drives /clock)")
-        clock = FrameClock(rospy.get_param("/topspin/ball_simulator/rate_hz"))
+        clock = sync.FrameClock(rospy.get_param("/topspin/ball_simulator/rate_hz"))
         self.got = got = Collector()
         rospy.Subscriber("/topspin/observation", BallObservation, got.add("obs"), queue_size=10000)
         rospy.Subscriber("/replay/prediction", PredictedTrajectory, got.add("replay"),

@@ -7,12 +7,14 @@ node lives, each node's own slave API (getBusInfo: its connections, getBusStats:
 connection) for whether a connection is up and how many messages went through it. Within a
 nodelet manager the connections are INTRAPROCESS and are listed the same way."""
 import itertools
+import threading
 import time
 import xmlrpc.client
 
 import rosgraph
 import rospy
-from rosgraph_msgs.msg import Log
+from rosgraph_msgs.msg import Clock, Log
+from sensor_msgs.msg import TimeReference
 from std_msgs.msg import Empty
 from topspin.msg import BallObservation, BallSpin
 
@@ -308,3 +310,41 @@ class Drain:
                    "%s processed everything before the sentinel on %s" % (self.manager, self.topic))
         for t, have in self.outputs.items():
             wait_received_all(t, rospy.get_name(), timeout, have)
+
+
+class FrameClock:
+    """Drives /clock (latched: a node that starts late has the time at once) one camera frame
+    at a time on an integer-nanosecond grid, and knows the simulator's frames from its time
+    references (sim/frame_time, stamped on the frame)."""
+
+    def __init__(self, rate_hz, t0_s=1.0, topic="/topspin/sim/frame_time"):
+        self.dt = int(round(1e9 / rate_hz))
+        self.now = int(round(t0_s * 1e9))
+        self.cond = threading.Condition()
+        self.last_frame = -1  # the latest frame's stamp [ns]
+        self.frames = 0
+        self.sub = rospy.Subscriber(topic, TimeReference, self._on,
+                                    queue_size=10000)
+        self.pub = rospy.Publisher("/clock", Clock, queue_size=10, latch=True)
+        self._publish()
+
+    def _on(self, m):
+        with self.cond:
+            self.last_frame = max(self.last_frame, m.header.stamp.to_nsec())
+            self.frames += 1
+            self.cond.notify_all()
+
+    def _publish(self):
+        secs, nsecs = divmod(self.now, 10**9)
+        self.pub.publish(Clock(clock=rospy.Time(secs, nsecs)))
+
+    def step(self, timeout=60.0):
+        """One frame period on; returns once the simulator has published that frame (its
+        stamp on the simulator's own grid, within half a period of the clock)."""
+        self.now += self.dt
+        self._publish()
+        with self.cond:
+            if not self.cond.wait_for(lambda: self.last_frame > self.now - self.dt // 2, timeout):
+                raise AssertionError("the simulator published no frame at clock %.6f s within "
+                                     "%.0f s (its last %.6f s)" % (self.now * 1e-9, timeout,
+                                                                   self.last_frame * 1e-9))
