@@ -90,6 +90,7 @@ class DemoScorer : public nodelet::Nodelet {
   ros::Subscriber obs_sub_, true_state_sub_, latency_sub_, timing_sub_, wake_sub_;
   /// Brand mode: the spin's method and the pan-tilt trackers' errors.
   ros::Subscriber spin_sub_;
+  bool seen_spin_message_ = false;  ///< a BallSpin arrived: spin is an input, not EKF state
   std::vector<ros::Subscriber> tracking_subs_;
   /// Per head: locked on the ball (a servo frame within 10 px since it was last lost) and the
   /// stamp of its last servo frame [s].
@@ -134,6 +135,7 @@ void DemoScorer::onInit() {
                                               });
   spin_sub_ = nh.subscribe<topspin::BallSpin>("spin", 100, [this](const topspin::BallSpin::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
+    seen_spin_message_ = true;
     scorer_->addSpinMessage(m->method == topspin::BallSpin::METHOD_BRAND);
     Eigen::Matrix3d cov;
     for (int i = 0; i < 9; ++i) cov(i / 3, i % 3) = m->spin_covariance[i];
@@ -201,6 +203,16 @@ void DemoScorer::onPrediction(const topspin::PredictedTrajectory::ConstPtr& m) {
   p.trajectory_id = m->start.trajectory_id;
   std::lock_guard<std::mutex> lock(mutex_);
   scorer_->addPrediction(p);
+  // Spin in the EKF state (no BallSpin on `spin`: --fast, --images): the spin the prediction
+  // flew with and its covariance block are the estimate whose NEES is scored, as a trajectory
+  // method's. With a spin input (brand, given) the prediction's spin is that input, scored
+  // from `spin` itself; without spin (--spin none) start.spin_valid is false.
+  if (m->start.spin_valid && !seen_spin_message_) {
+    Eigen::Matrix3d cov;
+    for (int i = 0; i < 9; ++i) cov(i / 3, i % 3) = m->start.covariance[(6 + i / 3) * 9 + 6 + i % 3];
+    scorer_->addSpinEstimate(p.t_start, p.spin, cov, topspin::BallSpin::METHOD_TRAJECTORY,
+                             p.trajectory_id);
+  }
   latest_prediction_ = std::max(latest_prediction_, p.t_start);
 }
 
