@@ -57,10 +57,14 @@ const char* kUsage =
     "  --spin-rule R    hard (default: a chi-square test chooses our free spin or the spin at\n"
     "                   the prior mean) | soft | soft-laplace (the two averaged with their BIC /\n"
     "                   Laplace evidence weights)\n"
+    "  --spin-population world|prior  our spin covariance: the estimate's error covariance\n"
+    "                   over the protocol's spin population (default world), or over the\n"
+    "                   estimator's own prior (docs/results/spin_prior.md)\n"
     "  --ekf-accel-noise Q   EKF acceleration noise density [m/s^2/sqrt(Hz)] (default 0.05:\n"
     "                   the simulated flights have no process noise)\n"
     "  --rate000 HZ     000 camera rate (default 150; 000 does not state it)\n"
     "  --noise000 M     000 noise sigma per axis [m] (default 0.002; 000 does not state it)\n"
+    "  --points000 N    000's input: the first N measured points (default 25)\n"
     "  --sweep000       also Chen's and our 000 errors at noise 0 to 5 mm\n"
     "  --detail         one line per failed 002 case and per 001 shot\n"
     "  --only 002|001|000  run one protocol\n";
@@ -97,6 +101,14 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed,
   const physics::Model model = physics::preset("nakashima2014");
   std::mt19937_64 rng(seed);
   Result002 r;
+  // The world's spin population: the second moments of the cases' spins (002's grid).
+  accuracy::Settings world = settings;
+  world.population_given = true;
+  for (int c = 0; c < cases; ++c) {
+    const double eta = 50.0 * (c / 12 + 1), xi = (c % 12) * M_PI / 6.0;
+    const Eigen::Vector3d w(0.0, eta * std::cos(xi), eta * std::sin(xi));
+    world.spin_population += w * w.transpose() / cases;
+  }
   for (int c = 0; c < cases; ++c) {
     const int i = c / 12 + 1, j = c % 12 + 1;
     const double eta = 50.0 * i, xi = (j - 1) * M_PI / 6.0;
@@ -108,7 +120,7 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed,
     if (!truth.has_hit) continue;
     ++r.cases;
     const Observations obs = measureShot(truth, model, 150.0, sigma, rng, truth.hit.before.t);
-    Online on(model, s0.w, sigma, settings);
+    Online on(model, s0.w, sigma, world);
     on.events = truth.flight.events;
     std::vector<bool> ok_at[kMethods];
     std::vector<double> hit_err_at[kMethods];
@@ -155,16 +167,17 @@ Result002 protocol002(int cases, double sigma, std::uint64_t seed,
 
 struct Result000 {
   int shots = 0;
+  size_t points = 25;  ///< the measured points given as input
   double rate = 150.0, sigma = 0.002;
   Eigen::Vector3d mae[kMethods];       ///< against the true flight [m]
   Eigen::Vector3d mae_data[kMethods];  ///< against the measured samples (000's reading) [m]
   int n[kMethods] = {};
 };
 
-/// 000 section V: the first 25 measured points of a shot are the input, the rest of the
+/// 000 section V: the first 25 measured points of a shot (`points`) are the input, the rest of the
 /// recorded flight (through the bounce, to the hitting plane) is predicted; mean absolute error
 /// per axis against the true flight and against the measured samples (000's Table II reading).
-Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
+Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma, size_t points,
                       const accuracy::Settings& settings) {
   const physics::Model model = physics::preset("chen2010");
   sim::ShotConfig sc;
@@ -177,6 +190,10 @@ Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
   const auto initials = sim::generateShots(sc, model);
   std::mt19937_64 rng(seed + 11);
   Result000 r;
+  r.points = points;
+  accuracy::Settings world = settings;  // the covariance against this world's spin population
+  world.population_given = true;
+  world.spin_population = accuracy::randomAxisPopulation(sc.spin_min, sc.spin_max);
   r.rate = rate;
   r.sigma = sigma;
   for (auto& m : r.mae) m.setZero();
@@ -186,12 +203,12 @@ Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
     if (!truth.has_hit) continue;
     const Observations all = measureShot(truth, model, rate, sigma, rng, truth.hit.before.t);
-    if (all.size() < 30) continue;
+    if (all.size() < points + 5) continue;
     ++r.shots;
-    Online on(model, initials[s].w, std::max(sigma, 1e-4), settings);
+    Online on(model, initials[s].w, std::max(sigma, 1e-4), world);
     on.events = truth.flight.events;
-    for (size_t k = 0; k < 25; ++k) on.add(all.t[k], all.p[k]);
-    const std::vector<double> later(all.t.begin() + 25, all.t.end());
+    for (size_t k = 0; k < points; ++k) on.add(all.t[k], all.p[k]);
+    const std::vector<double> later(all.t.begin() + points, all.t.end());
     const auto truth_later = prop.statesAt(truth.initial, later, 0.001);
     for (int m = 0; m < kMethods; ++m) {
       const TrajectoryEstimate e = m == kNakashima ? estimation::nakashimaEstimate(on.obs, model)
@@ -201,7 +218,7 @@ Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma,
       Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_data = Eigen::Vector3d::Zero();
       for (size_t i = 0; i < later.size(); ++i) {
         sum += (pred[i].p - truth_later[i].p).cwiseAbs();
-        sum_data += (pred[i].p - all.p[25 + i]).cwiseAbs();
+        sum_data += (pred[i].p - all.p[points + i]).cwiseAbs();
       }
       r.mae[m] += sum / later.size();
       r.mae_data[m] += sum_data / later.size();
@@ -265,12 +282,12 @@ std::string mm3(const Eigen::Vector3d& v) {
 }
 
 void print000(const Result000& r) {
-  std::printf("000 Table II: %d shots (4-8 m/s, spin 0-300 rad/s), the first 25 points at %.0f fps "
-              "with %.2f mm noise per axis as input; mean absolute error x / y / z over the rest "
+  std::printf("000 Table II: %d shots (4-8 m/s, spin 0-300 rad/s), the first %zu points at "
+              "%.0f fps with %.2f mm noise per axis as input; mean absolute error x / y / z over the rest "
               "of the flight (paper in brackets, in our axes: 000's X is across the table, our y,\n"
               "  its Y along, our x; 000 states neither rate, noise nor spin, and scores against its\n"
               "  vision data)\n",
-              r.shots, r.rate, 1e3 * r.sigma);
+              r.shots, r.points, r.rate, 1e3 * r.sigma);
   std::printf("  %-16s | %-24s | %s\n", "method", "vs the true flight mm",
               "vs the measured samples mm (000's reading)");
   for (int m = 0; m < kMethods; ++m)
@@ -279,10 +296,11 @@ void print000(const Result000& r) {
 }
 
 /// Chen's method (and ours) against the noise: where 000's figures become possible.
-void sweep000(int shots, std::uint64_t seed, double rate, const accuracy::Settings& settings) {
+void sweep000(int shots, std::uint64_t seed, double rate, size_t points,
+              const accuracy::Settings& settings) {
   std::printf("  noise sweep at %.0f fps, MAE x / y / z vs the measured samples [mm]:\n", rate);
   for (double sigma : {0.0, 0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005}) {
-    const Result000 r = protocol000(shots, seed, rate, sigma, settings);
+    const Result000 r = protocol000(shots, seed, rate, sigma, points, settings);
     std::printf("    sigma %.2f mm: Chen %s, ours %s, ours true spin %s\n", 1e3 * sigma,
                 mm3(r.mae_data[kChen]).c_str(), mm3(r.mae_data[kOurs]).c_str(),
                 mm3(r.mae_data[kOursTrueSpin]).c_str());
@@ -311,6 +329,7 @@ int run(const std::vector<std::string>& argv) {
   const int shots000 = a.integer("shots000", 20, 1, 1000);
   const double rate000 = a.num("rate000", 150.0, 30.0, 2000.0);
   const double noise000 = a.num("noise000", 0.002, 0.0, 0.05);
+  const size_t points000 = static_cast<size_t>(a.integer("points000", 25, 5, 200));
   const bool sweep = a.flag("sweep000");
   accuracy::Options001 o1;
   o1.shots = a.integer("shots001", 15, 1, 1000);
@@ -318,6 +337,10 @@ int run(const std::vector<std::string>& argv) {
   accuracy::Settings settings;
   settings.spin_prior_sigma = a.num("spin-prior-sigma", 0.0, 0.0, 1e4);
   settings.spin_evidence = !a.flag("no-spin-evidence");
+  const std::string population = a.str("spin-population", "world");
+  if (population != "world" && population != "prior")
+    throw UsageError("--spin-population must be world or prior, not '" + population + "'");
+  settings.world_population = population == "world";
   if (!estimation::parseSpinRule(a.str("spin-rule", "hard"), &settings.spin_rule))
     throw UsageError("--spin-rule must be hard, soft, soft-laplace or free, not '" +
                      a.str("spin-rule") + "'");
@@ -356,10 +379,10 @@ int run(const std::vector<std::string>& argv) {
   if (only.empty() || only == "000") {
     nees = accuracy::SpinNees();
     nees.rule = settings.spin_evidence ? settings.spin_rule : estimation::SpinRule::kFree;
-    print000(protocol000(shots000, o1.seed, rate000, noise000, settings));
+    print000(protocol000(shots000, o1.seed, rate000, noise000, points000, settings));
     printNees("000", nees);
     settings.nees = nullptr;
-    if (sweep) sweep000(shots000, o1.seed, rate000, settings);
+    if (sweep) sweep000(shots000, o1.seed, rate000, points000, settings);
   }
   return 0;
 }

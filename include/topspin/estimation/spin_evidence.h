@@ -60,10 +60,19 @@ struct SpinEvidenceConfig {
   /// ln of the prior odds of "spin free" against M₀ in the posterior
   /// model weights [-].
   double prior_log_odds = 0.0;
-  /// hard rule: the chosen estimate's covariance is its error covariance under the two-model
-  /// posterior (BIC weights), w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ; false: the
-  /// chosen fit's own (the spin block of M₀ the free fit's).
+  /// hard rule: the chosen estimate's covariance is its error covariance under the population
+  /// (null_fraction), v_c P_c + v_o P_o + v_o (x_o - x_c)(x_o - x_c)ᵀ; false: the chosen
+  /// fit's own (the spin block of M₀ the free fit's). The soft rules always report theirs.
   bool mixture_covariance = true;
+  /// The fraction of spinless balls in the population the covariance is reported against
+  /// [0, 1): the posterior weight of "spin" in the error covariance is v₁ = 1 / (1 + exp(-ln
+  /// B₁₀ - ln((1 - f)/f))), and the covariance of an estimate x̂ is
+  ///   v₁ (P₁ + (x₁ - x̂)(x₁ - x̂)ᵀ) + (1 - v₁) (P₀ + (x₀ - x̂)(x₀ - x̂)ᵀ).
+  /// 0 (default): the spin prior is a continuous Gaussian, no ball has exactly zero spin, so
+  /// v₁ = 1: the estimate's error covariance under the free fit's posterior; a fallback to
+  /// zero carries the free spin's distance (issue 14: the NEES of the spin). 0.5 is the
+  /// earlier covariance (the weights of prior odds 1). The estimate does not depend on it.
+  double null_fraction = 0.0;
   /// M₀ holds ω at zero (default) instead of at the prior mean (the same for the default
   /// prior, whose mean is zero). For a learnt prior whose population mixes classes (no spin,
   /// topspin, backspin) the mean is the spin of none of them: falling back to it was worse than

@@ -28,6 +28,17 @@ struct TrajectoryFitConfig {
   /// tune/spin_prior.h) used instead of spin_prior_sigma / spin_parallel_sigma [(rad/s)^2].
   bool spin_prior_full = false;
   Eigen::Matrix3d spin_prior_covariance = Eigen::Matrix3d::Identity() * 1e4;
+  /// The reported covariance is the MAP's error covariance over the noise and the spin
+  /// population (spin_prior_sigma isotropic, or the full prior, or spin_population when given),
+  /// K (H + Λ Σ_p Λ) K with K = (H + Λ)⁻¹ and Λ the fit's prior information: σ∥ shrinks the
+  /// along-velocity component harder than the population, and its error there is the
+  /// population's (issue 14: the NEES of the spin). false: the Bayesian K alone, honest only
+  /// when the prior is the population.
+  bool population_covariance = true;
+  /// The spin population's covariance, when known (a simulated world, a learnt one), instead
+  /// of the prior's [(rad/s)^2]; its mean is the prior mean.
+  bool spin_population_given = false;
+  Eigen::Matrix3d spin_population = Eigen::Matrix3d::Zero();
   int max_iterations = 30;        ///< LM iterations per cold-started fit
   /// LM iterations of a fit warm-started from the previous frame's solution (0: max_iterations).
   /// Near the minimum one Gauss-Newton step absorbs the new sample; when that step was rejected

@@ -53,7 +53,16 @@ struct Settings {
   bool spin_evidence = true;      ///< ours: the spin only where the window supports it
   estimation::SpinRule spin_rule = estimation::SpinRule::kHard;  ///< ours: how (spin_evidence.h)
   SpinNees* nees = nullptr;       ///< when set, our spin estimates' NEES are added to it
+  /// ours: the covariance is reported against the protocol's spin population (the world's;
+  /// trajectory_fit.h spin_population), else against the estimator's prior.
+  bool world_population = true;
+  bool population_given = false;  ///< set by each protocol: spin_population is its world's
+  Eigen::Matrix3d spin_population = Eigen::Matrix3d::Zero();  ///< [(rad/s)^2]
 };
+
+/// The covariance of spins of magnitude uniform in [lo, hi] about uniformly random axes:
+/// E|ω|²/3 per component, E|ω|² = (hi³ - lo³) / (3 (hi - lo)) [(rad/s)^2].
+Eigen::Matrix3d randomAxisPopulation(double lo, double hi);
 
 /// Measures a flown shot at `rate` [Hz] with Gaussian noise `sigma` [m] per axis up to `t_end`
 /// [s] (no drops, no outliers).

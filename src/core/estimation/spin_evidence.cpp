@@ -31,6 +31,15 @@ TrajectoryFitConfig fixedConfig(TrajectoryFitConfig c, bool at_zero) {
   return c;
 }
 
+/// The posterior weight of "spin" in a population with a fraction null_fraction of spinless
+/// balls, from the log Bayes factor of spin against none: 1 when the fraction is 0.
+double populationWeight(double log_b, double null_fraction) {
+  if (!(null_fraction > 0.0)) return 1.0;
+  if (null_fraction >= 1.0) return 0.0;
+  const double z = log_b + std::log((1.0 - null_fraction) / null_fraction);
+  return z > 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
+}
+
 }  // namespace
 
 bool parseSpinRule(const std::string& s, SpinRule* rule) {
@@ -117,17 +126,21 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
   ev.weight_free = w1;
   const State9 x1 = toState9(free_fit.state), x0 = toState9(e0.state);
   const bool covs = free_fit.has_cov && e0.has_cov;
+  // The reported estimate's error covariance under the population (spin_evidence.h,
+  // null_fraction): Σ_k v_k (P_k + (x_k - x̂)(x_k - x̂)ᵀ), v the posterior weights of the
+  // population's prior odds; the estimator's own weights (prior_log_odds) only shrink x̂.
+  const double v1 = populationWeight(log_b, evidence.null_fraction);
+  auto errorCovariance = [&](const State9& xh) {
+    const State9 d1 = x1 - xh, d0 = x0 - xh;
+    return Matrix9(v1 * (free_fit.cov + d1 * d1.transpose()) +
+                   (1.0 - v1) * (e0.cov + d0 * d0.transpose()));
+  };
   if (evidence.rule == SpinRule::kHard) {
     ev.spin_kept = ev.statistic > evidence.chi2_threshold;
     if (out) *out = ev;
     TrajectoryEstimate e = ev.spin_kept ? free_fit : e0;
     if (evidence.mixture_covariance && covs) {
-      // The chosen estimate's error covariance under the two-model posterior:
-      // w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ.
-      const double wc = ev.spin_kept ? w1 : 1.0 - w1, wo = 1.0 - wc;
-      const State9 d = ev.spin_kept ? State9(x0 - x1) : State9(x1 - x0);
-      e.cov = wc * (ev.spin_kept ? free_fit.cov : e0.cov) +
-              wo * (ev.spin_kept ? e0.cov : free_fit.cov) + wo * d * d.transpose();
+      e.cov = errorCovariance(ev.spin_kept ? x1 : x0);
       e.has_cov = e.cov.allFinite();
     }
     return e;
@@ -137,10 +150,10 @@ TrajectoryEstimate chooseSpinEstimate(const TrajectoryEstimate& free_fit,
   if (out) *out = ev;
   const double w0 = 1.0 - w1;
   TrajectoryEstimate e = free_fit;
-  const State9 dx = x1 - x0;
-  e.state = fromState9(w1 * x1 + w0 * x0, free_fit.state.t);
+  const State9 xh = w1 * x1 + w0 * x0;
+  e.state = fromState9(xh, free_fit.state.t);
   if (covs) {
-    e.cov = w1 * free_fit.cov + w0 * e0.cov + w1 * w0 * dx * dx.transpose();
+    e.cov = errorCovariance(xh);
     e.has_cov = e.cov.allFinite();
   }
   e.rms = std::sqrt(w1 * free_fit.rms * free_fit.rms + w0 * fixed_fit.rms * fixed_fit.rms);

@@ -160,6 +160,57 @@ bool spinFromWindow(const Observations& pre, const physics::Model& model, Eigen:
   return spinFromAcceleration(fit, model, w);
 }
 
+/// The covariance of the spin population the error covariance is reported against: the full
+/// spin_population when given, else the full prior's, else isotropic spin_prior_sigma.
+Eigen::Matrix3d populationCovariance(const TrajectoryFitConfig& c) {
+  if (c.spin_population_given) return c.spin_population;
+  if (c.spin_prior_full) return c.spin_prior_covariance;
+  return Eigen::Matrix3d::Identity() * c.spin_prior_sigma * c.spin_prior_sigma;
+}
+
+/// 002's coefficients depend on the spin axis through cos φ (eq 3-5), whose derivative in ω
+/// grows as 1/|ω⊥| (ω⊥ the spin ⊥ the horizontal velocity) and is undefined at ω⊥ = 0, where
+/// C_D jumps by up to 2 b_D: the Gauss-Newton information there describes no finite
+/// neighbourhood of the estimate (spin covariances down to 1e-5 rad/s on 002's η = 50 cases).
+/// When ω⊥ = 0 lies inside the 99 % region of the posterior formed with the coefficients held
+/// at the estimate's cos φ (the smooth part: Magnus and drag at fixed C_D, C_M), that
+/// information (H, Φ at the last sample) replaces the linearisation through cos φ.
+void singularAxisInformation(const physics::Model& model, const TrajectoryFitConfig& config,
+                             const Observations& obs, const State9& sol,
+                             const Eigen::Matrix3d& prior_info, Matrix9* H, Matrix9* Phi) {
+  const DynamicsConstants c = dynamicsConstants(model.flight);
+  if (!c.spin_axis_dependent) return;
+  const Eigen::Vector3d u = sol.segment<3>(3) - model.flight.wind;
+  const Eigen::Vector3d w = sol.tail<3>();
+  Eigen::Vector3d uh(u.x(), u.y(), 0.0);
+  if (uh.norm() < 1e-6) return;
+  uh.normalize();
+  // The coefficients of the estimate, held: a constant-coefficient model (000 eq 7-8 form).
+  const physics::AeroFactors k = physics::aeroFactors<double, double>(c, u, w);
+  physics::Model frozen = model;
+  frozen.flight.aero = physics::AeroKind::kConstant;
+  frozen.flight.k_d = k.k_d;
+  frozen.flight.k_m = k.k_m;
+  WindowFlow flow(frozen, config.max_step);
+  flow.ensure(frozen, obs.t, sol, true);
+  if (flow.size() != obs.size() || flow.bounces() > 0) return;
+  Matrix9 Hf = Matrix9::Zero();
+  for (size_t i = 0; i < obs.size(); ++i) Hf += flow.jacobian(i).transpose() * flow.jacobian(i);
+  Hf /= config.noise_sigma * config.noise_sigma;
+  Matrix9 Hp = Hf;
+  Hp.bottomRightCorner<3, 3>() += prior_info;
+  const Matrix9 Pf = Hp.ldlt().solve(Matrix9::Identity());
+  // ω⊥ in an orthonormal basis of the plane ⊥ the horizontal velocity.
+  Eigen::Matrix<double, 3, 2> B;
+  B << Eigen::Vector3d::UnitZ().cross(uh), Eigen::Vector3d::UnitZ();
+  const Eigen::Vector2d wp = B.transpose() * w;
+  const Eigen::Matrix2d Pp = B.transpose() * Pf.bottomRightCorner<3, 3>() * B;
+  const double d2 = wp.dot(Pp.ldlt().solve(wp));
+  if (!Hf.allFinite() || !(d2 < 9.21)) return;  // χ²(2, 0.99)
+  *H = Hf;
+  *Phi = flow.lastPhi();
+}
+
 struct Solved {
   bool usable = false;
   std::string message;
@@ -337,10 +388,27 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
     ss += (cache.position(i) - obs.p[i]).squaredNorm();
   }
   H /= config_.noise_sigma * config_.noise_sigma;
+  Matrix9 Phi = cache.lastPhi();
+  if (config_.estimate_spin && !has_bounce)
+    singularAxisInformation(model_, config_, obs, sol, prior_info, &H, &Phi);
   Matrix9 P0 = Matrix9::Zero();
+  Matrix9 K = Matrix9::Zero();  // the posterior under the fit's prior, (H + Λ_r)⁻¹
   if (config_.estimate_spin) {
+    const Matrix9 H_data = H;
     H.bottomRightCorner<3, 3>() += prior_info;
-    P0 = H.ldlt().solve(Matrix9::Identity());
+    K = H.ldlt().solve(Matrix9::Identity());
+    P0 = K;
+    const Eigen::Matrix3d pop = populationCovariance(config_);
+    if (config_.population_covariance && pop.allFinite()) {
+      // The MAP under the fit's prior Λ_r is a shrinkage estimator; its error covariance over
+      // the noise and a spin population of covariance Σ_p (with the prior's mean) is the
+      // sandwich K (H + Λ_r Σ_p Λ_r) K (= K when Σ_p = Λ_r⁻¹): the along-velocity prior
+      // σ∥ holds that component at the mean, its error is the population's spread there.
+      Matrix9 M = H_data;
+      M.bottomRightCorner<3, 3>() += prior_info * pop * prior_info;
+      P0 = K * M * K;
+      P0 = 0.5 * (P0 + P0.transpose());
+    }
   } else {
     P0.topLeftCorner<6, 6>() =
         H.topLeftCorner<6, 6>().ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
@@ -348,12 +416,11 @@ TrajectoryEstimate TrajectoryFitter::fit(const Observations& all) {
   posterior_ = SpinPosterior();
   if (config_.estimate_spin) {
     posterior_.spin = sol.tail<3>();
-    posterior_.covariance = P0.bottomRightCorner<3, 3>();
+    posterior_.covariance = K.bottomRightCorner<3, 3>();
     posterior_.prior_information = prior_info;
     posterior_.prior_mean = config_.spin_prior;
     posterior_.noise_sigma = config_.noise_sigma;
   }
-  const Matrix9& Phi = cache.lastPhi();
   est.cov = Phi * P0 * Phi.transpose();
   est.has_cov = est.cov.allFinite();
   est.state = fromState9(cache.lastState(), obs.t.back());

@@ -118,6 +118,9 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
   const auto initials = sim::generateShots(sc, model);
   std::mt19937_64 rng(o.seed + 7);
   const double sigma = sigma001(o);
+  Settings world = settings;  // the covariance against this world's spin population
+  world.population_given = true;
+  world.spin_population = randomAxisPopulation(sc.spin_min, sc.spin_max);
   std::vector<Shot001> shots;
   for (size_t s = 0; s < initials.size(); ++s) {
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);
@@ -135,7 +138,7 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
     } else {
       while (n < all.size() && all.p[n].x() > model.table.halfLength() - quarter) ++n;
     }
-    Online on(model, initials[s].w, sigma, settings);
+    Online on(model, initials[s].w, sigma, world);
     on.events = truth.flight.events;
     for (size_t k = 0; k < n; ++k) on.add(all.t[k], all.p[k]);
     Shot001 shot;

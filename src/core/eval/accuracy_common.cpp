@@ -38,6 +38,11 @@ void chiSquareMeanBounds(int dof, size_t samples, double* lo, double* hi) {
   *hi = k * std::pow(1.0 - a + z * std::sqrt(a), 3) / n;
 }
 
+Eigen::Matrix3d randomAxisPopulation(double lo, double hi) {
+  const double m2 = hi > lo ? (hi * hi * hi - lo * lo * lo) / (3.0 * (hi - lo)) : lo * lo;
+  return Eigen::Matrix3d::Identity() * m2 / 3.0;
+}
+
 estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
                                      double rate, double sigma, std::mt19937_64& rng,
                                      double t_end) {
@@ -73,6 +78,8 @@ estimation::TrajectoryFitConfig fitConfig(double sigma, bool spin, const Eigen::
   c.estimate_spin = spin;
   if (!spin) c.spin_prior = given;
   if (settings.spin_prior_sigma > 0) c.spin_prior_sigma = settings.spin_prior_sigma;
+  c.spin_population_given = settings.world_population && settings.population_given;
+  c.spin_population = settings.spin_population;
   return c;
 }
 
