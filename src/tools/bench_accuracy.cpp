@@ -283,8 +283,8 @@ std::string mm3(const Eigen::Vector3d& v) {
 
 void print000(const Result000& r) {
   std::printf("000 Table II: %d shots (4-8 m/s, spin 0-300 rad/s), the first %zu points at "
-              "%.0f fps with %.2f mm noise per axis as input; mean absolute error x / y / z over the rest "
-              "of the flight (paper in brackets, in our axes: 000's X is across the table, our y,\n"
+              "%.0f fps with %.2f mm noise per axis as input; mean absolute error x / y / z over "
+              "the rest of the flight (paper in brackets, in our axes: 000's X is across the table, our y,\n"
               "  its Y along, our x; 000 states neither rate, noise nor spin, and scores against its\n"
               "  vision data)\n",
               r.shots, r.points, r.rate, 1e3 * r.sigma);

@@ -5,7 +5,10 @@
 // weights; hard, the chi-square test) lean to the prior mean there and are not worse, while for
 // spinning balls they keep the spin and stay far better than none; and the soft rule's spin
 // NEES on simulated windows lies within its chi-square bounds.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 #include <random>
 
 #include <Eigen/Dense>
@@ -25,6 +28,7 @@ struct Errors {
   double spin_free = 0.0, spin_evidence = 0.0;         ///< mean spin error |ω̂ - ω| [rad/s]
   int kept = 0, balls = 0;
   double nees = 0.0;  ///< mean NEES of the rule's spin against the truth (3 dof) [-]
+  double nees_y = 0.0;  ///< the same of ω_y alone (1 dof) [-]
 };
 
 estimation::SpinEvidenceConfig rule(estimation::SpinRule r) {
@@ -57,13 +61,18 @@ void print(estimation::SpinRule r, double drag_factor, const Errors& e) {
 
 Errors run(const physics::Model& model, const physics::Model& world, int n, double w_lo,
            double w_hi, int frames, double sigma, unsigned seed,
-           const estimation::SpinEvidenceConfig& evc) {
+           const estimation::SpinEvidenceConfig& evc,
+           const Eigen::Matrix3d* population = nullptr) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> g(0.0, sigma);
   const physics::Propagator truth(world), pred(model);
   estimation::TrajectoryFitConfig cfg;
   cfg.noise_sigma = sigma;
+  if (population) {  // the world's spin population as the fit's prior
+    cfg.spin_prior_full = true;
+    cfg.spin_prior_covariance = *population;
+  }
   estimation::TrajectoryFitConfig none = cfg;
   none.estimate_spin = false;
   Errors e;
@@ -104,6 +113,7 @@ Errors run(const physics::Model& model, const physics::Model& world, int n, doub
       EXPECT_GT(P.trace(), 0.0);
       const Eigen::Vector3d d = c.state.w - s.w;
       e.nees += d.dot(P.ldlt().solve(d));
+      e.nees_y += d.y() * d.y() / P(1, 1);
     }
     ++e.balls;
   }
@@ -114,6 +124,7 @@ Errors run(const physics::Model& model, const physics::Model& world, int n, doub
     e.spin_free /= e.balls;
     e.spin_evidence /= e.balls;
     e.nees /= e.balls;
+    e.nees_y /= e.balls;
   }
   return e;
 }
@@ -170,25 +181,111 @@ TEST(SpinEvidence, SpinningBallsKeepTheirSpin) {
 }
 
 TEST(SpinEvidence, SpinNeesWithinChiSquareBounds) {
-  // The model is the world; spin about ±y (⊥ the flight, within the default prior) of a random
-  // size, 25 frames at 120 Hz: each rule's spin estimate and covariance are consistent, the
-  // mean NEES (3 dof) within the two-sided 95 % bounds of the mean of N χ²(3).
+  // The model is the world; spin about ±y (⊥ the flight) of a random size, 25 frames at
+  // 120 Hz, with this world's spin population as the prior (ω_y of variance w_hi²/3; about x
+  // and z none: σ 1 rad/s): each rule's ω_y estimate and variance are consistent, the mean
+  // NEES of ω_y within the two-sided 95 % bounds of the mean of N χ²(1). (Two of the three
+  // components are exactly zero in this world, and so is a fallback's estimate of them: the
+  // 3-component NEES is χ²(1)-like, random axes are SpinNeesOnRandomAxesIsWithinItsInterval.)
   const physics::Model model = physics::preset("topspin");
   std::mt19937 rng(14008);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double w_hi = 100.0 + 150.0 * u(rng);
   for (const auto r : {estimation::SpinRule::kHard, estimation::SpinRule::kSoft}) {
     SCOPED_TRACE(estimation::toString(r));
-    const Errors e = run(model, model, 24, 0.0, w_hi, 25, 0.003, 14009, rule(r));
+    const Eigen::Matrix3d population = Eigen::Vector3d(1.0, w_hi * w_hi / 3.0, 1.0).asDiagonal();
+    const Errors e = run(model, model, 24, 0.0, w_hi, 25, 0.003, 14009, rule(r), &population);
     ASSERT_GE(e.balls, 20);
-    const double k = 3.0 * e.balls, a = 2.0 / (9.0 * k);  // Wilson-Hilferty
+    const double k = 1.0 * e.balls, a = 2.0 / (9.0 * k);  // Wilson-Hilferty
     const double lo = std::pow(1.0 - a - 1.96 * std::sqrt(a), 3) * k / e.balls;
     const double hi = std::pow(1.0 - a + 1.96 * std::sqrt(a), 3) * k / e.balls;
-    std::printf("%s, spin 0-%.0f rad/s: mean NEES %.2f over %d balls (bounds %.2f - %.2f), "
-                "spin kept %d\n", estimation::toString(r), w_hi, e.nees, e.balls, lo, hi, e.kept);
-    EXPECT_GT(e.nees, lo);
-    EXPECT_LT(e.nees, hi);
+    std::printf("%s, spin 0-%.0f rad/s: mean NEES of omega_y %.2f over %d balls (bounds %.2f - "
+                "%.2f; 3 components %.2f), spin kept %d\n", estimation::toString(r), w_hi,
+                e.nees_y, e.balls, lo, hi, e.nees, e.kept);
+    EXPECT_GT(e.nees_y, lo);
+    EXPECT_LT(e.nees_y, hi);
   }
+}
+
+/// Spin NEES of the default estimator on n balls spinning about uniformly random axes, spin
+/// magnitude uniform in [0, 300] rad/s (E|ω|²/3 = 100² per component: the default prior's σ,
+/// so its population is this world's), 10-30 frames at 120 Hz, σ 3 mm. `population`: the
+/// covariance reported against the population (default) or the Bayesian K alone.
+struct RandomAxisNees {
+  std::vector<double> q;  ///< per ball, 3 components
+  int kept = 0;
+};
+
+RandomAxisNees randomAxisNees(int n, unsigned seed, bool population) {
+  const physics::Model model = physics::preset("topspin");
+  const physics::Propagator truth(model);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), mag(0.0, 300.0);
+  std::uniform_int_distribution<int> frames(10, 30);
+  std::normal_distribution<double> axis(0.0, 1.0), g(0.0, 0.003);
+  estimation::TrajectoryFitConfig cfg;
+  cfg.noise_sigma = 0.003;
+  cfg.population_covariance = population;
+  RandomAxisNees r;
+  for (int i = 0; i < n; ++i) {
+    physics::BallState s;
+    s.p = Eigen::Vector3d(1.2, 0.3 * u(rng), 0.30 + 0.03 * u(rng));
+    s.v = Eigen::Vector3d(-4.5 + 0.4 * u(rng), 0.3 * u(rng), 1.4 + 0.2 * u(rng));
+    const Eigen::Vector3d a(axis(rng), axis(rng), axis(rng));
+    s.w = mag(rng) * a.normalized();
+    const int m = frames(rng);
+    std::vector<double> t;
+    for (int k = 0; k < m; ++k) t.push_back(k / 120.0);
+    const auto st = truth.statesAt(s, t, 0.002);
+    estimation::Observations obs;
+    for (int k = 0; k < m; ++k) {
+      obs.t.push_back(t[k]);
+      obs.p.push_back(st[k].p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    }
+    estimation::SpinEvidence ev;
+    const auto c = estimation::fitTrajectoryWithSpinEvidence(obs, model, cfg, {}, &ev);
+    EXPECT_TRUE(c.ok && c.has_cov) << "ball " << i << ": " << c.message;
+    if (!(c.ok && c.has_cov)) continue;
+    const Eigen::Matrix3d P = c.cov.bottomRightCorner<3, 3>();
+    const Eigen::Vector3d d = c.state.w - s.w;  // no spin decay in the preset's flight
+    const double q = d.dot(P.ldlt().solve(d));
+    EXPECT_TRUE(std::isfinite(q)) << "ball " << i;
+    r.q.push_back(q);
+    r.kept += ev.spin_kept ? 1 : 0;
+  }
+  return r;
+}
+
+TEST(SpinEvidence, SpinNeesOnRandomAxesIsWithinItsInterval) {
+  // Issue 14 part 4: the default estimator (hard rule, default prior) on balls spinning about
+  // random axes: the spin along the flight is held by the prior's σ∥ = 30 rad/s while the
+  // population's is 100 rad/s; the reported covariance (the MAP's error covariance over the
+  // population, a fallback to zero with the free spin's distance) keeps the mean NEES inside
+  // the 95 % interval of the mean of N χ²(3), and at most 5 % + 2 balls above χ²(3, 0.95).
+  // The Bayesian covariance under the fit's prior alone is overconfident on the same balls.
+  // Seed 14021: not one the estimator or the bench was looked at with.
+  const int n = 40;
+  const RandomAxisNees honest = randomAxisNees(n, 14021, true);
+  const RandomAxisNees bayes = randomAxisNees(n, 14021, false);
+  ASSERT_GE(honest.q.size(), 38u);
+  const double k = 3.0 * honest.q.size(), a = 2.0 / (9.0 * k);  // Wilson-Hilferty
+  const double lo = std::pow(1.0 - a - 1.96 * std::sqrt(a), 3) * k / honest.q.size();
+  const double hi = std::pow(1.0 - a + 1.96 * std::sqrt(a), 3) * k / honest.q.size();
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return s / v.size();
+  };
+  const int above = static_cast<int>(
+      std::count_if(honest.q.begin(), honest.q.end(), [](double q) { return q > 7.815; }));
+  std::printf("random axes, 0-300 rad/s, 10-30 frames: mean NEES %.2f over %zu balls (bounds "
+              "%.2f - %.2f), %d above chi2(3, 0.95), spin kept %d; the Bayesian K alone: mean "
+              "%.2f\n", mean(honest.q), honest.q.size(), lo, hi, above, honest.kept,
+              mean(bayes.q));
+  EXPECT_GT(mean(honest.q), lo);
+  EXPECT_LT(mean(honest.q), hi);
+  EXPECT_LE(above, static_cast<int>(0.05 * honest.q.size()) + 2);
+  EXPECT_GT(mean(bayes.q), hi);  // the test sees the difference
 }
 
 TEST(SpinEvidence, LearntPriorFallsBackToNoSpin) {
@@ -269,7 +366,9 @@ TEST(SpinEvidence, SoftWeightsFollowTheEvidence) {
   post.prior_information = Eigen::Matrix3d::Identity() / (100.0 * 100.0);
   post.noise_sigma = 0.003;
   free_fit.rms = 0.003;
-  const estimation::SpinEvidenceConfig soft = rule(estimation::SpinRule::kSoftLaplace);
+  estimation::SpinEvidenceConfig soft = rule(estimation::SpinRule::kSoftLaplace);
+  estimation::SpinEvidenceConfig soft_half = soft;  // the covariance with prior odds 1
+  soft_half.null_fraction = 0.5;
   std::mt19937 rng(14010);
   std::uniform_real_distribution<double> u(1.0, 1.5);
   double last_weight = -1.0;
@@ -284,11 +383,21 @@ TEST(SpinEvidence, SoftWeightsFollowTheEvidence) {
     EXPECT_GE(w1, last_weight);
     last_weight = w1;
     EXPECT_NEAR(w1, 1.0 / (1.0 + std::exp(-ev.log_bayes_factor)), 1e-12);
-    // The mixture mean and covariance (spin block: M₀ carries the free posterior's).
+    // The mixture mean; its error covariance under a population of spinning balls
+    // (null_fraction 0): the free fit's posterior about the average, P₁ + (x₁ - x̂)(x₁ - x̂)ᵀ.
     EXPECT_NEAR(c.state.w.y(), -150.0 * w1, 1e-9);
     EXPECT_NEAR(c.state.v.x(), -4.0 * w1 - 4.1 * (1.0 - w1), 1e-12);
-    EXPECT_NEAR(c.cov(7, 7), 4.0 + w1 * (1.0 - w1) * 150.0 * 150.0, 1e-6);
-    EXPECT_NEAR(c.cov(0, 0), 4.0 * w1 + 1.0 * (1.0 - w1), 1e-12);
+    EXPECT_NEAR(c.cov(7, 7), 4.0 + std::pow((1.0 - w1) * 150.0, 2), 1e-6);
+    EXPECT_NEAR(c.cov(3, 3), 4.0 + std::pow((1.0 - w1) * 0.1, 2), 1e-9);
+    EXPECT_NEAR(c.cov(0, 0), 4.0, 1e-12);
+    // With half the population spinless, the two-model mixture's moments (spin block: M₀
+    // carries the free posterior's); the estimate is the same.
+    estimation::SpinEvidence ev_half;
+    const auto h =
+        estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, soft_half, &ev_half, &post);
+    EXPECT_EQ(h.state.w, c.state.w);
+    EXPECT_NEAR(h.cov(7, 7), 4.0 + w1 * (1.0 - w1) * 150.0 * 150.0, 1e-6);
+    EXPECT_NEAR(h.cov(0, 0), 4.0 * w1 + 1.0 * (1.0 - w1), 1e-12);
   }
   EXPECT_GT(last_weight, 0.99) << "a large Λ must give the free fit";
   // Little evidence: the weight on the prior mean.
@@ -338,8 +447,10 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   EXPECT_TRUE(ev.spin_kept);
   EXPECT_GT(ev.statistic, 9.21);
   EXPECT_EQ(c.state.w, free_fit.state.w);
-  // With the mixture covariance: the chosen fit's error covariance under the BIC weights.
+  // With the mixture covariance: the chosen fit's error covariance under the population.
+  // Half of it spinless: the BIC weights of prior odds 1.
   hard.mixture_covariance = true;
+  hard.null_fraction = 0.5;
   fixed_fit.rms = 0.0033;  // Λ ≈ 10.8: kept, the fixed model keeps some weight
   c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
   ASSERT_TRUE(ev.spin_kept);
@@ -348,6 +459,19 @@ TEST(SpinEvidence, ChoiceFollowsTheStatistic) {
   EXPECT_EQ(c.state.w, free_fit.state.w);
   EXPECT_NEAR(c.cov(7, 7), 4.0 + w0 * 150.0 * 150.0, 1e-6);
   EXPECT_NEAR(c.cov(0, 0), 4.0 * (1.0 - w0) + 1.0 * w0, 1e-12);
+  // Every ball spinning (the default): kept, the free fit's own; fallen back to zero, the free
+  // posterior about zero, P₁ + (x₁ - 0)(x₁ - 0)ᵀ.
+  hard.null_fraction = 0.0;
+  c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
+  ASSERT_TRUE(ev.spin_kept);
+  EXPECT_EQ(c.cov, free_fit.cov);
+  fixed_fit.rms = 0.00303;
+  c = estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev);
+  ASSERT_FALSE(ev.spin_kept);
+  EXPECT_EQ(c.state.w, fixed_fit.state.w);
+  EXPECT_NEAR(c.cov(7, 7), 4.0 + 150.0 * 150.0, 1e-6);
+  EXPECT_NEAR(c.cov(0, 0), 4.0, 1e-12);
+  fixed_fit.rms = 0.0033;
   // A failed fixed fit leaves the free one; a failed free fit the fixed one.
   fixed_fit.ok = false;
   EXPECT_EQ(estimation::chooseSpinEstimate(free_fit, fixed_fit, 20, hard, &ev).state.w,
