@@ -193,7 +193,7 @@ Result000 protocol000(int shots, std::uint64_t seed, double rate, double sigma, 
   r.points = points;
   accuracy::Settings world = settings;  // the covariance against this world's spin population
   world.population_given = true;
-  world.spin_population = accuracy::randomAxisPopulation(sc.spin_min, sc.spin_max);
+  world.spin_population = accuracy::flownPopulation(sc, model, 400, seed + 1000003, false);
   r.rate = rate;
   r.sigma = sigma;
   for (auto& m : r.mae) m.setZero();
@@ -316,9 +316,11 @@ void printNees(const char* protocol, const accuracy::SpinNees& n) {
   std::printf("  %s ours spin NEES (rule %s): mean %.2f over %zu estimates of %zu shots (95 %% "
               "bounds of the mean of %zu chi2(3): %.2f - %.2f); the 2 components ⊥ the "
               "velocity: %.2f (chi2(2): %.2f - %.2f); median %.2f (chi2(3): 2.37), %.0f %% at "
-              "or below chi2(3, 0.95) = 7.81\n",
+              "or below chi2(3, 0.95) = 7.81; the true spins against the world's population: "
+              "mean %.2f\n",
               protocol, estimation::toString(n.rule), n.mean(), n.estimates, n.shots, n.shots,
-              lo, hi, n.meanSeen(), lo2, hi2, n.median(), 100.0 * n.fractionWithin95());
+              lo, hi, n.meanSeen(), lo2, hi2, n.median(), 100.0 * n.fractionWithin95(),
+              n.meanTruth());
 }
 
 int run(const std::vector<std::string>& argv) {

@@ -31,12 +31,19 @@ struct SpinNees {
   double sum_seen = 0.0;
   size_t estimates = 0;
   std::vector<double> values;  ///< every estimate's NEES (3 components)
+  /// ωᵀ Σ_p⁺ ω of the true spins against the protocol's population (what the zero estimate
+  /// with the population's covariance would score): a world sample whose spins are smaller or
+  /// larger than its population's moments moves every estimator's NEES with it.
+  double sum_truth = 0.0;
   size_t shots = 0;  ///< trajectories that gave at least one estimate
   estimation::SpinRule rule = estimation::SpinRule::kHard;  ///< set by the bench for its line
   double mean() const { return estimates ? sum / static_cast<double>(estimates) : 0.0; }
   /// The median, and the fraction of estimates at or below χ²(3, 0.95) = 7.81.
   double median() const;
   double fractionWithin95() const;
+  double meanTruth() const {
+    return estimates ? sum_truth / static_cast<double>(estimates) : 0.0;
+  }
   double meanSeen() const {
     return estimates ? sum_seen / static_cast<double>(estimates) : 0.0;
   }
@@ -64,6 +71,14 @@ struct Settings {
 /// E|ω|²/3 per component, E|ω|² = (hi³ - lo³) / (3 (hi - lo)) [(rad/s)^2].
 Eigen::Matrix3d randomAxisPopulation(double lo, double hi);
 
+/// The spin population of a protocol's world as it is flown: the second moments E[ω ωᵀ] of
+/// `shots` shots of `config` drawn with another seed (`seed`, not the protocol's), kept as the
+/// protocol keeps them (a hitting-plane crossing; and a bounce when `need_bounce`). The
+/// generator keeps only valid rallies, which drops more of the large spins than the nominal
+/// randomAxisPopulation says [(rad/s)^2].
+Eigen::Matrix3d flownPopulation(sim::ShotConfig config, const physics::Model& model, int shots,
+                                std::uint64_t seed, bool need_bounce);
+
 /// Measures a flown shot at `rate` [Hz] with Gaussian noise `sigma` [m] per axis up to `t_end`
 /// [s] (no drops, no outliers).
 estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
@@ -87,6 +102,7 @@ struct Online {
   estimation::Observations obs;
   SpinNees* nees = nullptr;
   bool counted = false;  ///< this trajectory is counted in nees->shots
+  Eigen::Matrix3d population_pinv = Eigen::Matrix3d::Zero();  ///< Σ_p⁺ (0: no population)
   /// The shot's events (bounces change the true spin); when empty the spin is true_spin
   /// throughout (the simulated flights have no spin decay).
   std::vector<physics::Event> events;

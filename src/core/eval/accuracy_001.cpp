@@ -120,7 +120,7 @@ bool runProtocol001(const Options001& o, const Settings& settings) {
   const double sigma = sigma001(o);
   Settings world = settings;  // the covariance against this world's spin population
   world.population_given = true;
-  world.spin_population = randomAxisPopulation(sc.spin_min, sc.spin_max);
+  world.spin_population = flownPopulation(sc, model, 400, o.seed + 1000003, true);
   std::vector<Shot001> shots;
   for (size_t s = 0; s < initials.size(); ++s) {
     const sim::ShotTruth truth = sim::flyShot("s", initials[s], model);

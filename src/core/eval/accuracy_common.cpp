@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 #include "topspin/estimation/methods.h"
 #include "topspin/estimation/polynomial_fit.h"
@@ -41,6 +42,21 @@ void chiSquareMeanBounds(int dof, size_t samples, double* lo, double* hi) {
 Eigen::Matrix3d randomAxisPopulation(double lo, double hi) {
   const double m2 = hi > lo ? (hi * hi * hi - lo * lo * lo) / (3.0 * (hi - lo)) : lo * lo;
   return Eigen::Matrix3d::Identity() * m2 / 3.0;
+}
+
+Eigen::Matrix3d flownPopulation(sim::ShotConfig config, const physics::Model& model, int shots,
+                                std::uint64_t seed, bool need_bounce) {
+  config.shots = shots;
+  config.seed = seed;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (const physics::BallState& s : sim::generateShots(config, model)) {
+    const sim::ShotTruth truth = sim::flyShot("p", s, model);
+    if (!truth.has_hit || (need_bounce && !truth.has_bounce)) continue;
+    m += s.w * s.w.transpose();
+    ++n;
+  }
+  return n ? Eigen::Matrix3d(m / n) : randomAxisPopulation(config.spin_min, config.spin_max);
 }
 
 estimation::Observations measureShot(const sim::ShotTruth& truth, const physics::Model& model,
@@ -105,6 +121,8 @@ Online::Online(const physics::Model& m, const Eigen::Vector3d& w, double s,
       nospin(m, fitConfig(s, false, Eigen::Vector3d::Zero(), settings)), nakashima(m),
       ekf(m, ekfConfig(settings)), nees(settings.nees) {
   ekf.setSpin(w, Eigen::Matrix3d::Zero());
+  if (settings.population_given)
+    population_pinv = settings.spin_population.completeOrthogonalDecomposition().pseudoInverse();
 }
 
 void Online::add(double t, const Eigen::Vector3d& p) {
@@ -145,6 +163,7 @@ estimation::TrajectoryEstimate Online::estimate(int m) {
           nees->sum += q;
           nees->sum_seen += q2;
           nees->values.push_back(q);
+          nees->sum_truth += w.dot(population_pinv * w);
           ++nees->estimates;
           if (!counted) ++nees->shots;
           counted = true;
