@@ -11,8 +11,9 @@
 ///    Kass & Raftery, "Bayes factors", JASA 90, 1995, section 4.1.3: the Laplace evidence under
 ///    a unit-information prior),
 ///      ln B₁₀ = ½ Λ - (2/2) ln(3n)   (two spin components, 3n coordinates);
-///    the estimate is the model average x = w₁ x₁ + w₀ x₀ with the mixture's covariance
-///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ.
+///    the estimate is the model average x = w₁ x₁ + w₀ x₀ with its error covariance under the
+///    population (null_fraction; with null_fraction 0.5 the mixture's moments
+///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ).
 ///  - soft-laplace: the same weights from the Laplace evidence under the fit's own prior,
 ///      ln B₁₀ = ½ Λ - ½ (ω̂ - ω₀)ᵀ Λ₀ (ω̂ - ω₀) - ½ ln det(I + Σ₀ I_d)
 ///    (MacKay, "Information Theory, Inference and Learning Algorithms", ch. 28: best-fit
@@ -23,7 +24,7 @@
 ///    spin_prior.md), hence not the default.
 ///  - hard (default; the earlier rule): the free spin kept only when Λ exceeds the χ²(2)
 ///    quantile (default 9.21, p = 0.01), else the fixed fit; its covariance the chosen
-///    estimate's error covariance under the soft rule's two-model posterior (mixture_covariance).
+///    estimate's error covariance under the population (mixture_covariance, null_fraction).
 ///    The default by measurement (docs/results/spin_prior.md): the model average of states is
 ///    not the average of the predictions where the drag depends on the spin axis (002 eq 3-5:
 ///    C_D = a_D + b_D cos φ, cos φ set by the axis of even a tiny spin), so on real windows
