@@ -11,8 +11,9 @@
 ///    Kass & Raftery, "Bayes factors", JASA 90, 1995, section 4.1.3: the Laplace evidence under
 ///    a unit-information prior),
 ///      ln B₁₀ = ½ Λ - (2/2) ln(3n)   (two spin components, 3n coordinates);
-///    the estimate is the model average x = w₁ x₁ + w₀ x₀ with the mixture's covariance
-///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ.
+///    the estimate is the model average x = w₁ x₁ + w₀ x₀ with its error covariance under the
+///    population (null_fraction; with null_fraction 0.5 the mixture's moments
+///    P = w₁ P₁ + w₀ P₀ + w₁ w₀ (x₁ - x₀)(x₁ - x₀)ᵀ).
 ///  - soft-laplace: the same weights from the Laplace evidence under the fit's own prior,
 ///      ln B₁₀ = ½ Λ - ½ (ω̂ - ω₀)ᵀ Λ₀ (ω̂ - ω₀) - ½ ln det(I + Σ₀ I_d)
 ///    (MacKay, "Information Theory, Inference and Learning Algorithms", ch. 28: best-fit
@@ -23,7 +24,7 @@
 ///    spin_prior.md), hence not the default.
 ///  - hard (default; the earlier rule): the free spin kept only when Λ exceeds the χ²(2)
 ///    quantile (default 9.21, p = 0.01), else the fixed fit; its covariance the chosen
-///    estimate's error covariance under the soft rule's two-model posterior (mixture_covariance).
+///    estimate's error covariance under the population (mixture_covariance, null_fraction).
 ///    The default by measurement (docs/results/spin_prior.md): the model average of states is
 ///    not the average of the predictions where the drag depends on the spin axis (002 eq 3-5:
 ///    C_D = a_D + b_D cos φ, cos φ set by the axis of even a tiny spin), so on real windows
@@ -60,10 +61,19 @@ struct SpinEvidenceConfig {
   /// ln of the prior odds of "spin free" against M₀ in the posterior
   /// model weights [-].
   double prior_log_odds = 0.0;
-  /// hard rule: the chosen estimate's covariance is its error covariance under the two-model
-  /// posterior (BIC weights), w_c P_c + w_o P_o + w_o (x_o - x_c)(x_o - x_c)ᵀ; false: the
-  /// chosen fit's own (the spin block of M₀ the free fit's).
+  /// hard rule: the chosen estimate's covariance is its error covariance under the population
+  /// (null_fraction), v_c P_c + v_o P_o + v_o (x_o - x_c)(x_o - x_c)ᵀ; false: the chosen
+  /// fit's own (the spin block of M₀ the free fit's). The soft rules always report theirs.
   bool mixture_covariance = true;
+  /// The fraction of spinless balls in the population the covariance is reported against
+  /// [0, 1): the posterior weight of "spin" in the error covariance is v₁ = 1 / (1 + exp(-ln
+  /// B₁₀ - ln((1 - f)/f))), and the covariance of an estimate x̂ is
+  ///   v₁ (P₁ + (x₁ - x̂)(x₁ - x̂)ᵀ) + (1 - v₁) (P₀ + (x₀ - x̂)(x₀ - x̂)ᵀ).
+  /// 0 (default): the spin prior is a continuous Gaussian, no ball has exactly zero spin, so
+  /// v₁ = 1: the estimate's error covariance under the free fit's posterior; a fallback to
+  /// zero carries the free spin's distance (issue 14: the NEES of the spin). 0.5 is the
+  /// earlier covariance (the weights of prior odds 1). The estimate does not depend on it.
+  double null_fraction = 0.0;
   /// M₀ holds ω at zero (default) instead of at the prior mean (the same for the default
   /// prior, whose mean is zero). For a learnt prior whose population mixes classes (no spin,
   /// topspin, backspin) the mean is the spin of none of them: falling back to it was worse than
