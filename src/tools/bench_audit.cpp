@@ -31,6 +31,7 @@ const char* kUsage =
     "  --law NAME         every world has base law NAME\n"
     "  --spin-columns N   1: every world writes its measured spin, 0: none (default random)\n"
     "  --threads N        audit threads (default 2)\n"
+    "  --pairs N          the audit's pair step over its best N candidates (default 3, 0 off)\n"
     "  --verbose          the audit's progress lines on stderr\n";
 
 int run(const std::vector<std::string>& argv) {
@@ -44,6 +45,7 @@ int run(const std::vector<std::string>& argv) {
   const std::string law = a.str("law");
   const int spin_columns = a.integer("spin-columns", -1, -1, 1);
   const int threads = a.integer("threads", 2, 1, 64);
+  const int pairs = a.integer("pairs", audit::AuditOptions{}.pair_candidates, 0, 8);
   const bool verbose = a.flag("verbose");
   a.finish();
   std::map<std::string, std::map<std::string, int>> confusion, laws;
@@ -59,6 +61,7 @@ int run(const std::vector<std::string>& argv) {
     const auto data = audit::simulateWorld(w, shots);
     audit::AuditOptions opt;
     opt.threads = threads;
+    opt.pair_candidates = pairs;
     if (verbose) opt.progress = [](const std::string& l) { std::fprintf(stderr, "[audit] %s\n", l.c_str()); };
     const std::clock_t cpu0 = std::clock();
     opt.spin_noise = w.spin_columns ? w.spin_noise : opt.spin_noise;

@@ -54,6 +54,8 @@ const char* kUsage =
     "  --alpha A               significance level per candidate (default 0.001)\n"
     "  --min-gain G            least relative held-out RMSE gain of a finding (default 0.03)\n"
     "  --max-findings N        greedy rounds at most (default 4)\n"
+    "  --pairs N               a round without a significant candidate tries its best N\n"
+    "                          candidates in pairs (default 3; 0: no pair step)\n"
     "  --candidates LIST       comma-separated effects to try (default: all)\n"
     "  --threads N             worker threads (default 2)\n"
     "  --derivatives D         automatic (default: autodiff through the flight law's RK4 in\n"
@@ -123,6 +125,7 @@ int run(const std::vector<std::string>& argv) {
   opt.alpha = a.num("alpha", opt.alpha, 1e-12, 0.5);
   opt.min_gain = a.num("min-gain", opt.min_gain, 0.0, 0.99);
   opt.max_findings = a.integer("max-findings", opt.max_findings, 0, 9);
+  opt.pair_candidates = a.integer("pairs", opt.pair_candidates, 0, 8);
   opt.threads = a.integer("threads", opt.threads, 1, 64);
   if (!audit::parseDerivatives(a.str("derivatives", "automatic"), &opt.derivatives))
     throw UsageError("unknown --derivatives '" + a.str("derivatives") +

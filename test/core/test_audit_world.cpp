@@ -59,6 +59,13 @@ TEST(RandomWorld, IsSeededAndKeepsItsRules) {
     if (w.hidden == "bounce_spin_friction" || w.hidden == "restitution_speed_dependence") {
       EXPECT_EQ(w.law, "sliding_rolling");
     }
+    if (w.hidden == "table_offset") {
+      // The hidden offset adds to the world's own table height: never cancels it.
+      EXPECT_GE(std::abs(w.table_dz + w.hidden_size), 0.005) << w.describe();
+      EXPECT_GE(w.table_dz * w.hidden_size, 0.0) << w.describe();
+      EXPECT_NEAR(w.truth.table.surface_z - audit::experimentBase().table.surface_z,
+                  w.table_dz + w.hidden_size, 1e-12) << w.describe();
+    }
     EXPECT_EQ(physics::validate(w.truth), "") << w.describe();
   }
   // Every law, spin range and hidden effect is drawn.

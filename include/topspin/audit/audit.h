@@ -22,6 +22,12 @@ struct AuditOptions {
   double alpha = 0.001;        ///< significance level of each candidate's test
   double min_gain = 0.03;      ///< least relative held-out RMSE gain a finding must bring [-]
   int max_findings = 4;        ///< greedy rounds at most
+  /// A round that finds no single candidate tries the pairs of its best this many candidates
+  /// jointly (0: no pair step; docs/design/audit.md, selection rule 3).
+  int pair_candidates = 3;
+  /// In a pair, each member must improve on the other alone at this level (a check that
+  /// neither is a passenger; the pair's own test is at alpha n / (n (n - 1) / 2)).
+  double pair_member_alpha = 0.01;
   int threads = 2;             ///< worker threads (candidates x folds run in parallel)
   /// Structure left when the held-out RMSE exceeds this many noise sigmas (per axis)...
   double structure_ratio = 1.3;

@@ -56,7 +56,9 @@ struct World {
   bool spin_columns = false;    ///< measured spin written to the spin columns
   double spin_noise = 0.0;      ///< measured spin noise per axis [rad/s] (stated)
   std::string hidden;           ///< hidden effect ("" none)
-  double hidden_size = 0.0;     ///< its size (sim::applyEffect units; μ for friction)
+  /// Its size (sim::applyEffect units; μ for friction). A table_offset has the sign of
+  /// table_dz, so the two add up and never cancel.
+  double hidden_size = 0.0;
   /// measured spin = spin_frame · true spin + noise (spin_measurement_frame; else identity).
   Eigen::Matrix3d spin_frame = Eigen::Matrix3d::Identity();
   physics::Model truth;         ///< base law, drag, table and hidden effect

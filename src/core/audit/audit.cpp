@@ -874,6 +874,11 @@ class AuditRun {
   void tryReboundLaws();
   /// 3. One round of the greedy forward selection; false when it found nothing (stop).
   bool selectionRound(int round);
+  /// 3b. A round without a significant candidate: the pairs of its best candidates jointly.
+  bool pairStep(int round, const std::vector<std::string>& cands,
+                const std::vector<ModelSpec>& specs, const std::vector<CvOut>& outs,
+                const std::vector<std::vector<double>>& gains,
+                std::vector<CandidateScore> scores);
   /// 4. The extended model on all trajectories, its parameters, the verdict.
   void fitExtendedModel(const physics::Model& base);
   AuditReport rep;
@@ -1136,11 +1141,11 @@ bool AuditRun::selectionRound(int round) {
       best = static_cast<int>(scores.size());
     scores.push_back(s);
   }
-  rep.rounds.push_back(scores);
   if (best < 0) {
     say("round " + std::to_string(round + 1) + ": no significant candidate");
-    return false;
+    return pairStep(round, cands, specs, outs, gains, scores);
   }
+  rep.rounds.push_back(scores);
   // Parsimony: a candidate with more parameters (wind: two) wins over a significant one
   // with fewer only if it is significantly better than it, trajectory by trajectory (the
   // same Wilcoxon test on the paired gains). Balls that all fly one way see a head wind as
@@ -1178,6 +1183,192 @@ bool AuditRun::selectionRound(int round) {
   say("found " + f.effect + ": held-out RMSE " + mm(f.rmse_before_m) + " -> " +
       mm(f.rmse_after_m));
   rep.findings.push_back(f);
+  return true;
+}
+
+bool AuditRun::pairStep(int round, const std::vector<std::string>& cands,
+                        const std::vector<ModelSpec>& specs, const std::vector<CvOut>& outs,
+                        const std::vector<std::vector<double>>& gains,
+                        std::vector<CandidateScore> scores) {
+  // Two effects may both be needed while neither passes alone (world 40033: gravity_bias
+  // p 0.004 and restitution_speed_dependence p 0.012 in its third round; each alone leaves
+  // the other's residual, which the first then partly absorbs). Greedy one-at-a-time
+  // selection stops there, so the pairs of the round's best candidates (by summed penalised
+  // gain, those with a positive one) are fitted jointly. A pair is a finding when it is
+  // significant against the current model at alpha n / M, M = n (n - 1) / 2 the pairs of
+  // all n candidates of the round: Bonferroni over every pair that could have been tried
+  // (so choosing the tried ones by the data costs nothing), with the pair family given the
+  // error budget n alpha that the round's n single tests at alpha have (at most alpha per
+  // pair, for n <= 3). It must pass the 3 % gain too, and each member must improve on the
+  // other alone (the paired gains of the pair over the other member, summed > 0 and the
+  // same test at pair_member_alpha: a check that neither is a passenger; the joint test
+  // carries the finding). Both are named, the larger own gain first.
+  const std::string tag = "round " + std::to_string(round + 1) + ": ";
+  const size_t n = cands.size();
+  std::vector<size_t> top;
+  for (size_t ci = 0; ci < n; ++ci)
+    if (scores[ci].score > 0) top.push_back(ci);
+  std::sort(top.begin(), top.end(),
+            [&](size_t a, size_t b) { return scores[a].score > scores[b].score; });
+  if (top.size() > static_cast<size_t>(std::max(0, opt.pair_candidates)))
+    top.resize(static_cast<size_t>(std::max(0, opt.pair_candidates)));
+  struct Pair {
+    size_t a, b;  ///< a: the larger own gain
+  };
+  std::vector<Pair> pairs;
+  std::vector<ModelSpec> pspecs;
+  for (size_t i = 0; i < top.size(); ++i)
+    for (size_t j = i + 1; j < top.size(); ++j) {
+      if (!effectApplicable(specs[top[i]], cands[top[j]])) continue;
+      pairs.push_back({top[i], top[j]});
+      pspecs.push_back(specs[top[i]].with(cands[top[j]]));
+    }
+  if (pairs.empty()) {
+    rep.rounds.push_back(scores);
+    return false;
+  }
+  const double family = 0.5 * static_cast<double>(n) * static_cast<double>(n - 1);
+  AuditOptions po = opt;
+  po.alpha = opt.alpha * std::min(1.0, static_cast<double>(n) / family);  // never above alpha
+  {
+    std::ostringstream os;
+    os.precision(3);
+    os << tag << "no single candidate; " << pairs.size() << " pairs of its best " << top.size()
+       << " jointly (alpha x " << n << " / " << family << " = " << po.alpha << ")";
+    say(os.str());
+  }
+  auto total = [](const CvOut& o) {
+    double s = 0;
+    for (double x : o.ssr) s += x;
+    return s;
+  };
+  // Each pair starts from its members' fitted θ per fold and from the held-out latents of the
+  // member that fits better.
+  std::vector<CvOut> pouts(pairs.size(), emptyCv(c));
+  parallelFor(static_cast<int>(pairs.size()) * c.folds, opt.threads, [&](int j) {
+    const size_t k = static_cast<size_t>(j / c.folds);
+    const size_t f = static_cast<size_t>(j % c.folds);
+    const Pair& pr = pairs[k];
+    const ModelSpec& ps = pspecs[k];
+    std::vector<double> th = extendTheta(ps, outs[pr.a].theta[f]);
+    const std::string& eb = cands[pr.b];
+    const int ob = ps.offsetOf(eb), sb = specs[pr.b].offsetOf(eb);
+    for (int q = 0; q < effectSharedDim(eb, cur.spin_known); ++q)
+      if (ob >= 0 && sb >= 0 && static_cast<size_t>(sb + q) < outs[pr.b].theta[f].size())
+        th[static_cast<size_t>(ob + q)] = outs[pr.b].theta[f][static_cast<size_t>(sb + q)];
+    const CvOut& warm = total(outs[pr.a]) <= total(outs[pr.b]) ? outs[pr.a] : outs[pr.b];
+    cvFold(c, ps, static_cast<int>(f), th, warm.latent, &pouts[k]);
+  });
+  for (auto& o : pouts) o.rmse = pooledRmse(c, o.ssr);
+  {
+    // Cross-started against copies of the reference and the members (only the pairs' fits
+    // are kept: the single candidates stay as scored).
+    CvOut ref = cv;
+    std::vector<CvOut> member_copy;
+    std::vector<size_t> members;
+    for (const Pair& pr : pairs)
+      for (size_t m : {pr.a, pr.b})
+        if (std::find(members.begin(), members.end(), m) == members.end()) members.push_back(m);
+    for (size_t m : members) member_copy.push_back(outs[m]);
+    std::vector<const ModelSpec*> cs = {&cur};
+    std::vector<CvOut*> co = {&ref};
+    for (size_t q = 0; q < members.size(); ++q) {
+      cs.push_back(&specs[members[q]]);
+      co.push_back(&member_copy[q]);
+    }
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      cs.push_back(&pspecs[k]);
+      co.push_back(&pouts[k]);
+    }
+    crossStart(c, cs, co, opt.threads);
+  }
+  int best = -1;
+  std::vector<double> p_given(2 * pairs.size(), 1.0);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const Pair& pr = pairs[k];
+    const std::string& ea = cands[pr.a];
+    const std::string& eb = cands[pr.b];
+    const double ks = effectSharedDim(ea, cur.spin_known) + effectSharedDim(eb, cur.spin_known);
+    const double kl = effectLatentDim(ea, cur.spin_known) + effectLatentDim(eb, cur.spin_known);
+    std::vector<double> pg;
+    CandidateScore s = scoreAgainst(c, cv, pouts[k], ea + "+" + eb, ks, kl, po, &pg);
+    // Each member given the other: the pair's gains over the other member's alone.
+    std::vector<double> da(pg.size()), db(pg.size());
+    double sa = 0, sb = 0;
+    for (size_t i = 0; i < pg.size(); ++i) {
+      da[i] = pg[i] - gains[pr.b][i];
+      db[i] = pg[i] - gains[pr.a][i];
+      sa += da[i];
+      sb += db[i];
+    }
+    p_given[2 * k] = sa > 0 ? wilcoxonGreater(da) : 1.0;
+    p_given[2 * k + 1] = sb > 0 ? wilcoxonGreater(db) : 1.0;
+    const bool both =
+        p_given[2 * k] < opt.pair_member_alpha && p_given[2 * k + 1] < opt.pair_member_alpha;
+    std::ostringstream os;
+    os.precision(3);
+    os << tag << "pair " << s.effect << ": held-out RMSE " << mm(cv.rmse) << " -> "
+       << mm(pouts[k].rmse) << ", " << s.improved << " of " << c.data.size()
+       << " better, p " << s.p_value << " (threshold " << po.alpha << "); " << ea
+       << " given " << eb << " p " << p_given[2 * k] << ", " << eb << " given " << ea << " p "
+       << p_given[2 * k + 1] << (s.significant && both ? " *" : "");
+    say(os.str());
+    s.significant = s.significant && both;
+    if (s.significant && (best < 0 || s.score > scores[n + static_cast<size_t>(best)].score))
+      best = static_cast<int>(k);
+    scores.push_back(s);
+  }
+  rep.rounds.push_back(scores);
+  if (best < 0) {
+    say(tag + "no significant pair");
+    return false;
+  }
+  const size_t k = static_cast<size_t>(best);
+  const Pair& pr = pairs[k];
+  const CandidateScore& ps = scores[n + k];
+  const std::string& ea = cands[pr.a];
+  const std::string& eb = cands[pr.b];
+  std::ostringstream joint;
+  joint.precision(3);
+  joint << " Named jointly with " << "%s" << ": neither " << ea << " (p " << scores[pr.a].p_value
+        << ") nor " << eb << " (p " << scores[pr.b].p_value << ") was significant alone; "
+        << "together held-out RMSE " << mm(cv.rmse) << " -> " << mm(pouts[k].rmse) << " ("
+        << ps.improved << " of " << c.data.size() << " trajectories better, Wilcoxon p = "
+        << ps.p_value << " < " << po.alpha << " = alpha x " << n << " / " << family
+        << ", the pairs of this round's candidates), " << ea << " given " << eb << " p = "
+        << p_given[2 * k] << ", " << eb << " given " << ea << " p = " << p_given[2 * k + 1]
+        << ".";
+  auto jointText = [&](const std::string& other) {
+    std::string t = joint.str();
+    t.replace(t.find("%s"), 2, other);
+    return t;
+  };
+  Finding f1;
+  f1.effect = ea;
+  f1.labels["jointly_with"] = eb;
+  f1.rmse_before_m = cv.rmse;
+  f1.rmse_after_m = outs[pr.a].rmse;
+  f1.p_value = ps.p_value;
+  f1.before = cur_err;
+  f1.after = stageErrors(c, specs[pr.a], outs[pr.a], opt.threads, "", nullptr);
+  f1.evidence = evidenceFor(f1, scores[pr.a].improved, static_cast<int>(c.data.size())) +
+                jointText(eb);
+  Finding f2;
+  f2.effect = eb;
+  f2.labels["jointly_with"] = ea;
+  f2.rmse_before_m = outs[pr.a].rmse;
+  f2.rmse_after_m = pouts[k].rmse;
+  f2.p_value = ps.p_value;
+  f2.before = f1.after;
+  cur = pspecs[k];
+  cv = pouts[k];
+  cur_err = stageErrors(c, cur, cv, opt.threads, "", nullptr);
+  f2.after = cur_err;
+  f2.evidence = evidenceFor(f2, ps.improved, static_cast<int>(c.data.size())) + jointText(ea);
+  say("found " + ea + " and " + eb + " jointly: held-out RMSE " + mm(f1.rmse_before_m) +
+      " -> " + mm(f2.rmse_after_m));
+  rep.findings.push_back(f1);
+  rep.findings.push_back(f2);
   return true;
 }
 

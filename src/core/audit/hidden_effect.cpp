@@ -159,6 +159,13 @@ World randomWorld(std::uint64_t seed, const WorldOptions& o) {
     const Range& rg = rangeOf(w.hidden);
     double size = uni(rg.lo, rg.hi);
     if (rg.signed_ && U(rng) < 0.5) size = -size;
+    // A hidden table offset acts on top of the world's own table height, which the audit's
+    // base does not have either: drawn against it, it could cancel it (world 40010: -10.7 mm
+    // on +13.1 mm left 2.4 mm, below the effect's own range). So it takes the sign of the
+    // world's height: the table ends |table_dz| + |size| from the base's, never closer than
+    // the range's 5 mm. (The sign draw above is still made, so every other draw of the seed
+    // stays as it was.)
+    if (w.hidden == "table_offset") size = std::copysign(std::abs(size), w.table_dz);
     const double th = 6.283185307179586 * U(rng);
     if (w.hidden == "spin_measurement_frame") {
       // Half the draws a rotation of `size` degrees about a random axis, half a sign
