@@ -299,6 +299,7 @@ if(CATKIN_ENABLE_TESTING)
   test/core/test_audit_cli.cpp
   test/core/test_audit_hidden.cpp
   test/core/test_audit_null.cpp
+  test/core/test_audit_pairs.cpp
   test/core/test_audit_stats.cpp
   test/core/test_audit_world.cpp
   test/core/test_bench_accuracy_cli.cpp

@@ -31,7 +31,7 @@ const char* kUsage =
     "  --law NAME         every world has base law NAME\n"
     "  --spin-columns N   1: every world writes its measured spin, 0: none (default random)\n"
     "  --threads N        audit threads (default 2)\n"
-    "  --pairs N          the audit's pair step over its best N candidates (default 3, 0 off)\n"
+    "  --pairs N          the audit's pair step over its best N candidates (default 4, 0 off)\n"
     "  --verbose          the audit's progress lines on stderr\n";
 
 int run(const std::vector<std::string>& argv) {

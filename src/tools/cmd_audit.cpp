@@ -55,7 +55,7 @@ const char* kUsage =
     "  --min-gain G            least relative held-out RMSE gain of a finding (default 0.03)\n"
     "  --max-findings N        greedy rounds at most (default 4)\n"
     "  --pairs N               a round without a significant candidate tries its best N\n"
-    "                          candidates in pairs (default 3; 0: no pair step)\n"
+    "                          candidates in pairs (default 4; 0: no pair step)\n"
     "  --candidates LIST       comma-separated effects to try (default: all)\n"
     "  --threads N             worker threads (default 2)\n"
     "  --derivatives D         automatic (default: autodiff through the flight law's RK4 in\n"

@@ -24,7 +24,7 @@ struct AuditOptions {
   int max_findings = 4;        ///< greedy rounds at most
   /// A round that finds no single candidate tries the pairs of its best this many candidates
   /// jointly (0: no pair step; docs/design/audit.md, selection rule 3).
-  int pair_candidates = 3;
+  int pair_candidates = 4;
   /// In a pair, each member must improve on the other alone at this level (a check that
   /// neither is a passenger; the pair's own test is at alpha n / (n (n - 1) / 2)).
   double pair_member_alpha = 0.01;

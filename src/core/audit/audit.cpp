@@ -1242,22 +1242,33 @@ bool AuditRun::pairStep(int round, const std::vector<std::string>& cands,
     for (double x : o.ssr) s += x;
     return s;
   };
-  // Each pair starts from its members' fitted θ per fold and from the held-out latents of the
-  // member that fits better.
+  // Each pair starts nested in the member that fits better: its fitted θ per fold and its
+  // held-out latents, the other member's parameters at their initial values (so the joint
+  // fit starts where that member ended; both members' fitted values together started the
+  // pair wind + drag of world 50010 in a basin worse than either alone).
   std::vector<CvOut> pouts(pairs.size(), emptyCv(c));
   parallelFor(static_cast<int>(pairs.size()) * c.folds, opt.threads, [&](int j) {
     const size_t k = static_cast<size_t>(j / c.folds);
     const size_t f = static_cast<size_t>(j % c.folds);
     const Pair& pr = pairs[k];
     const ModelSpec& ps = pspecs[k];
+    const bool from_a = total(outs[pr.a]) <= total(outs[pr.b]);
+    const size_t m = from_a ? pr.a : pr.b;  // the member it starts in
     std::vector<double> th = extendTheta(ps, outs[pr.a].theta[f]);
-    const std::string& eb = cands[pr.b];
-    const int ob = ps.offsetOf(eb), sb = specs[pr.b].offsetOf(eb);
-    for (int q = 0; q < effectSharedDim(eb, cur.spin_known); ++q)
-      if (ob >= 0 && sb >= 0 && static_cast<size_t>(sb + q) < outs[pr.b].theta[f].size())
-        th[static_cast<size_t>(ob + q)] = outs[pr.b].theta[f][static_cast<size_t>(sb + q)];
-    const CvOut& warm = total(outs[pr.a]) <= total(outs[pr.b]) ? outs[pr.a] : outs[pr.b];
-    cvFold(c, ps, static_cast<int>(f), th, warm.latent, &pouts[k]);
+    if (!from_a) {
+      // θ = current, then a's, then b's: the current's and b's from b's fit, a's initial.
+      const std::vector<double> init = ps.initialShared();
+      const std::vector<double>& tb = outs[pr.b].theta[f];
+      th = init;
+      for (int q = 0; q < cur.sharedDim() && static_cast<size_t>(q) < tb.size(); ++q)
+        th[static_cast<size_t>(q)] = tb[static_cast<size_t>(q)];
+      const std::string& eb = cands[pr.b];
+      const int ob = ps.offsetOf(eb), sb = specs[pr.b].offsetOf(eb);
+      for (int q = 0; q < effectSharedDim(eb, cur.spin_known); ++q)
+        if (ob >= 0 && sb >= 0 && static_cast<size_t>(sb + q) < tb.size())
+          th[static_cast<size_t>(ob + q)] = tb[static_cast<size_t>(sb + q)];
+    }
+    cvFold(c, ps, static_cast<int>(f), th, outs[m].latent, &pouts[k]);
   });
   for (auto& o : pouts) o.rmse = pooledRmse(c, o.ssr);
   {
