@@ -90,18 +90,20 @@ TEST(AuditPairs, AMaskedPairIsNamedBothWhenNeitherPassesAlone) {
   EXPECT_NEAR(fd->parameters.at("drag.scale_change"), d, 0.02);
 }
 
-// Null data from random spin-free bases: the pair step runs at the end of each audit (the
-// last round finds nothing) and must add nothing beyond the base-level findings.
+// Null data from random bases with measured spin (every candidate of the vocabulary is
+// tried): the pair step runs when the last round finds nothing and at least two candidates
+// gain on balance, and must add nothing beyond the base-level findings.
 TEST(AuditPairs, NullWorldsGetNoFindingFromThePairStep) {
   std::mt19937_64 rng(4711);
   int pairs_tried = 0;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 2; ++k) {
     audit::WorldOptions wo;
     wo.hidden = "none";
-    wo.spin_range = 0;
+    wo.spin_range = 2;  // 300 rad/s
+    wo.spin_columns = 1;
     const audit::World w = audit::randomWorld(70000 + rng() % 100000, wo);
     audit::AuditOptions opt;
-    opt.spin_noise = w.spin_columns ? w.spin_noise : opt.spin_noise;
+    opt.spin_noise = w.spin_noise;
     const audit::AuditReport rep =
         audit::runAudit(audit::simulateWorld(w, 18), audit::experimentBase(), opt);
     show(w.describe(), rep);
@@ -109,9 +111,23 @@ TEST(AuditPairs, NullWorldsGetNoFindingFromThePairStep) {
     for (const auto& f : rep.findings) {
       EXPECT_TRUE(audit::isBaseFinding(w, f.effect)) << f.effect << " in " << w.describe();
     }
-    for (const auto& round : rep.rounds)
-      for (const auto& s : round)
-        if (s.effect.find('+') != std::string::npos) ++pairs_tried;
+    ASSERT_FALSE(rep.rounds.empty());
+    // The last round found nothing: with two candidates or more gaining on balance, their
+    // pairs were tried there (and none was significant).
+    int positive = 0, tried = 0;
+    for (const auto& s : rep.rounds.back()) {
+      if (s.effect.find('+') != std::string::npos) {
+        ++tried;
+        EXPECT_FALSE(s.significant) << s.effect << " in " << w.describe();
+      } else {
+        positive += s.score > 0;
+        EXPECT_FALSE(s.significant) << s.effect << " in " << w.describe();
+      }
+    }
+    if (positive >= 2) {
+      EXPECT_GT(tried, 0) << w.describe();
+    }
+    pairs_tried += tried;
   }
   // The step was exercised (else this test could not fail for it).
   EXPECT_GT(pairs_tried, 0);
