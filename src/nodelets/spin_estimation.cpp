@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include <cv_bridge/cv_bridge.h>
 #include <message_filters/subscriber.h>
@@ -375,11 +376,12 @@ void SpinEstimation::flushFrame() {
       prior_ok ? std::optional<Eigen::Vector3d>(prior_.w) : std::nullopt;
   const vision::BrandSpinEstimate est = estimator_->estimate(
       prior, prior_ok ? std::optional<Eigen::Matrix3d>(prior_.cov) : std::nullopt);
-  // A trajectory fallback carries the covariance the estimator gives the prior, widened by a
-  // brand candidate it contradicts.
-  const vision::SpinChoice choice = vision::chooseSpin(
-      est, prior, prior_ok ? estimator_->fallbackCovariance(est, prior_.w, prior_.cov)
-                           : Eigen::Matrix3d::Identity());
+  // A trajectory fallback: the trajectory filter's posterior under the spins' population prior
+  // instead of its own weak one, widened by a brand candidate it contradicts (fallbackSpin).
+  std::optional<Eigen::Vector3d> fallback_w;
+  Eigen::Matrix3d fallback_cov = Eigen::Matrix3d::Identity();
+  if (prior_ok) std::tie(fallback_w, fallback_cov) = estimator_->fallbackSpin(est, prior_.w, prior_.cov);
+  const vision::SpinChoice choice = vision::chooseSpin(est, fallback_w, fallback_cov);
   if (choice.method == vision::SpinMethod::kNone) {
     NODELET_DEBUG("SpinEstimation: no spin at %.4f (%s)", t, choice.note.c_str());
     return;

@@ -2,6 +2,8 @@
 // a noisy measurement, and a counted run finishes.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "topspin/sim/live_scene.h"
 
 using namespace topspin;
@@ -79,4 +81,40 @@ TEST(LiveScene, RefusesBadConfiguration) {
   EXPECT_THROW(sim::LiveScene(model, shots, meas, 0.1, 0.0), std::runtime_error);
   meas = sim::MeasurementConfig();
   EXPECT_THROW(sim::LiveScene(model, shots, meas, -1.0, 0.0), std::runtime_error);
+}
+
+TEST(LiveScene, TrueSpinAndVelocityJumpAtTheBounceWithoutABlend) {
+  // The truth is interpolated on a 0.5 ms grid; in the cell holding the bounce the spin and
+  // the velocity are the side's (before or after the contact), never a mix that is neither
+  // (a frame next to the bounce once carried a third of the jump, and the demo scored a correct
+  // pre-bounce spin against it). Times in the cell at random (seeded).
+  const physics::Model model = physics::loadModel("topspin");
+  sim::ShotConfig shots;
+  shots.shots = 4;
+  shots.seed = 8;
+  shots.spin_min = 100;
+  shots.spin_max = 300;
+  sim::LiveScene scene(model, shots, sim::MeasurementConfig(), 0.3, 0.0);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-0.0005, 0.0005);
+  int checked = 0;
+  bool finished = false;
+  for (double t = 0.0; t < 30.0 && !finished; t += 1.0 / 150) {
+    const sim::LiveFrame f = scene.frameAt(t);
+    finished = f.finished;
+    if (!f.new_shot) continue;
+    const sim::ShotTruth& tr = scene.truth();
+    ASSERT_TRUE(tr.has_bounce);
+    const Eigen::Vector3d w0 = tr.bounce.before.w, w1 = tr.bounce.after.w;
+    ASSERT_GT((w1 - w0).norm(), 1.0);  // the bounce changes the spin
+    for (int k = 0; k < 50; ++k) {
+      const double tt = tr.bounce.before.t + U(rng);
+      const physics::BallState s = scene.stateAt(tt);
+      const Eigen::Vector3d& side = tt < tr.bounce.before.t ? w0 : w1;
+      EXPECT_LT((s.w - side).norm(), 0.05 * (w1 - w0).norm()) << "t - t_bounce " << tt - tr.bounce.before.t;
+      EXPECT_EQ(s.v.z() < 0, tt < tr.bounce.before.t);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 200);
 }

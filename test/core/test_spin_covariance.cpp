@@ -16,7 +16,9 @@
 
 #include "topspin/estimation/ekf.h"
 #include "topspin/estimation/predictor.h"
+#include "topspin/eval/accuracy_common.h"
 #include "topspin/physics/propagator.h"
+#include "topspin/sim/scene.h"
 #include "topspin/vision/brand_spin.h"
 
 #include "brand_directions.h"
@@ -209,6 +211,89 @@ TEST(SpinCovariance, FallbackCovarianceCoversAContradictedTrajectorySpin) {
     if (e.w_candidate.squaredNorm() > 0 && published < 16.3 && raw > 16.3) ++widened;
   }
   EXPECT_GE(widened, 5);
+}
+
+TEST(SpinCovariance, FallbackSpinIsHonestEarlyInAFlight) {
+  // The trajectory fallback is published in the first frames of each flight segment, before
+  // the brand track fixes the axis (in the demo: 0.01-0.33 s after the launch or the bounce).
+  // There the trajectory filter (spin as state, its weak prior N(0, 300² I)) knows little of
+  // the spin, and its covariance as the estimator used it (priorCovariance) put the NEES of
+  // spins of at most 300 rad/s at 0.1-0.3. fallbackSpin re-weighs it to the spins' population
+  // prior. The scene is the simulator's (spins 0-300 rad/s about any axis, 4-9 m/s), 120 Hz
+  // positions with 1.2 mm of white noise per axis (the demo's triangulation RMSE); one sample
+  // per flight segment at a random frame of its first 0.3 s. Before the bounce: the NEES mean
+  // within the χ²(3) interval, the old covariance's below it. After the bounce (the filter's
+  // spin through its rebound model and bounce_spin_sigma, which the population prior does not
+  // describe): not overconfident; it is conservative here (mean about 1.5), see
+  // docs/results/brand_covariance.md. Seed 21: no constant of the model was set on it.
+  const physics::Model model = physics::preset("topspin");
+  const physics::Propagator prop(model);
+  sim::ShotConfig sc;
+  sc.shots = 60;
+  sc.seed = 21;
+  sc.speed_min = 4.0;
+  sc.speed_max = 9.0;
+  sc.spin_min = 0.0;
+  sc.spin_max = 300.0;
+  sc.serve_fraction = 0.0;
+  const std::vector<physics::BallState> starts = sim::generateShots(sc, model);
+  std::mt19937_64 rng(21);
+  const double sigma = 0.0012;
+  std::normal_distribution<double> n(0.0, sigma);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * sigma * sigma;
+  const BrandSpinEstimator est;  // the nodelet's defaults
+  BrandSpinEstimate refused;     // brand refused without a candidate
+  std::vector<double> published[2], before[2], population[2];  // [0] before the bounce, [1] after
+  for (const physics::BallState& s0 : starts) {
+    std::vector<double> times;
+    for (int k = 0; k < 150; ++k) times.push_back(s0.t + k / 120.0);
+    const std::vector<physics::BallState> truth = prop.statesAt(s0, times, 0.0005);
+    size_t bounce = truth.size();
+    for (size_t i = 1; i < truth.size(); ++i)
+      if (truth[i].v.z() > 0 && truth[i - 1].v.z() < 0) {
+        bounce = i;
+        break;
+      }
+    if (bounce < 40 || bounce + 40 > truth.size()) continue;
+    // The frame of each segment at which the sample is taken: 3-36 frames into it.
+    std::uniform_int_distribution<size_t> pick(3, 36);
+    const size_t at[2] = {pick(rng), bounce + pick(rng) - 2};
+    estimation::EkfConfig cfg;  // config/prediction.yaml's trajectory filter
+    cfg.spin_as_state = true;
+    estimation::BallEkf ekf(model, cfg);
+    for (size_t i = 0; i <= at[1]; ++i) {
+      ekf.addObservation(truth[i].t, truth[i].p + Eigen::Vector3d(n(rng), n(rng), n(rng)), R);
+      if (i != at[0] && i != at[1]) continue;
+      const int seg = i == at[0] ? 0 : 1;
+      ASSERT_TRUE(ekf.initialized());
+      const Eigen::Vector3d w = ekf.state().w;
+      const Eigen::Matrix3d P = ekf.covariance().block<3, 3>(estimation::kWx, estimation::kWx);
+      const auto f = est.fallbackSpin(refused, w, P);
+      ASSERT_TRUE(f.first.allFinite() && f.second.allFinite());
+      published[seg].push_back(nees(f.first - truth[i].w, f.second));
+      before[seg].push_back(nees(w - truth[i].w, est.fallbackCovariance(refused, w, P)));
+      population[seg].push_back(truth[i].w.squaredNorm() /
+                                std::pow(est.config().spin_population_sigma, 2));
+    }
+  }
+  ASSERT_GE(published[0].size(), 40u);
+  double lo[2], hi[2];
+  for (int seg = 0; seg < 2; ++seg) {
+    eval::accuracy::chiSquareMeanBounds(3, published[seg].size(), &lo[seg], &hi[seg]);
+    std::printf("fallback NEES %s the bounce, %zu segments: mean %.2f (95 %% interval %.2f-%.2f), "
+                "median %.2f; the old covariance: mean %.2f; the population prior alone: mean %.2f\n",
+                seg == 0 ? "before" : "after", published[seg].size(), mean(published[seg]), lo[seg],
+                hi[seg], quantileOf(published[seg], 0.5), mean(before[seg]), mean(population[seg]));
+  }
+  EXPECT_GT(mean(published[0]), lo[0]) << "the fallback covariance is conservative";
+  EXPECT_LT(mean(published[0]), hi[0]) << "the fallback covariance is overconfident";
+  EXPECT_LT(mean(before[0]), lo[0]) << "the old covariance was conservative: is the test still seeing it?";
+  EXPECT_LT(mean(published[1]), hi[1]) << "the fallback covariance is overconfident after the bounce";
+  for (int seg = 0; seg < 2; ++seg)
+    EXPECT_LE(static_cast<double>(std::count_if(published[seg].begin(), published[seg].end(),
+                                                [](double x) { return x > 7.815; })) /
+                  published[seg].size(),
+              0.15);
 }
 
 TEST(EkfSpinWeighting, AnUncertainSpinMovesThePredictionLess) {

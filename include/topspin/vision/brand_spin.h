@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -80,6 +81,19 @@ struct BrandSpinConfig {
   double prior_rate_floor = 30.0;    ///< added in quadrature to the prior's σ [rad/s]
   double prior_cov_scale = 1.5;      ///< the prior's covariance is inflated by this² (model
                                      ///< error beyond its Gauss-Newton covariance) [-]
+  /// The published trajectory fallback (fallbackSpin): the trajectory filter's spin posterior
+  /// re-weighed from its own prior N(0, trajectory_prior_sigma² I) (TrajectoryPrediction's
+  /// init_spin_sigma, deliberately weak: the alias test must not be pulled toward zero) to the
+  /// spread of the spins met, N(0, spin_population_sigma² I) per axis [rad/s]; 0 = keep the
+  /// trajectory's posterior as it is
+  double trajectory_prior_sigma = 300.0;
+  double spin_population_sigma = 100.0;
+  /// ... and the trajectory's information on any spin component capped at that of this σ
+  /// [rad/s] (0: no cap). In the demo's first frames of a flight the trajectory filter's spin
+  /// covariance is sometimes far too small (σ 10-13 rad/s along one direction with 90-145
+  /// rad/s of error, NEES 78-176), which the filter on white position noise does not show;
+  /// calibrated on the demo scene's seeds 11-13, see docs/results/brand_covariance.md
+  double trajectory_spin_floor = 70.0;
   double prior_gate = 16.3;          ///< refuse when the brand spin and the prior differ by
                                      ///< more than this Mahalanobis² (χ²₃ at 99.9 %) [-]
   double alias_margin = 9.0;         ///< refuse unless the best rate beats every alias by
@@ -145,6 +159,17 @@ class BrandSpinEstimator {
   /// (`max_axis_sigma`).
   BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt,
                              const std::optional<Eigen::Matrix3d>& prior_cov = std::nullopt) const;
+  /// The trajectory spin as published when the brand is refused (chooseSpin's fallback): the
+  /// trajectory filter's posterior N(w, P) has the information Λ = P⁻¹ - S₀⁻¹ beyond its prior
+  /// S₀ = trajectory_prior_sigma² I (eigenvalues clipped at 0: a bounce's added noise); under
+  /// the population prior S_p = spin_population_sigma² I the posterior is C = (Λ + S_p⁻¹)⁻¹,
+  /// mean C P⁻¹ w (Bayes with the prior the spins are drawn from: at the start of a flight the
+  /// trajectory knows little, and its weak prior's 300 rad/s per axis overstated the error of
+  /// spins of at most 300 rad/s threefold). Widened as fallbackCovariance() widens it when the
+  /// brand's candidate contradicts it. Without spin_population_sigma: the trajectory's w, P.
+  std::pair<Eigen::Vector3d, Eigen::Matrix3d> fallbackSpin(const BrandSpinEstimate& brand,
+                                                           const Eigen::Vector3d& trajectory_w,
+                                                           const Eigen::Matrix3d& trajectory_cov) const;
   /// The covariance a trajectory spin (the prior) is published with when the brand is refused:
   /// the prior's as the estimator uses it (prior_cov_scale², prior_rate_floor), widened by
   /// (w_brand - w_traj)(w_brand - w_traj)ᵀ when the brand's candidate contradicts it beyond
@@ -154,6 +179,7 @@ class BrandSpinEstimator {
   /// Forgets the track (after a bounce: the spin changes).
   void restart();
   const std::vector<BrandTrackPoint>& track() const { return track_; }
+  const BrandSpinConfig& config() const { return config_; }
 
  private:
   BrandSpinConfig config_;

@@ -79,6 +79,18 @@ physics::BallState LiveScene::trueStateAt(double t) const {
   s.p = (1 - f) * a.p + f * b.p;
   s.v = (1 - f) * a.v + f * b.v;
   s.w = (1 - f) * a.w + f * b.w;
+  // A bounce inside the cell: velocity and spin jump there, so they are the side's, not a
+  // blend (a blended spin at the frame next to the bounce scored a correct pre-bounce brand
+  // spin against a value neither before nor after it: NEES 1 400).
+  for (const physics::Event& e : truth_.flight.events) {
+    const double te = e.before.t - start_;
+    if (te > a.t && te <= b.t) {
+      const physics::BallState& side = rel < te ? a : b;
+      s.v = side.v;
+      s.w = side.w;
+      break;
+    }
+  }
   return s;
 }
 

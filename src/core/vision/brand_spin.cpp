@@ -56,6 +56,12 @@ std::string BrandSpinConfig::validate() const {
   if (!(prior_gate > 0)) return "prior_gate must be positive [-]";
   if (!(alias_margin >= 0)) return "alias_margin must be non-negative [-]";
   if (!(axis_sigma_floor >= 0)) return "axis_sigma_floor must be non-negative [rad]";
+  if (!(trajectory_prior_sigma >= 0 && std::isfinite(trajectory_prior_sigma)))
+    return "trajectory_prior_sigma must be non-negative [rad/s]";
+  if (!(trajectory_spin_floor >= 0 && std::isfinite(trajectory_spin_floor)))
+    return "trajectory_spin_floor must be non-negative [rad/s]";
+  if (!(spin_population_sigma >= 0 && std::isfinite(spin_population_sigma)))
+    return "spin_population_sigma must be non-negative [rad/s]";
   if (!(axis_systematic_sigma >= 0 && std::isfinite(axis_systematic_sigma)))
     return "axis_systematic_sigma must be non-negative [rad]";
   return "";
@@ -431,11 +437,33 @@ Eigen::Matrix3d spinCovariance(const BrandSpinConfig& config, const std::vector<
   const Eigen::Matrix2d c2 = k_plane * Si * M * Si + f2 * Eigen::Matrix2d::Identity();
   Eigen::Matrix<double, 3, 2> B;
   B << b1, b2;
-  // The rate about an axis tilted by ε from the true one is off by about r ε² / 2 over part
-  // of a turn (the angles about the wrong axis run unevenly): E[ε²] = tr(c2), in quadrature.
+  // The rate is fitted about the fitted axis, so an axis error δa moves it too: to first order
+  // by J δa (J = ∂r/∂a, central differences: the angles about the tilted axis, with the plane's
+  // offset refitted; over part of a turn the angles about a wrong axis and centre run
+  // unevenly, and slow spins with a short arc showed rate errors of 4-14 % against a σ of
+  // 0.5 % without it), to second order by about r ε² / 2 (E[ε²] = tr(c2), in quadrature).
+  // δω = n (δr + J δa) + r B δa.
+  Eigen::RowVector2d J = Eigen::RowVector2d::Zero();
+  const double h = 1e-3;  // [rad]
+  for (int k = 0; k < 2; ++k) {
+    double r_pm[2] = {rate, rate};
+    for (int sgn = 0; sgn < 2; ++sgn) {
+      AxisPlane tilted = plane;
+      tilted.n = (n + (sgn == 0 ? h : -h) * (k == 0 ? b1 : b2)).normalized();
+      double sd = 0.0;
+      for (int i : plane.inliers) sd += wts[i] * tilted.n.dot(pts[i]);
+      tilted.d = sd / sw;
+      double sxx_t = 0.0, eq17 = 0.0;
+      fitRate(angleTrack(track, pts, wts, tilted), &r_pm[sgn], &sxx_t, &eq17);
+    }
+    J(k) = (r_pm[0] - r_pm[1]) / (2.0 * h);
+  }
+  if (!J.allFinite()) J.setZero();
   const double tilt_rate = 0.5 * std::abs(rate) * c2.trace();
-  const double var_rate = k_rate * var_num / (sxx * sxx) + tilt_rate * tilt_rate;
-  cov = var_rate * n * n.transpose() + rate * rate * B * c2 * B.transpose();
+  const double var_rate = k_rate * var_num / (sxx * sxx) + tilt_rate * tilt_rate + J * c2 * J.transpose();
+  const Eigen::Vector3d cross = rate * B * c2 * J.transpose();  // cov(r B δa, J δa)
+  cov = var_rate * n * n.transpose() + rate * rate * B * c2 * B.transpose() +
+        n * cross.transpose() + cross * n.transpose();
   return 0.5 * (cov + cov.transpose());
 }
 
@@ -592,6 +620,50 @@ Eigen::Matrix3d BrandSpinEstimator::fallbackCovariance(const BrandSpinEstimate& 
     if (m2 > config_.prior_gate) C += dw * dw.transpose();
   }
   return C;
+}
+
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> BrandSpinEstimator::fallbackSpin(
+    const BrandSpinEstimate& brand, const Eigen::Vector3d& trajectory_w,
+    const Eigen::Matrix3d& trajectory_cov) const {
+  // The trajectory's spin as the estimator believes it (priorCovariance: its covariance
+  // inflated by prior_cov_scale², plus prior_rate_floor²), and so its prior S₀ likewise.
+  Eigen::Vector3d w = trajectory_w;
+  Eigen::Matrix3d C = priorCovariance(config_, trajectory_w, trajectory_cov);
+  const double sp = config_.spin_population_sigma;
+  const double s02 = config_.prior_cov_scale * config_.prior_cov_scale * config_.trajectory_prior_sigma *
+                         config_.trajectory_prior_sigma +
+                     config_.prior_rate_floor * config_.prior_rate_floor;
+  const Eigen::LDLT<Eigen::Matrix3d> P(C);
+  if (sp > 0.0 && config_.trajectory_prior_sigma > 0.0 && P.info() == Eigen::Success && P.isPositive()) {
+    const Eigen::Matrix3d Pi = P.solve(Eigen::Matrix3d::Identity());
+    // Λ = P⁻¹ - S₀⁻¹: what the trajectory's observations say beyond the filter's prior; its
+    // information vector P⁻¹ w (the prior's mean is zero).
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (Pi + Pi.transpose()) -
+                                                      Eigen::Matrix3d::Identity() / s02);
+    // Each eigen-direction's information at most 1 / trajectory_spin_floor², its likelihood
+    // mean (information vector over information) kept; none where it has none.
+    const Eigen::Matrix3d& V = es.eigenvectors();
+    const Eigen::Vector3d eta = V.transpose() * (Pi * trajectory_w);
+    const double cap = config_.trajectory_spin_floor > 0.0
+                           ? 1.0 / (config_.trajectory_spin_floor * config_.trajectory_spin_floor)
+                           : std::numeric_limits<double>::infinity();
+    Eigen::Vector3d lam, eta_c;
+    for (int i = 0; i < 3; ++i) {
+      const double l = std::max(0.0, es.eigenvalues()(i));
+      lam(i) = std::min(l, cap);
+      eta_c(i) = l > 0.0 ? eta(i) * lam(i) / l : 0.0;
+    }
+    const Eigen::Matrix3d L = V * lam.asDiagonal() * V.transpose();
+    const Eigen::Matrix3d Cn = (L + Eigen::Matrix3d::Identity() / (sp * sp)).inverse();
+    w = Cn * (V * eta_c);
+    C = 0.5 * (Cn + Cn.transpose());
+  }
+  if (brand.w_candidate.allFinite() && brand.w_candidate.squaredNorm() > 0.0) {
+    const Eigen::Vector3d dw = brand.w_candidate - w;
+    const double m2 = dw.dot((C + brand.cov_candidate).ldlt().solve(dw));
+    if (m2 > config_.prior_gate) C += dw * dw.transpose();
+  }
+  return {w, C};
 }
 
 const char* toString(SpinMethod m) {
