@@ -85,14 +85,15 @@ struct BrandSpinConfig {
   /// re-weighed from its own prior N(0, trajectory_prior_sigma² I) (TrajectoryPrediction's
   /// init_spin_sigma, deliberately weak: the alias test must not be pulled toward zero) to the
   /// spread of the spins met, N(0, spin_population_sigma² I) per axis [rad/s]; 0 = keep the
-  /// trajectory's posterior as it is
+  /// trajectory's posterior as it is. 100 rad/s: the simulated scene's spins (config/
+  /// simulator.yaml: magnitude uniform in 0-300 rad/s, any axis) have E|ω|² / 3 = 100² per axis
   double trajectory_prior_sigma = 300.0;
   double spin_population_sigma = 100.0;
   /// ... and the trajectory's information on any spin component capped at that of this σ
   /// [rad/s] (0: no cap). In the demo's first frames of a flight the trajectory filter's spin
-  /// covariance is sometimes far too small (σ 10-13 rad/s along one direction with 90-145
-  /// rad/s of error, NEES 78-176), which the filter on white position noise does not show;
-  /// calibrated on the demo scene's seeds 11-13, see docs/results/brand_covariance.md
+  /// covariance is sometimes far too small along one direction (demo seed 12: NEES 59 with
+  /// 197 rad/s of error), which the filter on white position noise does not show; set on the
+  /// demo scene's seeds 11-13 (docs/results/brand_covariance.md)
   double trajectory_spin_floor = 70.0;
   double prior_gate = 16.3;          ///< refuse when the brand spin and the prior differ by
                                      ///< more than this Mahalanobis² (χ²₃ at 99.9 %) [-]
@@ -159,14 +160,18 @@ class BrandSpinEstimator {
   /// (`max_axis_sigma`).
   BrandSpinEstimate estimate(const std::optional<Eigen::Vector3d>& prior = std::nullopt,
                              const std::optional<Eigen::Matrix3d>& prior_cov = std::nullopt) const;
-  /// The trajectory spin as published when the brand is refused (chooseSpin's fallback): the
-  /// trajectory filter's posterior N(w, P) has the information Λ = P⁻¹ - S₀⁻¹ beyond its prior
-  /// S₀ = trajectory_prior_sigma² I (eigenvalues clipped at 0: a bounce's added noise); under
-  /// the population prior S_p = spin_population_sigma² I the posterior is C = (Λ + S_p⁻¹)⁻¹,
-  /// mean C P⁻¹ w (Bayes with the prior the spins are drawn from: at the start of a flight the
-  /// trajectory knows little, and its weak prior's 300 rad/s per axis overstated the error of
-  /// spins of at most 300 rad/s threefold). Widened as fallbackCovariance() widens it when the
-  /// brand's candidate contradicts it. Without spin_population_sigma: the trajectory's w, P.
+  /// The trajectory spin as published when the brand is refused (chooseSpin's fallback). The
+  /// trajectory's spin as the estimator believes it, N(w, P') with P' = priorCovariance (its
+  /// covariance × prior_cov_scale² + prior_rate_floor²), has the information
+  /// Λ = P'⁻¹ - S₀⁻¹ beyond its prior S₀ = (prior_cov_scale² trajectory_prior_sigma² +
+  /// prior_rate_floor²) I (eigenvalues clipped to [0, 1 / trajectory_spin_floor²], each
+  /// direction's likelihood mean kept). Under the population prior S_p =
+  /// spin_population_sigma² I the posterior is C = (Λ + S_p⁻¹)⁻¹ with mean C η (η the
+  /// information vector): Bayes with the prior the spins are drawn from. At the start of a
+  /// flight the trajectory knows little, and its weak prior's 300 rad/s per axis had overstated
+  /// the error of spins of at most 300 rad/s threefold (NEES per track 0.3-1.2). Widened as
+  /// fallbackCovariance() widens it when the brand's candidate contradicts it. Without
+  /// spin_population_sigma: priorCovariance's w, P'.
   std::pair<Eigen::Vector3d, Eigen::Matrix3d> fallbackSpin(const BrandSpinEstimate& brand,
                                                            const Eigen::Vector3d& trajectory_w,
                                                            const Eigen::Matrix3d& trajectory_cov) const;
