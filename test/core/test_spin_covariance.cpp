@@ -213,6 +213,35 @@ TEST(SpinCovariance, FallbackCovarianceCoversAContradictedTrajectorySpin) {
   EXPECT_GE(widened, 5);
 }
 
+TEST(SpinCovariance, FallbackSpinIsBayesUnderThePopulationPrior) {
+  // The algebra of fallbackSpin at its two ends. A trajectory that learnt nothing (still the
+  // filter's prior N(0, 300² I)) is published as the population prior N(0, 100² I). A very
+  // confident one (σ 1 rad/s) counts at most as σ trajectory_spin_floor (70 rad/s) along each
+  // direction: its mean shrunk by 100² / (100² + 70²), σ 57.3 rad/s.
+  const BrandSpinEstimator est;
+  BrandSpinEstimate refused;
+  const Eigen::Vector3d w(120.0, -40.0, 200.0);
+  const auto none =
+      est.fallbackSpin(refused, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 300.0 * 300.0);
+  EXPECT_LT(none.first.norm(), 1e-6);
+  EXPECT_LT((none.second - Eigen::Matrix3d::Identity() * 1e4).norm(), 1e-6);
+  const auto sure = est.fallbackSpin(refused, w, Eigen::Matrix3d::Identity());
+  // The trajectory's likelihood mean m: its posterior mean w without the filter's prior
+  // (P' = 1.5² + 30², S₀ = 1.5² 300² + 30² per axis), weighed by 1 / 70² against 1 / 100².
+  const double pp = 1.5 * 1.5 + 30.0 * 30.0, s02 = 1.5 * 1.5 * 300.0 * 300.0 + 30.0 * 30.0;
+  const Eigen::Vector3d m = w / (1.0 - pp / s02);
+  const double k = (1.0 / 4900.0) / (1.0 / 4900.0 + 1e-4);
+  EXPECT_LT((sure.first - k * m).norm(), 1e-6 * w.norm());
+  EXPECT_NEAR(std::sqrt(sure.second(0, 0)), std::sqrt(1.0 / (1.0 / 4900.0 + 1e-4)), 1e-6);
+  EXPECT_NEAR(sure.second(0, 1), 0.0, 1e-9);
+  // Without the population prior: the trajectory as the estimator uses it (priorCovariance).
+  BrandSpinConfig off;
+  off.spin_population_sigma = 0.0;
+  const auto kept = BrandSpinEstimator(off).fallbackSpin(refused, w, Eigen::Matrix3d::Identity());
+  EXPECT_EQ(kept.first, w);
+  EXPECT_NEAR(kept.second(0, 0), 1.5 * 1.5 + 30.0 * 30.0, 1e-9);
+}
+
 TEST(SpinCovariance, FallbackSpinIsHonestEarlyInAFlight) {
   // The trajectory fallback is published in the first frames of each flight segment, before
   // the brand track fixes the axis (in the demo: 0.01-0.33 s after the launch or the bounce).
