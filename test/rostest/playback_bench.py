@@ -113,7 +113,12 @@ class PlaybackBench(unittest.TestCase):
             drain.connect(60)
         # --queue: nothing dropped at the player when a pipeline falls behind on a loaded
         # machine (the default 100 lost observations to the slower pipeline).
+        # --wait-for-subscribers: the first message goes out once each topic has its pipeline
+        # connected, not after rosbag play's fixed 0.2 s advertise delay (a loaded CI run once
+        # delivered fewer than the bag's observations to /wrong: the first ones went out before
+        # its manager had connected to the new publisher).
         play = subprocess.Popen(["rosbag", "play", "-q", "-k", "--clock", "--queue=100000",
+                                 "--wait-for-subscribers",
                                  in_bag, "__name:=playback_bench_player"], stdout=subprocess.DEVNULL,
                                 start_new_session=True)
         try:
@@ -130,8 +135,13 @@ class PlaybackBench(unittest.TestCase):
             client.update_configuration({"hit_plane_value": NEW_PLANE})
             # The player (kept alive) has delivered the whole bag to both pipelines.
             for ns, manager in managers.items():
-                sync.wait_until(lambda: sync.received(manager, ns + "/observation") >= n_obs, 120,
-                                "%s received the bag's %d observations" % (manager, n_obs))
+                try:
+                    sync.wait_until(lambda: sync.received(manager, ns + "/observation") >= n_obs,
+                                    120, "%s received the bag's %d observations" % (manager, n_obs))
+                except AssertionError as e:
+                    raise AssertionError("%s (it has %d; the player sent it %d)" % (
+                        e, sync.received(manager, ns + "/observation"),
+                        sync.sent_to(ns + "/observation", manager)))
         finally:
             os.killpg(play.pid, signal.SIGINT)
             play.wait(timeout=30)
