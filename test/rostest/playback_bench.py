@@ -1,15 +1,21 @@
 #!/usr/bin/python3
 """rostest node (issue 8): a bag of simulated observations (`topspin simulate`, default world)
 is played with --clock into two pipelines on /use_sim_time: /topspin with the world's model and
-/wrong with zhang2014. While the bag plays, dynamic_reconfigure moves /topspin's hitting plane;
-the predictions after the change carry the new plane and hit it there, those before the old.
+/wrong with zhang2014. Between the bag's two halves (two bags played one after the other, the
+pipelines running throughout), dynamic_reconfigure moves /topspin's hitting plane: every
+prediction of the second half carries the new plane and hits it there, every one of the first
+half the old.
 The run is recorded, and `topspin bench playback` scores each pipeline's recorded predictions
 against the later observations in that bag: finite, small for the matched model, larger for the
 wrong one; a missing topic is a one-line error.
 
 Synchronised (docs/design/testing.md): the recorder is connected to both pipelines' predictions
-before the bag plays; the player stays alive (-k) until both pipelines have received every
-observation; the bag is closed once both pipelines answered a sentinel behind them and the
+before the bag plays; each player waits for the pipelines' subscriptions and stays alive (-k)
+until both pipelines have received every observation of its half; the plane moves once both
+pipelines answered a sentinel behind the first half (every one of its predictions is out), so
+the change falls between two known stamps whatever the machine's load (it used to be requested
+when this node saw a prediction past the middle, which a loaded run once saw after the last);
+the bag is closed once both pipelines answered a sentinel behind the second half and the
 recorder has every prediction they sent."""
 import csv
 import json
@@ -19,7 +25,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
@@ -41,30 +46,37 @@ def tool():
     return found[0]
 
 
-def make_input_bag(path, csv_path):
-    """Observations of every simulated shot, shots 0.5 s apart, on both pipelines' topics."""
+def make_input_bag(paths, csv_path):
+    """Observations of every simulated shot, shots 0.5 s apart, on both pipelines' topics; the
+    first half of the shots into paths[0], the rest into paths[1]. Returns the observations in
+    each, the first stamp of the second and the end [s]."""
     rows = list(csv.DictReader(open(csv_path)))
     shots = {}
     for r in rows:
         shots.setdefault(r["trajectory"], []).append(r)
+    shots = list(shots.values())
+    half = len(shots) // 2
     t_next = 100.0
-    n = 0
-    with rosbag.Bag(path, "w") as bag:
-        for rs in shots.values():
-            t0 = float(rs[0]["t"])
-            for r in rs:
-                m = BallObservation()
-                stamp = rospy.Time.from_sec(t_next + float(r["t"]) - t0)
-                m.header.stamp = stamp
-                m.header.frame_id = "table"
-                m.position.x, m.position.y, m.position.z = (float(r[k]) for k in "xyz")
-                m.position_covariance = [4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 4e-6]
-                m.source = "bag"
-                bag.write("/topspin/observation", m, stamp)
-                bag.write("/wrong/observation", m, stamp)
-                n += 1
-            t_next = stamp.to_sec() + 0.5
-    return n, t_next
+    counts, t_half = [0, 0], None
+    for part, (path, group) in enumerate(zip(paths, (shots[:half], shots[half:]))):
+        with rosbag.Bag(path, "w") as bag:
+            for rs in group:
+                t0 = float(rs[0]["t"])
+                for r in rs:
+                    m = BallObservation()
+                    stamp = rospy.Time.from_sec(t_next + float(r["t"]) - t0)
+                    if part == 1 and t_half is None:
+                        t_half = stamp.to_sec()
+                    m.header.stamp = stamp
+                    m.header.frame_id = "table"
+                    m.position.x, m.position.y, m.position.z = (float(r[k]) for k in "xyz")
+                    m.position_covariance = [4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 4e-6]
+                    m.source = "bag"
+                    bag.write("/topspin/observation", m, stamp)
+                    bag.write("/wrong/observation", m, stamp)
+                    counts[part] += 1
+                t_next = stamp.to_sec() + 0.5
+    return counts, t_half, t_next
 
 
 def bench(bag, topic, out_json):
@@ -79,12 +91,13 @@ class PlaybackBench(unittest.TestCase):
         rospy.init_node("playback_bench_test")
         self.assertTrue(rospy.get_param("/use_sim_time"))
         d = tempfile.mkdtemp(prefix="topspin_playback_")
-        sim_csv, in_bag, out_bag = (os.path.join(d, f) for f in ("sim.csv", "in.bag", "run.bag"))
+        sim_csv, out_bag = (os.path.join(d, f) for f in ("sim.csv", "run.bag"))
         subprocess.run([tool(), "simulate", "--out", sim_csv, "--shots", "6", "--seed", "5",
                         "--speed-min", "5", "--speed-max", "8", "--serve-fraction", "0",
                         "--spin-max", "200"], check=True, timeout=60, stdout=subprocess.DEVNULL)
-        n_obs, t_end = make_input_bag(in_bag, sim_csv)
-        self.assertGreater(n_obs, 200)
+        halves = [os.path.join(d, "in_%d.bag" % i) for i in (1, 2)]
+        (n1, n2), t_change, t_end = make_input_bag(halves, sim_csv)
+        self.assertGreater(min(n1, n2), 100)
 
         preds = []  # (observation stamp, plane_value, has_hit, hit x) of /topspin
         lock = threading.Lock()
@@ -111,40 +124,43 @@ class PlaybackBench(unittest.TestCase):
         drains = {ns: sync.Drain(ns + "/spin", managers[ns], kind="spin") for ns in managers}
         for drain in drains.values():
             drain.connect(60)
-        # --queue: nothing dropped at the player when a pipeline falls behind on a loaded
-        # machine (the default 100 lost observations to the slower pipeline).
-        # --wait-for-subscribers: the first message goes out once each topic has its pipeline
-        # connected, not after rosbag play's fixed 0.2 s advertise delay (a loaded CI run once
-        # delivered fewer than the bag's observations to /wrong: the first ones went out before
-        # its manager had connected to the new publisher).
-        play = subprocess.Popen(["rosbag", "play", "-q", "-k", "--clock", "--queue=100000",
-                                 "--wait-for-subscribers",
-                                 in_bag, "__name:=playback_bench_player"], stdout=subprocess.DEVNULL,
-                                start_new_session=True)
+        def play(bag_path, n):
+            """Plays one half with its clock until both pipelines have its n observations.
+            --queue: nothing dropped at the player when a pipeline falls behind on a loaded
+            machine (the default 100 lost observations to the slower pipeline).
+            --wait-for-subscribers: the first message goes out once each topic has its
+            pipeline connected, not after rosbag play's fixed 0.2 s advertise delay (a loaded CI
+            run once delivered fewer than the bag's observations to /wrong)."""
+            player = subprocess.Popen(["rosbag", "play", "-q", "-k", "--clock", "--queue=100000",
+                                       "--wait-for-subscribers", bag_path,
+                                       "__name:=playback_bench_player"],
+                                      stdout=subprocess.DEVNULL, start_new_session=True)
+            try:
+                for ns, manager in managers.items():
+                    try:
+                        sync.wait_until(lambda: sync.received(manager, ns + "/observation") >= n,
+                                        120, "%s received the %d observations of %s"
+                                        % (manager, n, os.path.basename(bag_path)))
+                    except AssertionError as e:
+                        raise AssertionError("%s (it has %d; the player sent it %d)" % (
+                            e, sync.received(manager, ns + "/observation"),
+                            sync.sent_to(ns + "/observation", manager)))
+            finally:
+                os.killpg(player.pid, signal.SIGINT)
+                player.wait(timeout=30)
+
         try:
-            # Halfway through the bag (simulated time), move the hitting plane.
-            half = 100.0 + 0.5 * (t_end - 100.0)
-            deadline = time.time() + 60
-            while time.time() < deadline:
-                with lock:
-                    if preds and preds[-1][0] > half:
-                        break
-                time.sleep(0.01)
-            with lock:
-                t_change = preds[-1][0] if preds else float("inf")
+            play(halves[0], n1)
+            # Every observation of the first half processed and its predictions here: the
+            # plane moves between the two halves.
+            for drain in drains.values():
+                drain.drain()
+            sync.wait_received_all("/topspin/prediction", rospy.get_name(), have=lambda: len(preds))
             client.update_configuration({"hit_plane_value": NEW_PLANE})
-            # The player (kept alive) has delivered the whole bag to both pipelines.
-            for ns, manager in managers.items():
-                try:
-                    sync.wait_until(lambda: sync.received(manager, ns + "/observation") >= n_obs,
-                                    120, "%s received the bag's %d observations" % (manager, n_obs))
-                except AssertionError as e:
-                    raise AssertionError("%s (it has %d; the player sent it %d)" % (
-                        e, sync.received(manager, ns + "/observation"),
-                        sync.sent_to(ns + "/observation", manager)))
+            self.assertAlmostEqual(client.get_configuration(timeout=10)["hit_plane_value"],
+                                   NEW_PLANE)
+            play(halves[1], n2)
         finally:
-            os.killpg(play.pid, signal.SIGINT)
-            play.wait(timeout=30)
             try:
                 # Both pipelines processed every observation; the recorder has every prediction.
                 for ns, drain in drains.items():
@@ -159,17 +175,13 @@ class PlaybackBench(unittest.TestCase):
 
         with lock:
             got = list(preds)
-        self.assertLess(t_change, t_end, "no prediction reached the middle of the bag")
-        # The change is an event in the prediction stream itself: the first prediction with the
-        # new plane. Every prediction before it has the old plane, every one after it the new
-        # one (no mixing), and it comes soon after the change was requested (bag time).
-        first_new = next((i for i, p in enumerate(got) if abs(p[1] - NEW_PLANE) < 1e-6), None)
-        self.assertIsNotNone(first_new, "no prediction with the new plane")
-        before, after = got[:first_new], got[first_new:]
-        self.assertGreater(len([p for p in before if p[0] <= t_change]), 30)
+        # The change falls between the halves: every prediction of the first half has the old
+        # plane, every one of the second the new one (no mixing, no delay).
+        before = [p for p in got if p[0] < t_change - 1e-6]
+        after = [p for p in got if p[0] >= t_change - 1e-6]
+        self.assertGreater(len(before), 30)
         self.assertGreater(len(after), 30)
-        self.assertLess(after[0][0] - t_change, 0.5,
-                        "the new plane took more than 0.5 s of bag time to reach the predictions")
+        self.assertLess(after[-1][0], t_end)
         for p in before:
             self.assertAlmostEqual(p[1], -1.37, places=6)
         for p in after:
