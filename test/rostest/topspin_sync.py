@@ -160,11 +160,14 @@ def sent_to(topic, to_node, from_node=None):
     total = 0
     for node, conn in outbound(topic, to_node, from_node):
         pub, _ = _bus_stats(node)
-        # roscpp's rows: [id, bytes, message bytes, messages, 0]; rospy's: [id, bytes, messages,
-        # connected]
-        total += sum(row[3] if len(row) >= 5 else row[2] for row in pub.get(topic, [])
-                     if row[0] == conn)
+        total += _messages_sent(pub.get(topic, []), {conn})
     return total
+
+
+def _messages_sent(rows, conns):
+    """Messages a publication's stats rows count on the connections `conns`. roscpp's rows:
+    [id, bytes, message bytes, messages, 0]; rospy's: [id, bytes, messages, connected]."""
+    return sum(row[3] if len(row) >= 5 else row[2] for row in rows if row[0] in conns)
 
 
 def received(node, topic, from_node=None):
@@ -183,13 +186,15 @@ def received(node, topic, from_node=None):
         uri = _master().lookupNode(from_node)
         links = {r[0] for r in info if r[1] == uri}
         rows = [r for r in rows if r[0] in links]
-    return sum(row[2] for row in rows)
+    return sum(row[2] for row in rows)  # subscription rows: [id, bytes, messages, drops, ...]
 
 
 class CaughtUp:
-    """caught_up() for one pair of nodes, their slave APIs looked up once (the nodes must not
-    restart meanwhile): four slave-API calls a check, cheap enough for every frame of a
-    lockstep run."""
+    """A callable: True when node `node` has received (before its callback queue) every message
+    that node `from_node` has sent (queued) to it on each of `topics`, counted as sent_to() and
+    received() count (one publisher per topic). The two nodes' slave APIs are looked up once
+    (they must not restart meanwhile): four slave-API calls a check, cheap enough for every
+    frame of a lockstep run."""
 
     def __init__(self, node, topics, from_node):
         self.node, self.topics, self.from_node = node, topics, from_node
@@ -197,26 +202,17 @@ class CaughtUp:
         self.out, self.inn = xmlrpc.client.ServerProxy(self.uri), node_proxy(node)
 
     def __call__(self):
-        return caught_up(self.node, self.topics, self.from_node, self)
-
-
-def caught_up(node, topics, from_node, proxies=None):
-    """True when `node` has received (before its callback queue) every message that node
-    `from_node` has sent (queued) to it on each of `topics`. Counts at `node` as received()
-    does (one publisher per topic)."""
-    p = proxies or CaughtUp(node, topics, from_node)
-    out_info, (out_stats, _) = _bus_info(from_node, p.out), _bus_stats(from_node, p.out)
-    in_info, (_, in_stats) = _bus_info(node, p.inn), _bus_stats(node, p.inn)
-    uri = p.uri
-    for topic in topics:
-        conns = {r[0] for r in out_info if r[4] == topic and r[2] == "o" and r[1] == node and r[5]}
-        sent = sum(row[3] if len(row) >= 5 else row[2] for row in out_stats.get(topic, [])
-                   if row[0] in conns)
-        links = {r[0] for r in in_info if r[4] == topic and r[2] == "i" and r[1] == uri}
-        got = sum(row[2] for row in in_stats.get(topic, []) if row[0] in links)
-        if got != sent:
-            return False
-    return True
+        out_info, (out_stats, _) = (_bus_info(self.from_node, self.out),
+                                    _bus_stats(self.from_node, self.out))
+        in_info, (_, in_stats) = _bus_info(self.node, self.inn), _bus_stats(self.node, self.inn)
+        for topic in self.topics:
+            conns = {r[0] for r in out_info
+                     if r[4] == topic and r[2] == "o" and r[1] == self.node and r[5]}
+            links = {r[0] for r in in_info if r[4] == topic and r[2] == "i" and r[1] == self.uri}
+            got = sum(row[2] for row in in_stats.get(topic, []) if row[0] in links)
+            if got != _messages_sent(out_stats.get(topic, []), conns):
+                return False
+        return True
 
 
 def dropped(node, topic):
